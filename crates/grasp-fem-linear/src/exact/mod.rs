@@ -1,0 +1,1 @@
+//! The exact curved-beam engine (unit-load method); see `docs/mechanics.md`.

@@ -1,0 +1,226 @@
+//! Types shared by both linear engines: material, contact model, compliance, the engine trait.
+
+use grasp_geom::{Contour, GeomError, Vec2, cross};
+use nalgebra::Matrix2;
+
+/// How the fingers hold the loop.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum ContactModel {
+    /// The paper's (C1)+(C2): q fixed, the tangents at q and at p do not rotate.
+    #[default]
+    Clamped,
+    /// Physical point contact: q fixed and its tangent held (this only removes the rigid
+    /// rotation), the tangent at p free.
+    Point,
+}
+
+impl ContactModel {
+    /// Lower-case name, as used in files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            ContactModel::Clamped => "clamped",
+            ContactModel::Point => "point",
+        }
+    }
+}
+
+/// Linear elastic material and rectangular cross-section (Poisson's ratio zero), SI units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Material {
+    /// Young's modulus E (Pa).
+    pub youngs_modulus: f64,
+    /// Cross-section width w (m), out of the plane.
+    pub width: f64,
+    /// Cross-section height h (m), in the plane of bending.
+    pub height: f64,
+}
+
+impl Material {
+    /// A validated material.
+    ///
+    /// # Errors
+    /// [`FemError::InvalidMaterial`] unless every constant is finite and positive.
+    ///
+    /// ```
+    /// let m = grasp_fem_linear::Material::new(1e6, 1e-4, 1e-4)?;
+    /// assert!((m.bending_stiffness() - 1e6 * 1e-16 / 12.0).abs() < 1e-25);
+    /// # Ok::<(), grasp_fem_linear::FemError>(())
+    /// ```
+    pub fn new(youngs_modulus: f64, width: f64, height: f64) -> Result<Self, FemError> {
+        let m = Self { youngs_modulus, width, height };
+        m.validate()?;
+        Ok(m)
+    }
+
+    /// Checks that every constant is finite and positive.
+    ///
+    /// # Errors
+    /// [`FemError::InvalidMaterial`] naming the first bad constant.
+    pub fn validate(&self) -> Result<(), FemError> {
+        for (name, value) in
+            [("youngs_modulus", self.youngs_modulus), ("width", self.width), ("height", self.height)]
+        {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(FemError::InvalidMaterial { name, value });
+            }
+        }
+        Ok(())
+    }
+
+    /// Bending stiffness EI = E w h³ / 12 (N m²).
+    pub fn bending_stiffness(&self) -> f64 {
+        self.youngs_modulus * self.width * self.height.powi(3) / 12.0
+    }
+
+    /// Axial stiffness EA = E w h (N).
+    pub fn axial_stiffness(&self) -> f64 {
+        self.youngs_modulus * self.width * self.height
+    }
+}
+
+/// Compliance of the squeezed contact p while q is held, in one contact model.
+///
+/// A force F applied at p (with the opposite reaction at q) displaces p by `δ_p = B F`.
+/// The reaction couples are linear in F too: `M_q = couple_q · F`, `M_p = couple_p · F`
+/// (N·m per N, counter-clockwise positive; `couple_p` is zero in the `Point` model).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Compliance {
+    /// Arc length of the still contact q.
+    pub s_q: f64,
+    /// Arc length of the squeezed contact p.
+    pub s_p: f64,
+    /// q = σ(s_q).
+    pub q: Vec2,
+    /// p = σ(s_p).
+    pub p: Vec2,
+    /// B (m/N), symmetric positive definite.
+    pub matrix: Matrix2<f64>,
+    /// Couple at q per unit force at p.
+    pub couple_q: Vec2,
+    /// Couple at p per unit force at p (zero in the `Point` model).
+    pub couple_p: Vec2,
+}
+
+impl Compliance {
+    /// Unit squeezing direction u = (q − p)/|q − p|.
+    pub fn direction(&self) -> Vec2 {
+        (self.q - self.p).normalize()
+    }
+
+    /// Displacement of p under the squeezing force of magnitude `force` along u.
+    pub fn displacement(&self, force: f64) -> Vec2 {
+        force * (self.matrix * self.direction())
+    }
+
+    /// The (G2) residual r = (B u) × u (m/N): zero exactly when u is an eigenvector of B.
+    pub fn g2_residual(&self) -> f64 {
+        let u = self.direction();
+        cross(&(self.matrix * u), &u)
+    }
+
+    /// Dimensionless (G2) residual: the sine of the angle from u to B u.
+    pub fn g2_sine(&self) -> f64 {
+        let u = self.direction();
+        let bu = self.matrix * u;
+        cross(&bu, &u) / bu.norm()
+    }
+
+    /// Whether p moves toward q (δ_p · u > 0), as it must under a squeeze.
+    pub fn moves_toward_q(&self) -> bool {
+        self.direction().dot(&(self.matrix * self.direction())) > 0.0
+    }
+}
+
+/// A linear engine: compliance of any finger pair of one shape, material and contact model.
+pub trait LinearEngine: Send + Sync {
+    /// The shape (arc lengths refer to it).
+    fn contour(&self) -> &Contour;
+    /// The material.
+    fn material(&self) -> &Material;
+    /// The contact model.
+    fn contact_model(&self) -> ContactModel;
+    /// A short name ("exact", "fem").
+    fn name(&self) -> &'static str;
+    /// Bound on the error of [`Compliance::g2_sine`] that this engine guarantees (used to tell a
+    /// root from an identically vanishing residual).
+    fn g2_sine_error_bound(&self) -> f64;
+    /// Prepares the engine for one still contact q; the result answers many p cheaply.
+    ///
+    /// # Errors
+    /// [`FemError`] for a non-finite `s_q` or a failed factorisation.
+    fn fixed_finger(&self, s_q: f64) -> Result<Box<dyn FixedFinger + '_>, FemError>;
+    /// Compliance of one pair.
+    ///
+    /// # Errors
+    /// As [`LinearEngine::fixed_finger`], and [`FemError::CoincidentContacts`] when p = q.
+    fn compliance(&self, s_q: f64, s_p: f64) -> Result<Compliance, FemError> {
+        self.fixed_finger(s_q)?.compliance(s_p)
+    }
+}
+
+/// An engine prepared for one still contact q.
+pub trait FixedFinger: Send + Sync {
+    /// Arc length of q.
+    fn s_q(&self) -> f64;
+    /// Compliance of p = σ(s_p).
+    ///
+    /// # Errors
+    /// [`FemError::CoincidentContacts`] when p = q, [`FemError::NonFinite`] for a bad `s_p`.
+    fn compliance(&self, s_p: f64) -> Result<Compliance, FemError>;
+}
+
+/// Errors of the linear layer.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum FemError {
+    /// A geometry error from `grasp-geom`.
+    #[error(transparent)]
+    Geom(#[from] GeomError),
+    /// A material constant is not finite and positive.
+    #[error("material constant {name} must be finite and positive, got {value}")]
+    InvalidMaterial {
+        /// Name of the constant.
+        name: &'static str,
+        /// The value given.
+        value: f64,
+    },
+    /// A force magnitude is not finite and positive.
+    #[error("force must be finite and positive, got {value}")]
+    InvalidForce {
+        /// The value given.
+        value: f64,
+    },
+    /// An arc length or other scalar argument is NaN or infinite.
+    #[error("{name} is not finite: {value}")]
+    NonFinite {
+        /// Name of the argument.
+        name: &'static str,
+        /// The value given.
+        value: f64,
+    },
+    /// The two contacts coincide (or are closer than the mesh can tell apart).
+    #[error("contacts coincide: s_q = {s_q}, s_p = {s_p}")]
+    CoincidentContacts {
+        /// Arc length of q.
+        s_q: f64,
+        /// Arc length of p.
+        s_p: f64,
+    },
+    /// The mesh has too few elements.
+    #[error("{got} elements requested, at least {min} are needed")]
+    TooFewElements {
+        /// Number requested.
+        got: usize,
+        /// Minimum.
+        min: usize,
+    },
+    /// A linear system that should be non-singular is singular to working precision.
+    #[error("singular system: {what}")]
+    Singular {
+        /// Which system.
+        what: &'static str,
+    },
+}

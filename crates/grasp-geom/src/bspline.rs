@@ -1,0 +1,257 @@
+//! Uniform periodic cubic B-splines and closed interpolating cubic splines.
+
+use crate::curve::RigidMotion;
+use crate::{CurveJet, GeomError, ParametricCurve, Vec2};
+
+/// Minimum number of control points of a periodic cubic B-spline.
+pub const MIN_CONTROL_POINTS: usize = 4;
+
+/// Values and first three derivatives of the four uniform cubic B-spline basis functions on a
+/// span, at local parameter `t ∈ [0, 1]`.
+///
+/// Row `k` holds the k-th derivative; column `j` multiplies control point `P_{i−1+j}` of span `i`.
+///
+/// ```
+/// let b = grasp_geom::bspline::uniform_cubic_basis(0.0);
+/// assert_eq!(b[0], [1.0 / 6.0, 4.0 / 6.0, 1.0 / 6.0, 0.0]);
+/// ```
+pub fn uniform_cubic_basis(t: f64) -> [[f64; 4]; 4] {
+    let s = 1.0 - t;
+    let t2 = t * t;
+    let t3 = t2 * t;
+    [
+        [
+            s * s * s / 6.0,
+            (3.0 * t3 - 6.0 * t2 + 4.0) / 6.0,
+            (-3.0 * t3 + 3.0 * t2 + 3.0 * t + 1.0) / 6.0,
+            t3 / 6.0,
+        ],
+        [
+            -0.5 * s * s,
+            0.5 * (3.0 * t2 - 4.0 * t),
+            0.5 * (-3.0 * t2 + 2.0 * t + 1.0),
+            0.5 * t2,
+        ],
+        [s, 3.0 * t - 2.0, 1.0 - 3.0 * t, t],
+        [-1.0, 3.0, -3.0, 1.0],
+    ]
+}
+
+/// A uniform periodic cubic B-spline with control points `P_0 … P_{M−1}`, `M ≥ 4`.
+///
+/// The parameter runs over `[0, M)`; span `i` (`u ∈ [i, i + 1)`) uses `P_{i−1}, P_i, P_{i+1},
+/// P_{i+2}` (indices cyclic), so σ(0) = (P_{M−1} + 4 P_0 + P_1) / 6 is the arc-length origin.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct CubicBSpline {
+    control_points: Vec<Vec2>,
+}
+
+impl CubicBSpline {
+    /// A B-spline from its control points.
+    ///
+    /// # Errors
+    /// [`GeomError::TooFewPoints`] for fewer than 4 points, [`GeomError::NonFinitePoint`] for a
+    /// NaN or infinite coordinate, [`GeomError::RepeatedPoint`] when two cyclically consecutive
+    /// points coincide.
+    ///
+    /// ```
+    /// use grasp_geom::{CubicBSpline, Vec2};
+    /// let square = [(1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0)];
+    /// let pts: Vec<Vec2> = square.iter().map(|&(x, y)| Vec2::new(x, y)).collect();
+    /// let spline = CubicBSpline::new(pts)?;
+    /// assert_eq!(spline.control_points().len(), 4);
+    /// # Ok::<(), grasp_geom::GeomError>(())
+    /// ```
+    pub fn new(control_points: Vec<Vec2>) -> Result<Self, GeomError> {
+        validate_points(&control_points)?;
+        Ok(Self { control_points })
+    }
+
+    /// The closed cubic spline that passes through `points` at integer parameters
+    /// (`σ(i) = points[i]`), as a uniform periodic B-spline (solves the cyclic 1-4-1 system).
+    ///
+    /// # Errors
+    /// As for [`CubicBSpline::new`], applied to `points`.
+    pub fn interpolating(points: &[Vec2]) -> Result<Self, GeomError> {
+        validate_points(points)?;
+        let control_points = solve_cyclic_141(points);
+        if let Some(index) = control_points.iter().position(|p| !p.x.is_finite() || !p.y.is_finite()) {
+            return Err(GeomError::NonFinitePoint { index });
+        }
+        Ok(Self { control_points })
+    }
+
+    /// The control points.
+    pub fn control_points(&self) -> &[Vec2] {
+        &self.control_points
+    }
+
+    /// The same curve with its control polygon moved rigidly.
+    pub fn transformed(&self, motion: &RigidMotion) -> Self {
+        Self { control_points: self.control_points.iter().map(|p| motion.apply_point(p)).collect() }
+    }
+
+    /// Span index and local parameter of `u` (reduced modulo the period).
+    pub fn locate(&self, u: f64) -> (usize, f64) {
+        let m = self.control_points.len();
+        let uu = u.rem_euclid(m as f64);
+        let mut i = uu.floor() as usize;
+        if i >= m {
+            i = m - 1;
+        }
+        (i, uu - i as f64)
+    }
+}
+
+/// Checks a cyclic point list: length, finiteness, consecutive repeats.
+pub(crate) fn validate_points(points: &[Vec2]) -> Result<(), GeomError> {
+    if points.len() < MIN_CONTROL_POINTS {
+        return Err(GeomError::TooFewPoints { got: points.len(), min: MIN_CONTROL_POINTS });
+    }
+    if let Some(index) = points.iter().position(|p| !p.x.is_finite() || !p.y.is_finite()) {
+        return Err(GeomError::NonFinitePoint { index });
+    }
+    let n = points.len();
+    let scale = points.iter().map(|p| p.x.abs().max(p.y.abs())).fold(0.0, f64::max);
+    for index in 0..n {
+        let next = (index + 1) % n;
+        if (points[next] - points[index]).norm() <= 1e-14 * scale.max(f64::MIN_POSITIVE) {
+            return Err(GeomError::RepeatedPoint { index, next });
+        }
+    }
+    Ok(())
+}
+
+/// Solves (P_{i−1} + 4 P_i + P_{i+1}) / 6 = Q_i cyclically (Sherman–Morrison on the Thomas
+/// algorithm; the matrix is strictly diagonally dominant).
+fn solve_cyclic_141(q: &[Vec2]) -> Vec<Vec2> {
+    let n = q.len();
+    // A = tridiag(1, 4, 1)/6 plus corners 1/6. Write A = T + w vᵀ with w = (γ,0..,0,1/6)ᵀ,
+    // v = (1, 0.., 0, 1/(6γ))ᵀ, T the tridiagonal part with modified first and last diagonal.
+    let a = 1.0 / 6.0;
+    let b = 4.0 / 6.0;
+    let gamma = -b;
+    let mut diag = vec![b; n];
+    diag[0] = b - gamma;
+    diag[n - 1] = b - a * a / gamma;
+    let rhs_u: Vec<Vec2> = q.to_vec();
+    let mut rhs_w = vec![Vec2::zeros(); n];
+    rhs_w[0].x = gamma;
+    rhs_w[n - 1].x = a;
+    let y = thomas(&diag, a, &rhs_u);
+    let zw: Vec<f64> = thomas(&diag, a, &rhs_w).iter().map(|v| v.x).collect();
+    let vy = y[0] + y[n - 1] * (a / gamma);
+    let vz = zw[0] + zw[n - 1] * (a / gamma);
+    let factor = vy / (1.0 + vz);
+    (0..n).map(|i| y[i] - factor * zw[i]).collect()
+}
+
+/// Thomas algorithm for a symmetric tridiagonal matrix with constant off-diagonal `off`.
+fn thomas(diag: &[f64], off: f64, rhs: &[Vec2]) -> Vec<Vec2> {
+    let n = diag.len();
+    let mut c = vec![0.0; n];
+    let mut d = vec![Vec2::zeros(); n];
+    c[0] = off / diag[0];
+    d[0] = rhs[0] / diag[0];
+    for i in 1..n {
+        let m = diag[i] - off * c[i - 1];
+        c[i] = off / m;
+        d[i] = (rhs[i] - off * d[i - 1]) / m;
+    }
+    let mut x = vec![Vec2::zeros(); n];
+    x[n - 1] = d[n - 1];
+    for i in (0..n - 1).rev() {
+        x[i] = d[i] - c[i] * x[i + 1];
+    }
+    x
+}
+
+impl ParametricCurve for CubicBSpline {
+    fn period(&self) -> f64 {
+        self.control_points.len() as f64
+    }
+
+    fn span_count(&self) -> usize {
+        self.control_points.len()
+    }
+
+    fn jet(&self, u: f64) -> CurveJet {
+        let m = self.control_points.len();
+        let (i, t) = self.locate(u);
+        let b = uniform_cubic_basis(t);
+        let p = |j: usize| self.control_points[(i + m - 1 + j) % m];
+        let comb = |row: &[f64; 4]| (0..4).fold(Vec2::zeros(), |acc, j| acc + row[j] * p(j));
+        CurveJet { position: comb(&b[0]), d1: comb(&b[1]), d2: comb(&b[2]), d3: comb(&b[3]) }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pts(v: &[(f64, f64)]) -> Vec<Vec2> {
+        v.iter().map(|&(x, y)| Vec2::new(x, y)).collect()
+    }
+
+    #[test]
+    fn basis_partition_of_unity_and_derivatives() {
+        for k in 0..=10 {
+            let t = k as f64 / 10.0;
+            let b = uniform_cubic_basis(t);
+            assert!((b[0].iter().sum::<f64>() - 1.0).abs() < 1e-15);
+            for row in &b[1..] {
+                assert!(row.iter().sum::<f64>().abs() < 1e-14);
+            }
+            // Derivatives against central differences.
+            let h = 1e-6;
+            let bp = uniform_cubic_basis(t + h);
+            let bm = uniform_cubic_basis(t - h);
+            for d in 0..3 {
+                for j in 0..4 {
+                    let fd = (bp[d][j] - bm[d][j]) / (2.0 * h);
+                    assert!((fd - b[d + 1][j]).abs() < 1e-8, "d{d} j{j} t{t}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn continuity_across_knots_is_c2() {
+        let s = CubicBSpline::new(pts(&[(0.0, 0.0), (3.0, 0.5), (4.0, 3.0), (1.0, 4.0), (-1.0, 2.0)]))
+            .unwrap();
+        for i in 0..5 {
+            let u = i as f64;
+            let a = s.jet(u - 1e-12);
+            let b = s.jet(u);
+            assert!((a.position - b.position).norm() < 1e-10);
+            assert!((a.d1 - b.d1).norm() < 1e-10);
+            assert!((a.d2 - b.d2).norm() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn interpolation_passes_through_points() {
+        let q = pts(&[(0.0, 0.0), (3.0, 0.5), (4.0, 3.0), (1.0, 4.0), (-1.0, 2.0), (-0.5, 1.0)]);
+        let s = CubicBSpline::interpolating(&q).unwrap();
+        for (i, qi) in q.iter().enumerate() {
+            assert!((s.jet(i as f64).position - qi).norm() < 1e-13);
+        }
+    }
+
+    #[test]
+    fn bad_point_lists_are_typed_errors() {
+        assert_eq!(
+            CubicBSpline::new(pts(&[(0.0, 0.0), (1.0, 0.0), (0.0, 1.0)])),
+            Err(GeomError::TooFewPoints { got: 3, min: 4 })
+        );
+        assert_eq!(
+            CubicBSpline::new(pts(&[(0.0, 0.0), (1.0, f64::NAN), (1.0, 1.0), (0.0, 1.0)])),
+            Err(GeomError::NonFinitePoint { index: 1 })
+        );
+        assert_eq!(
+            CubicBSpline::new(pts(&[(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 0.0)])),
+            Err(GeomError::RepeatedPoint { index: 3, next: 0 })
+        );
+    }
+}

@@ -1,0 +1,168 @@
+//! Exact circles and ellipses, so analytic shapes carry no representation error.
+
+use std::f64::consts::TAU;
+
+use crate::curve::RigidMotion;
+use crate::{CurveJet, GeomError, ParametricCurve, Vec2};
+
+/// A circle of radius `radius` about `center`; u ∈ [0, 2π) is the polar angle, so the
+/// arc-length origin is `center + (radius, 0)` and the curve runs counter-clockwise.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Circle {
+    center: Vec2,
+    radius: f64,
+    /// Polar angle of the arc-length origin (0 unless the circle was rotated).
+    #[cfg_attr(feature = "serde", serde(default))]
+    phase: f64,
+}
+
+impl Circle {
+    /// A circle.
+    ///
+    /// # Errors
+    /// [`GeomError::InvalidParameter`] unless `radius` is finite and positive;
+    /// [`GeomError::NonFinitePoint`] for a non-finite centre.
+    pub fn new(center: Vec2, radius: f64) -> Result<Self, GeomError> {
+        check_positive("radius", radius)?;
+        check_center(&center)?;
+        Ok(Self { center, radius, phase: 0.0 })
+    }
+
+    /// The centre.
+    pub fn center(&self) -> Vec2 {
+        self.center
+    }
+
+    /// The radius.
+    pub fn radius(&self) -> f64 {
+        self.radius
+    }
+
+    /// The circle moved rigidly (its arc-length origin moves with it).
+    pub fn transformed(&self, motion: &RigidMotion) -> Self {
+        Self {
+            center: motion.apply_point(&self.center),
+            radius: self.radius,
+            phase: self.phase + motion.angle,
+        }
+    }
+}
+
+/// An ellipse with semi-axes `a` (along the rotated x axis) and `b`, centre `center`, rotated by
+/// `angle`; u is the eccentric anomaly, s = 0 at `center + R(angle)(a, 0)`, counter-clockwise.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Ellipse {
+    center: Vec2,
+    a: f64,
+    b: f64,
+    #[cfg_attr(feature = "serde", serde(default))]
+    angle: f64,
+}
+
+impl Ellipse {
+    /// An axis-aligned ellipse.
+    ///
+    /// # Errors
+    /// [`GeomError::InvalidParameter`] unless both semi-axes are finite and positive.
+    pub fn new(center: Vec2, a: f64, b: f64) -> Result<Self, GeomError> {
+        Self::rotated(center, a, b, 0.0)
+    }
+
+    /// An ellipse whose `a` axis makes angle `angle` (radians) with the x axis.
+    ///
+    /// # Errors
+    /// As [`Ellipse::new`], and [`GeomError::InvalidParameter`] for a non-finite angle.
+    pub fn rotated(center: Vec2, a: f64, b: f64, angle: f64) -> Result<Self, GeomError> {
+        check_positive("semi-axis a", a)?;
+        check_positive("semi-axis b", b)?;
+        check_center(&center)?;
+        if !angle.is_finite() {
+            return Err(GeomError::InvalidParameter { name: "angle", value: angle });
+        }
+        Ok(Self { center, a, b, angle })
+    }
+
+    /// Semi-axes `(a, b)`.
+    pub fn semi_axes(&self) -> (f64, f64) {
+        (self.a, self.b)
+    }
+
+    /// The centre.
+    pub fn center(&self) -> Vec2 {
+        self.center
+    }
+
+    /// Rotation angle of the `a` axis.
+    pub fn angle(&self) -> f64 {
+        self.angle
+    }
+
+    /// The ellipse moved rigidly.
+    pub fn transformed(&self, motion: &RigidMotion) -> Self {
+        Self {
+            center: motion.apply_point(&self.center),
+            a: self.a,
+            b: self.b,
+            angle: self.angle + motion.angle,
+        }
+    }
+}
+
+fn check_positive(name: &'static str, value: f64) -> Result<(), GeomError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(GeomError::InvalidParameter { name, value })
+    }
+}
+
+fn check_center(c: &Vec2) -> Result<(), GeomError> {
+    if c.x.is_finite() && c.y.is_finite() {
+        Ok(())
+    } else {
+        Err(GeomError::NonFinitePoint { index: 0 })
+    }
+}
+
+/// Jet of `center + R(angle) (a cos u, b sin u)`.
+fn ellipse_jet(center: Vec2, a: f64, b: f64, angle: f64, u: f64) -> CurveJet {
+    let (s, c) = u.sin_cos();
+    let (sr, cr) = angle.sin_cos();
+    let rot = |x: f64, y: f64| Vec2::new(cr * x - sr * y, sr * x + cr * y);
+    CurveJet {
+        position: center + rot(a * c, b * s),
+        d1: rot(-a * s, b * c),
+        d2: rot(-a * c, -b * s),
+        d3: rot(a * s, -b * c),
+    }
+}
+
+impl ParametricCurve for Circle {
+    fn period(&self) -> f64 {
+        TAU
+    }
+
+    fn span_count(&self) -> usize {
+        4
+    }
+
+    fn jet(&self, u: f64) -> CurveJet {
+        ellipse_jet(self.center, self.radius, self.radius, self.phase, u)
+    }
+}
+
+impl ParametricCurve for Ellipse {
+    fn period(&self) -> f64 {
+        TAU
+    }
+
+    fn span_count(&self) -> usize {
+        8
+    }
+
+    fn jet(&self, u: f64) -> CurveJet {
+        ellipse_jet(self.center, self.a, self.b, self.angle, u)
+    }
+}

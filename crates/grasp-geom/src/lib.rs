@@ -1,0 +1,31 @@
+//! Geometry of closed planar curves for two-finger squeeze grasping.
+//!
+//! This crate is the bottom layer of `squeeze-grasp`. It owns everything that is pure geometry:
+//! closed curves (uniform periodic cubic B-splines, exact circles and ellipses), their arc-length
+//! parametrisation, tangent, inward normal, curvature and its rate, friction cones and the
+//! force-closure condition (G1) of the paper, and resampling a curve into the finite-element
+//! mesh. It knows nothing of mechanics, files or plotting.
+//!
+//! Conventions (binding for every layer, see `docs/architecture.md`):
+//! - SI units; the crate itself is unit-agnostic but every length is in one unit.
+//! - Arc length s = 0 at curve parameter u = 0 and increases with u.
+//! - The normal n points into the enclosed region whatever the orientation, and κ is defined by
+//!   dt/ds = κ n, so κ > 0 where the curve is locally convex.
+
+
+pub mod bspline;
+pub mod conic;
+pub mod contour;
+pub mod curve;
+pub mod error;
+mod intersect;
+pub mod quadrature;
+
+pub use bspline::CubicBSpline;
+pub use conic::{Circle, Ellipse};
+pub use contour::{Contour, CurvePoint, Orientation, Piece};
+pub use curve::{Curve, CurveJet, ParametricCurve, RigidMotion, cross};
+pub use error::GeomError;
+
+/// Planar vector type used throughout the workspace.
+pub type Vec2 = nalgebra::Vector2<f64>;
