@@ -76,7 +76,10 @@ impl CubicBSpline {
     pub fn interpolating(points: &[Vec2]) -> Result<Self, GeomError> {
         validate_points(points)?;
         let control_points = solve_cyclic_141(points);
-        if let Some(index) = control_points.iter().position(|p| !p.x.is_finite() || !p.y.is_finite()) {
+        if let Some(index) = control_points
+            .iter()
+            .position(|p| !p.x.is_finite() || !p.y.is_finite())
+        {
             return Err(GeomError::NonFinitePoint { index });
         }
         Ok(Self { control_points })
@@ -89,7 +92,24 @@ impl CubicBSpline {
 
     /// The same curve with its control polygon moved rigidly.
     pub fn transformed(&self, motion: &RigidMotion) -> Self {
-        Self { control_points: self.control_points.iter().map(|p| motion.apply_point(p)).collect() }
+        Self {
+            control_points: self
+                .control_points
+                .iter()
+                .map(|p| motion.apply_point(p))
+                .collect(),
+        }
+    }
+
+    /// The same curve traversed the other way: control points `Q_j = P_{(M − j) mod M}`, so that
+    /// σ_Q(u) = σ_P(−u) (the basis is symmetric about its knot). The arc-length origin
+    /// σ(0) is unchanged, and the point at arc length s of `self` is at (L − s) mod L of the
+    /// result.
+    pub fn reversed(&self) -> Self {
+        let m = self.control_points.len();
+        Self {
+            control_points: (0..m).map(|j| self.control_points[(m - j) % m]).collect(),
+        }
     }
 
     /// Span index and local parameter of `u` (reduced modulo the period).
@@ -107,13 +127,22 @@ impl CubicBSpline {
 /// Checks a cyclic point list: length, finiteness, consecutive repeats.
 pub(crate) fn validate_points(points: &[Vec2]) -> Result<(), GeomError> {
     if points.len() < MIN_CONTROL_POINTS {
-        return Err(GeomError::TooFewPoints { got: points.len(), min: MIN_CONTROL_POINTS });
+        return Err(GeomError::TooFewPoints {
+            got: points.len(),
+            min: MIN_CONTROL_POINTS,
+        });
     }
-    if let Some(index) = points.iter().position(|p| !p.x.is_finite() || !p.y.is_finite()) {
+    if let Some(index) = points
+        .iter()
+        .position(|p| !p.x.is_finite() || !p.y.is_finite())
+    {
         return Err(GeomError::NonFinitePoint { index });
     }
     let n = points.len();
-    let scale = points.iter().map(|p| p.x.abs().max(p.y.abs())).fold(0.0, f64::max);
+    let scale = points
+        .iter()
+        .map(|p| p.x.abs().max(p.y.abs()))
+        .fold(0.0, f64::max);
     for index in 0..n {
         let next = (index + 1) % n;
         if (points[next] - points[index]).norm() <= 1e-14 * scale.max(f64::MIN_POSITIVE) {
@@ -182,7 +211,12 @@ impl ParametricCurve for CubicBSpline {
         let b = uniform_cubic_basis(t);
         let p = |j: usize| self.control_points[(i + m - 1 + j) % m];
         let comb = |row: &[f64; 4]| (0..4).fold(Vec2::zeros(), |acc, j| acc + row[j] * p(j));
-        CurveJet { position: comb(&b[0]), d1: comb(&b[1]), d2: comb(&b[2]), d3: comb(&b[3]) }
+        CurveJet {
+            position: comb(&b[0]),
+            d1: comb(&b[1]),
+            d2: comb(&b[2]),
+            d3: comb(&b[3]),
+        }
     }
 }
 
@@ -218,8 +252,14 @@ mod tests {
 
     #[test]
     fn continuity_across_knots_is_c2() {
-        let s = CubicBSpline::new(pts(&[(0.0, 0.0), (3.0, 0.5), (4.0, 3.0), (1.0, 4.0), (-1.0, 2.0)]))
-            .unwrap();
+        let s = CubicBSpline::new(pts(&[
+            (0.0, 0.0),
+            (3.0, 0.5),
+            (4.0, 3.0),
+            (1.0, 4.0),
+            (-1.0, 2.0),
+        ]))
+        .unwrap();
         for i in 0..5 {
             let u = i as f64;
             let a = s.jet(u - 1e-12);
@@ -232,7 +272,14 @@ mod tests {
 
     #[test]
     fn interpolation_passes_through_points() {
-        let q = pts(&[(0.0, 0.0), (3.0, 0.5), (4.0, 3.0), (1.0, 4.0), (-1.0, 2.0), (-0.5, 1.0)]);
+        let q = pts(&[
+            (0.0, 0.0),
+            (3.0, 0.5),
+            (4.0, 3.0),
+            (1.0, 4.0),
+            (-1.0, 2.0),
+            (-0.5, 1.0),
+        ]);
         let s = CubicBSpline::interpolating(&q).unwrap();
         for (i, qi) in q.iter().enumerate() {
             assert!((s.jet(i as f64).position - qi).norm() < 1e-13);

@@ -15,6 +15,9 @@ pub struct Circle {
     /// Polar angle of the arc-length origin (0 unless the circle was rotated).
     #[cfg_attr(feature = "serde", serde(default))]
     phase: f64,
+    /// Traversed clockwise (u ↦ −u), after [`Circle::reversed`].
+    #[cfg_attr(feature = "serde", serde(default))]
+    clockwise: bool,
 }
 
 impl Circle {
@@ -26,7 +29,12 @@ impl Circle {
     pub fn new(center: Vec2, radius: f64) -> Result<Self, GeomError> {
         check_positive("radius", radius)?;
         check_center(&center)?;
-        Ok(Self { center, radius, phase: 0.0 })
+        Ok(Self {
+            center,
+            radius,
+            phase: 0.0,
+            clockwise: false,
+        })
     }
 
     /// The centre.
@@ -45,7 +53,22 @@ impl Circle {
             center: motion.apply_point(&self.center),
             radius: self.radius,
             phase: self.phase + motion.angle,
+            clockwise: self.clockwise,
         }
+    }
+
+    /// The same circle traversed the other way, σ'(u) = σ(−u): same arc-length origin, and the
+    /// point at arc length s of `self` is at (L − s) mod L of the result.
+    pub fn reversed(&self) -> Self {
+        Self {
+            clockwise: !self.clockwise,
+            ..self.clone()
+        }
+    }
+
+    /// Whether the circle runs clockwise (only after [`Circle::reversed`]).
+    pub fn is_clockwise(&self) -> bool {
+        self.clockwise
     }
 }
 
@@ -59,6 +82,9 @@ pub struct Ellipse {
     b: f64,
     #[cfg_attr(feature = "serde", serde(default))]
     angle: f64,
+    /// Traversed clockwise (u ↦ −u), after [`Ellipse::reversed`].
+    #[cfg_attr(feature = "serde", serde(default))]
+    clockwise: bool,
 }
 
 impl Ellipse {
@@ -79,9 +105,18 @@ impl Ellipse {
         check_positive("semi-axis b", b)?;
         check_center(&center)?;
         if !angle.is_finite() {
-            return Err(GeomError::InvalidParameter { name: "angle", value: angle });
+            return Err(GeomError::InvalidParameter {
+                name: "angle",
+                value: angle,
+            });
         }
-        Ok(Self { center, a, b, angle })
+        Ok(Self {
+            center,
+            a,
+            b,
+            angle,
+            clockwise: false,
+        })
     }
 
     /// Semi-axes `(a, b)`.
@@ -106,7 +141,22 @@ impl Ellipse {
             a: self.a,
             b: self.b,
             angle: self.angle + motion.angle,
+            clockwise: self.clockwise,
         }
+    }
+
+    /// The same ellipse traversed the other way, σ'(u) = σ(−u): same arc-length origin, and the
+    /// point at arc length s of `self` is at (L − s) mod L of the result.
+    pub fn reversed(&self) -> Self {
+        Self {
+            clockwise: !self.clockwise,
+            ..self.clone()
+        }
+    }
+
+    /// Whether the ellipse runs clockwise (only after [`Ellipse::reversed`]).
+    pub fn is_clockwise(&self) -> bool {
+        self.clockwise
     }
 }
 
@@ -126,16 +176,18 @@ fn check_center(c: &Vec2) -> Result<(), GeomError> {
     }
 }
 
-/// Jet of `center + R(angle) (a cos u, b sin u)`.
-fn ellipse_jet(center: Vec2, a: f64, b: f64, angle: f64, u: f64) -> CurveJet {
+/// Jet of `center + R(angle) (a cos u, b sin u)`, or of `u ↦ −u` of it when `clockwise`.
+fn ellipse_jet(center: Vec2, a: f64, b: f64, angle: f64, u: f64, clockwise: bool) -> CurveJet {
+    // With v = −u: d/du = −d/dv, so odd derivatives change sign.
+    let (u, sense) = if clockwise { (-u, -1.0) } else { (u, 1.0) };
     let (s, c) = u.sin_cos();
     let (sr, cr) = angle.sin_cos();
     let rot = |x: f64, y: f64| Vec2::new(cr * x - sr * y, sr * x + cr * y);
     CurveJet {
         position: center + rot(a * c, b * s),
-        d1: rot(-a * s, b * c),
+        d1: sense * rot(-a * s, b * c),
         d2: rot(-a * c, -b * s),
-        d3: rot(a * s, -b * c),
+        d3: sense * rot(a * s, -b * c),
     }
 }
 
@@ -149,7 +201,14 @@ impl ParametricCurve for Circle {
     }
 
     fn jet(&self, u: f64) -> CurveJet {
-        ellipse_jet(self.center, self.radius, self.radius, self.phase, u)
+        ellipse_jet(
+            self.center,
+            self.radius,
+            self.radius,
+            self.phase,
+            u,
+            self.clockwise,
+        )
     }
 }
 
@@ -163,6 +222,6 @@ impl ParametricCurve for Ellipse {
     }
 
     fn jet(&self, u: f64) -> CurveJet {
-        ellipse_jet(self.center, self.a, self.b, self.angle, u)
+        ellipse_jet(self.center, self.a, self.b, self.angle, u, self.clockwise)
     }
 }

@@ -71,10 +71,14 @@ pub struct Contour {
     pieces: Vec<Piece>,
     perimeter: f64,
     signed_area: f64,
+    /// ∫ |κ| ds over each piece.
+    piece_turning: Vec<f64>,
 }
 
 /// Relative accuracy to which each piece's length must be resolved before it is accepted.
 const PIECE_TOLERANCE: f64 = 1e-13;
+/// Regularity samples per span in [`Contour::new`].
+const SPEED_SAMPLES: usize = 4;
 /// Deepest adaptive subdivision of one span.
 const MAX_DEPTH: u32 = 24;
 
@@ -102,16 +106,20 @@ impl Contour {
     }
 
     /// Arc-length table and orientation, without the self-intersection check.
-    fn build(curve: Curve) -> Result<Self, GeomError> {
+    pub(crate) fn build(curve: Curve) -> Result<Self, GeomError> {
         let period = curve.period();
         let spans = curve.span_count();
         let du = period / spans as f64;
-        // Regularity: finite jets and a speed bounded away from zero on a fine sample.
-        let mut speeds = Vec::with_capacity(spans * 16);
-        for k in 0..spans * 16 {
-            let u = k as f64 * du / 16.0;
+        // Regularity: finite jets and a speed bounded away from zero on a sample that includes
+        // every span end (where a B-spline's speed vanishes when its control polygon doubles
+        // back); the quadrature below sees 16 more points per span.
+        let mut speeds = Vec::with_capacity(spans * SPEED_SAMPLES);
+        for k in 0..spans * SPEED_SAMPLES {
+            let u = k as f64 * du / SPEED_SAMPLES as f64;
             let j = curve.jet(u);
-            let finite = [j.position, j.d1, j.d2, j.d3].iter().all(|v| v.x.is_finite() && v.y.is_finite());
+            let finite = [j.position, j.d1, j.d2, j.d3]
+                .iter()
+                .all(|v| v.x.is_finite() && v.y.is_finite());
             if !finite {
                 return Err(GeomError::Degenerate { u });
             }
@@ -125,33 +133,55 @@ impl Contour {
             return Err(GeomError::Degenerate { u });
         }
 
+        let origin = curve.jet(0.0).position;
         let mut raw = Vec::new();
         for i in 0..spans {
             let u0 = i as f64 * du;
-            let u1 = if i + 1 == spans { period } else { (i + 1) as f64 * du };
-            subdivide(&curve, u0, u1, 0, &mut raw);
+            let u1 = if i + 1 == spans {
+                period
+            } else {
+                (i + 1) as f64 * du
+            };
+            let whole = integrals(&curve, u0, u1, &origin).length;
+            subdivide(&curve, u0, u1, whole, &origin, 0, &mut raw);
         }
         let mut pieces = Vec::with_capacity(raw.len());
+        let mut piece_turning = Vec::with_capacity(raw.len());
         let mut s = 0.0;
-        for (u0, u1, len) in raw {
-            pieces.push(Piece { u0, u1, s0: s, s1: s + len });
-            s += len;
+        let mut area = 0.0;
+        for (u0, u1, piece) in raw {
+            pieces.push(Piece {
+                u0,
+                u1,
+                s0: s,
+                s1: s + piece.length,
+            });
+            piece_turning.push(piece.abs_turning);
+            s += piece.length;
+            area += piece.area;
         }
         let perimeter = s;
         if !(perimeter.is_finite() && perimeter > 0.0) {
             return Err(GeomError::ZeroLength { length: perimeter });
         }
-        let origin = curve.jet(0.0).position;
-        let mut area = 0.0;
-        for p in &pieces {
-            for (u, w) in gauss_legendre_on(p.u0, p.u1) {
-                let j = curve.jet(u);
-                area += 0.5 * w * cross(&(j.position - origin), &j.d1);
-            }
-        }
-        let orientation =
-            if area >= 0.0 { Orientation::CounterClockwise } else { Orientation::Clockwise };
-        Ok(Self { curve, orientation, pieces, perimeter, signed_area: area })
+        let orientation = if area >= 0.0 {
+            Orientation::CounterClockwise
+        } else {
+            Orientation::Clockwise
+        };
+        Ok(Self {
+            curve,
+            orientation,
+            pieces,
+            perimeter,
+            signed_area: area,
+            piece_turning,
+        })
+    }
+
+    /// ∫ |κ| ds over each piece (same order as [`Contour::pieces`]).
+    pub(crate) fn piece_turning(&self) -> &[f64] {
+        &self.piece_turning
     }
 
     /// The underlying parametric curve.
@@ -204,7 +234,10 @@ impl Contour {
         if b <= a {
             return 0.0;
         }
-        gauss_legendre_on(a, b).iter().map(|&(u, w)| w * self.curve.jet(u).speed()).sum()
+        gauss_legendre_on(a, b)
+            .iter()
+            .map(|&(u, w)| w * self.curve.jet(u).speed())
+            .sum()
     }
 
     /// Curve parameter u at arc length `s` (wrapped into `[0, L)`), to about 1e-15 relative.
@@ -236,7 +269,11 @@ impl Contour {
     /// # Errors
     /// [`GeomError::NonFiniteArgument`] when `s` is NaN or infinite.
     pub fn try_param_at(&self, s: f64) -> Result<f64, GeomError> {
-        if s.is_finite() { Ok(self.param_at(s)) } else { Err(GeomError::NonFiniteArgument { value: s }) }
+        if s.is_finite() {
+            Ok(self.param_at(s))
+        } else {
+            Err(GeomError::NonFiniteArgument { value: s })
+        }
     }
 
     /// Position, frame and curvature at arc length `s`.
@@ -254,7 +291,11 @@ impl Contour {
     /// # Errors
     /// [`GeomError::NonFiniteArgument`] when `s` is NaN or infinite.
     pub fn try_at(&self, s: f64) -> Result<CurvePoint, GeomError> {
-        if s.is_finite() { Ok(self.at(s)) } else { Err(GeomError::NonFiniteArgument { value: s }) }
+        if s.is_finite() {
+            Ok(self.at(s))
+        } else {
+            Err(GeomError::NonFiniteArgument { value: s })
+        }
     }
 
     /// Position, frame and curvature at curve parameter `u`.
@@ -289,7 +330,9 @@ impl Contour {
 
     /// `n` points evenly spaced in arc length, the first at s = 0.
     pub fn sample(&self, n: usize) -> Vec<Vec2> {
-        (0..n).map(|k| self.point(k as f64 * self.perimeter / n as f64)).collect()
+        (0..n)
+            .map(|k| self.point(k as f64 * self.perimeter / n as f64))
+            .collect()
     }
 
     /// The same contour moved rigidly (κ, t, n and every arc length are unchanged).
@@ -300,23 +343,79 @@ impl Contour {
     pub fn transformed(&self, motion: &RigidMotion) -> Result<Self, GeomError> {
         Self::new(self.curve.transformed(motion))
     }
+
+    /// The same curve traversed the other way (see [`Curve::reversed`]).
+    ///
+    /// The arc-length origin is the same point, σ(0); the point at arc length s of `self` is at
+    /// (L − s) mod L of the result, its tangent is negated, and its inward normal and curvature
+    /// are unchanged.
+    ///
+    /// # Errors
+    /// None in practice: the reversed curve has the same point set and speed; the result is
+    /// rebuilt (arc-length table) and would only fail where [`Contour::new`] fails.
+    ///
+    /// ```
+    /// use grasp_geom::{Contour, Ellipse, Vec2};
+    /// let e = Contour::new(Ellipse::new(Vec2::zeros(), 2.0, 1.0)?)?;
+    /// let r = e.reversed()?;
+    /// let (s, l) = (1.3, e.perimeter());
+    /// assert!((e.at(s).position - r.at(l - s).position).norm() < 1e-12);
+    /// assert!((e.at(s).curvature - r.at(l - s).curvature).abs() < 1e-12);
+    /// # Ok::<(), grasp_geom::GeomError>(())
+    /// ```
+    pub fn reversed(&self) -> Result<Self, GeomError> {
+        Self::build(self.curve.reversed())
+    }
 }
 
-/// Splits `[u0, u1]` until the 8-point rule resolves the length; pushes the accepted halves.
-fn subdivide(curve: &Curve, u0: f64, u1: f64, depth: u32, out: &mut Vec<(f64, f64, f64)>) {
-    let len = |a: f64, b: f64| -> f64 {
-        gauss_legendre_on(a, b).iter().map(|&(u, w)| w * curve.jet(u).speed()).sum()
+/// Arc integrals of one piece by the 8-point rule.
+#[derive(Debug, Clone, Copy)]
+struct PieceIntegrals {
+    /// ∫ ds.
+    length: f64,
+    /// ∫ (σ − origin) × dσ / 2, the piece's share of the signed area.
+    area: f64,
+    /// ∫ |κ| ds.
+    abs_turning: f64,
+}
+
+fn integrals(curve: &Curve, a: f64, b: f64, origin: &Vec2) -> PieceIntegrals {
+    let mut out = PieceIntegrals {
+        length: 0.0,
+        area: 0.0,
+        abs_turning: 0.0,
     };
+    for (u, w) in gauss_legendre_on(a, b) {
+        let j = curve.jet(u);
+        let v2 = j.d1.norm_squared();
+        out.length += w * v2.sqrt();
+        out.area += 0.5 * w * cross(&(j.position - origin), &j.d1);
+        out.abs_turning += w * cross(&j.d1, &j.d2).abs() / v2;
+    }
+    out
+}
+
+/// Splits `[u0, u1]` (of length `whole` by the 8-point rule) until the rule resolves the
+/// length; pushes the accepted halves with their integrals.
+fn subdivide(
+    curve: &Curve,
+    u0: f64,
+    u1: f64,
+    whole: f64,
+    origin: &Vec2,
+    depth: u32,
+    out: &mut Vec<(f64, f64, PieceIntegrals)>,
+) {
     let mid = 0.5 * (u0 + u1);
-    let whole = len(u0, u1);
-    let left = len(u0, mid);
-    let right = len(mid, u1);
-    if (whole - (left + right)).abs() <= PIECE_TOLERANCE * whole || depth >= MAX_DEPTH {
+    let left = integrals(curve, u0, mid, origin);
+    let right = integrals(curve, mid, u1, origin);
+    if (whole - (left.length + right.length)).abs() <= PIECE_TOLERANCE * whole || depth >= MAX_DEPTH
+    {
         out.push((u0, mid, left));
         out.push((mid, u1, right));
     } else {
-        subdivide(curve, u0, mid, depth + 1, out);
-        subdivide(curve, mid, u1, depth + 1, out);
+        subdivide(curve, u0, mid, left.length, origin, depth + 1, out);
+        subdivide(curve, mid, u1, right.length, origin, depth + 1, out);
     }
 }
 
@@ -327,7 +426,14 @@ mod tests {
     use std::f64::consts::PI;
 
     fn blob() -> Contour {
-        let pts = [(0.0, 0.0), (3.0, 0.5), (4.0, 3.0), (1.0, 2.0), (-1.0, 2.5), (-1.5, 1.0)];
+        let pts = [
+            (0.0, 0.0),
+            (3.0, 0.5),
+            (4.0, 3.0),
+            (1.0, 2.0),
+            (-1.0, 2.5),
+            (-1.5, 1.0),
+        ];
         let pts: Vec<Vec2> = pts.iter().map(|&(x, y)| Vec2::new(x, y)).collect();
         Contour::new(CubicBSpline::new(pts).unwrap()).unwrap()
     }
@@ -364,7 +470,11 @@ mod tests {
             coef *= (0.5 - nf) / (nf + 1.0);
         }
         let reference = PI * (a + b) * sum;
-        assert!((c.perimeter() / reference - 1.0).abs() < 1e-13, "{} vs {reference}", c.perimeter());
+        assert!(
+            (c.perimeter() / reference - 1.0).abs() < 1e-13,
+            "{} vs {reference}",
+            c.perimeter()
+        );
     }
 
     #[test]

@@ -148,4 +148,14 @@ impl Curve {
             Curve::Ellipse(c) => Curve::Ellipse(c.transformed(motion)),
         }
     }
+
+    /// The same point set traversed the other way, σ(−u): the arc-length origin stays, and
+    /// arc length s of `self` becomes (L − s) mod L.
+    pub fn reversed(&self) -> Curve {
+        match self {
+            Curve::BSpline(c) => Curve::BSpline(c.reversed()),
+            Curve::Circle(c) => Curve::Circle(c.reversed()),
+            Curve::Ellipse(c) => Curve::Ellipse(c.reversed()),
+        }
+    }
 }

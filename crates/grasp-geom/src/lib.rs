@@ -11,21 +11,35 @@
 //! - Arc length s = 0 at curve parameter u = 0 and increases with u.
 //! - The normal n points into the enclosed region whatever the orientation, and κ is defined by
 //!   dt/ds = κ n, so κ > 0 where the curve is locally convex.
-
+//!
+//! Main entry points: [`Contour`] (validated curve with its arc-length parametrisation),
+//! [`force_closure`] and [`g1_arcs`] / [`G1Solver`] (condition (G1) and, for a fixed finger q,
+//! the arcs of p that satisfy it), [`inflections`] and [`monotone_pieces`], [`resample`] (the
+//! FEM mesh), and, behind the `proptest` feature, bounded shape strategies in `strategies`.
 
 pub mod bspline;
+pub mod closure;
+pub mod cone;
 pub mod conic;
 pub mod contour;
 pub mod curve;
 pub mod error;
+pub mod inflection;
 mod intersect;
 pub mod quadrature;
+pub mod resample;
+#[cfg(feature = "proptest")]
+pub mod strategies;
 
 pub use bspline::CubicBSpline;
+pub use closure::{ArcInterval, ForceClosure, G1Solver, force_closure, g1_arcs};
+pub use cone::FrictionCone;
 pub use conic::{Circle, Ellipse};
 pub use contour::{Contour, CurvePoint, Orientation, Piece};
 pub use curve::{Curve, CurveJet, ParametricCurve, RigidMotion, cross};
 pub use error::GeomError;
+pub use inflection::{inflections, monotone_pieces};
+pub use resample::{Resampled, resample};
 
 /// Planar vector type used throughout the workspace.
 pub type Vec2 = nalgebra::Vector2<f64>;

@@ -54,7 +54,11 @@ mod tests {
     fn rule_is_exact_to_degree_15() {
         for deg in 0..=15 {
             let got = integrate(-1.0, 1.0, |x| x.powi(deg));
-            let want = if deg % 2 == 1 { 0.0 } else { 2.0 / (deg as f64 + 1.0) };
+            let want = if deg % 2 == 1 {
+                0.0
+            } else {
+                2.0 / (deg as f64 + 1.0)
+            };
             assert!((got - want).abs() < 1e-14, "degree {deg}: {got} vs {want}");
         }
     }
