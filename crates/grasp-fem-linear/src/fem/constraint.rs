@@ -1,0 +1,381 @@
+//! The q-constrained system, factorised once: border elimination around q, a banded LDLᵀ of the
+//! rest, and selected inversion for the near-diagonal entries of its inverse.
+//!
+//! Numbering (see `docs/mechanics.md` §2): the four dof blocks whose functions are non-zero at
+//! the still contact q form the *border*; the other `m − 4` blocks, numbered cyclically from the
+//! one after the border, form the *interior*. Removing the border cuts the loop open, so the
+//! interior matrix `A` is banded (no periodic corners; scalar half-bandwidth 7) and positive
+//! definite (K's null space is the rigid motions, and no rigid motion vanishes on four blocks).
+//! With `W = A⁻¹ K_IB` and the small Schur complement
+//! `S = [[K_BB − K_BI W, Cᵀ], [C, 0]]` (C: the constraint rows at q, acting on the border only),
+//! the inverse of the bordered system `M = [[K, Cᵀ], [C, 0]]` is
+//! `G_II = A⁻¹ + W S_BB Wᵀ`, `G_IB = −W S_BB`, `G_BB = S_BB`; the multiplier rows are
+//! `−S_λB Wᵀ` and `S_λB`. Near-diagonal entries of `A⁻¹` come from the Takahashi recurrence.
+
+use nalgebra::DMatrix;
+
+use super::assembly::PeriodicBandMatrix;
+use crate::FemError;
+
+/// Scalar half-bandwidth of the interior matrix (blocks j, j+3 couple: 2·3 + 1).
+pub const SCALAR_BANDWIDTH: usize = 7;
+
+/// Banded LDLᵀ factorisation of a symmetric positive definite matrix.
+#[derive(Debug, Clone)]
+pub struct BandLdlt {
+    /// `l[i][d] = L(i, i − d)` for `d = 1..=bw` (`l[i][0]` unused).
+    l: Vec<[f64; SCALAR_BANDWIDTH + 1]>,
+    d: Vec<f64>,
+}
+
+impl BandLdlt {
+    /// Factorises the band given by `entry(i, i − d)` for `d = 0..=7`.
+    ///
+    /// # Errors
+    /// [`FemError::Singular`] if a pivot is not positive and finite (relative to the diagonal).
+    pub fn factor(n: usize, entry: impl Fn(usize, usize) -> f64) -> Result<Self, FemError> {
+        let bw = SCALAR_BANDWIDTH;
+        let mut l = vec![[0.0; SCALAR_BANDWIDTH + 1]; n];
+        let mut d = vec![0.0; n];
+        for (i, row) in l.iter_mut().enumerate() {
+            for (dd, v) in row.iter_mut().enumerate().take(bw.min(i) + 1) {
+                *v = entry(i, dd);
+            }
+        }
+        for j in 0..n {
+            let lo = j.saturating_sub(bw);
+            let mut dj = l[j][0];
+            for k in lo..j {
+                let ljk = l[j][j - k];
+                dj -= ljk * ljk * d[k];
+            }
+            if !(dj.is_finite() && dj > 1e-14 * l[j][0].abs()) {
+                return Err(FemError::Singular {
+                    what: "interior stiffness (banded LDLᵀ)",
+                });
+            }
+            d[j] = dj;
+            l[j][0] = 1.0;
+            for i in j + 1..(j + bw + 1).min(n) {
+                let lo_i = i.saturating_sub(bw);
+                let mut v = l[i][i - j];
+                for k in lo_i.max(lo)..j {
+                    v -= l[i][i - k] * l[j][j - k] * d[k];
+                }
+                l[i][i - j] = v / dj;
+            }
+        }
+        Ok(Self { l, d })
+    }
+
+    /// Dimension.
+    pub fn dim(&self) -> usize {
+        self.d.len()
+    }
+
+    /// Solves A x = b in place.
+    pub fn solve_in_place(&self, x: &mut [f64]) {
+        let n = self.d.len();
+        let bw = SCALAR_BANDWIDTH;
+        for i in 0..n {
+            let lo = i.saturating_sub(bw);
+            let v: f64 = (lo..i).map(|k| self.l[i][i - k] * x[k]).sum();
+            x[i] -= v;
+        }
+        for (xi, di) in x.iter_mut().zip(&self.d) {
+            *xi /= di;
+        }
+        for i in (0..n).rev() {
+            let v: f64 = (i + 1..(i + bw + 1).min(n))
+                .map(|k| self.l[k][k - i] * x[k])
+                .sum();
+            x[i] -= v;
+        }
+    }
+
+    /// Entries of A⁻¹ within the band: `z[i][d] = A⁻¹(i, i + d)`, `d = 0..=7` (Takahashi).
+    pub fn selected_inverse(&self) -> Vec<[f64; SCALAR_BANDWIDTH + 1]> {
+        let n = self.d.len();
+        let bw = SCALAR_BANDWIDTH;
+        let mut z = vec![[0.0; SCALAR_BANDWIDTH + 1]; n];
+        let get = |z: &Vec<[f64; SCALAR_BANDWIDTH + 1]>, a: usize, b: usize| {
+            if a <= b { z[a][b - a] } else { z[b][a - b] }
+        };
+        for i in (0..n).rev() {
+            let hi = (i + bw).min(n - 1);
+            // Lᵀ Z = D⁻¹ L⁻¹ read on and above the diagonal of row i.
+            for j in (i + 1..=hi).rev() {
+                let mut v = 0.0;
+                for k in i + 1..=hi {
+                    v -= self.l[k][k - i] * get(&z, k, j);
+                }
+                z[i][j - i] = v;
+            }
+            let mut v = 1.0 / self.d[i];
+            for k in i + 1..=hi {
+                v -= self.l[k][k - i] * z[i][k - i];
+            }
+            z[i][0] = v;
+        }
+        z
+    }
+}
+
+/// Constraint rows at the still contact, over the 8 border dofs.
+pub type BorderRow = [f64; 8];
+
+/// Where a global dof sits in the border elimination.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Slot {
+    Border(usize),
+    Interior(usize),
+}
+
+/// The bordered system `[[K, Cᵀ], [C, 0]]` with the constraints C at q, factorised.
+#[derive(Debug, Clone)]
+pub struct ConstrainedSystem {
+    m: usize,
+    border_first: usize,
+    n_constraints: usize,
+    factor: BandLdlt,
+    /// Non-zero rows of K_IB: (interior dof, row over the 8 border dofs).
+    kib: Vec<(usize, BorderRow)>,
+    /// W = A⁻¹ K_IB, row-major n_I × 8.
+    w: Vec<BorderRow>,
+    /// S⁻¹, (8 + nc) square.
+    s_inv: DMatrix<f64>,
+    /// Band of A⁻¹ (only when requested).
+    z: Option<Vec<[f64; SCALAR_BANDWIDTH + 1]>>,
+}
+
+impl ConstrainedSystem {
+    /// Factorises K with constraint rows on the border blocks `border_first .. border_first + 3`.
+    /// With `selected_inverse`, also prepares near-diagonal entries of the inverse
+    /// ([`ConstrainedSystem::window`]).
+    ///
+    /// # Errors
+    /// [`FemError::Singular`] when the interior or the Schur complement is singular.
+    pub fn new(
+        k: &PeriodicBandMatrix,
+        border_first: usize,
+        constraints: &[BorderRow],
+        selected_inverse: bool,
+    ) -> Result<Self, FemError> {
+        let m = k.n_blocks();
+        let ni = 2 * (m - 4);
+        let gdof = |a: usize| {
+            let blk = (border_first + 4 + a / 2) % m;
+            2 * blk + a % 2
+        };
+        let bdof = |b: usize| 2 * ((border_first + b / 2) % m) + b % 2;
+        let factor = BandLdlt::factor(ni, |i, d| k.entry(gdof(i), gdof(i - d)))?;
+        // Interior dofs coupled to the border: the first and last 6.
+        let mut kib = Vec::new();
+        for a in (0..6.min(ni)).chain(ni.saturating_sub(6).max(6)..ni) {
+            let row: BorderRow = std::array::from_fn(|b| k.entry(gdof(a), bdof(b)));
+            kib.push((a, row));
+        }
+        let mut w = vec![[0.0; 8]; ni];
+        let mut col = vec![0.0; ni];
+        for b in 0..8 {
+            col.iter_mut().for_each(|v| *v = 0.0);
+            for (a, row) in &kib {
+                col[*a] = row[b];
+            }
+            factor.solve_in_place(&mut col);
+            for (wa, v) in w.iter_mut().zip(&col) {
+                wa[b] = *v;
+            }
+        }
+        let nc = constraints.len();
+        let mut s = DMatrix::<f64>::zeros(8 + nc, 8 + nc);
+        for b in 0..8 {
+            for c in 0..8 {
+                let mut v = k.entry(bdof(b), bdof(c));
+                for (a, row) in &kib {
+                    v -= row[b] * w[*a][c];
+                }
+                s[(b, c)] = v;
+            }
+        }
+        for (r, row) in constraints.iter().enumerate() {
+            for b in 0..8 {
+                s[(8 + r, b)] = row[b];
+                s[(b, 8 + r)] = row[b];
+            }
+        }
+        // Equilibrate before inverting (unit diagonal on the border, unit-size constraint rows).
+        let mut d = vec![1.0; 8 + nc];
+        for (b, db) in d.iter_mut().enumerate().take(8) {
+            *db = 1.0 / s[(b, b)].abs().sqrt();
+        }
+        for r in 0..nc {
+            let big = (0..8)
+                .map(|b| (s[(8 + r, b)] * d[b]).abs())
+                .fold(0.0, f64::max);
+            d[8 + r] = 1.0 / big;
+        }
+        let scaled = DMatrix::from_fn(8 + nc, 8 + nc, |i, j| d[i] * s[(i, j)] * d[j]);
+        let inv = scaled.try_inverse().ok_or(FemError::Singular {
+            what: "constraint Schur complement",
+        })?;
+        let s_inv = DMatrix::from_fn(8 + nc, 8 + nc, |i, j| d[i] * inv[(i, j)] * d[j]);
+        if s_inv.iter().any(|v| !v.is_finite()) {
+            return Err(FemError::Singular {
+                what: "constraint Schur complement",
+            });
+        }
+        let z = selected_inverse.then(|| factor.selected_inverse());
+        Ok(Self {
+            m,
+            border_first,
+            n_constraints: nc,
+            factor,
+            kib,
+            w,
+            s_inv,
+            z,
+        })
+    }
+
+    /// Number of dof blocks.
+    pub fn n_blocks(&self) -> usize {
+        self.m
+    }
+
+    fn slot(&self, dof: usize) -> Slot {
+        let blk = dof / 2;
+        let r = (blk + self.m - self.border_first) % self.m;
+        if r < 4 {
+            Slot::Border(2 * r + dof % 2)
+        } else {
+            Slot::Interior(2 * (r - 4) + dof % 2)
+        }
+    }
+
+    /// Solves `M [x; λ] = [b; 0]`: the displacement x (2m) and the multipliers λ of the
+    /// constraints (the constraint force on the structure is `−Cᵀλ`).
+    pub fn solve(&self, b: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        let ni = self.factor.dim();
+        let mut y = vec![0.0; ni];
+        let mut bb = [0.0; 8];
+        for (dof, &v) in b.iter().enumerate() {
+            match self.slot(dof) {
+                Slot::Border(i) => bb[i] = v,
+                Slot::Interior(a) => y[a] = v,
+            }
+        }
+        self.factor.solve_in_place(&mut y);
+        let nc = self.n_constraints;
+        let mut rhs = nalgebra::DVector::<f64>::zeros(8 + nc);
+        for (i, v) in bb.iter().enumerate() {
+            rhs[i] = *v;
+        }
+        for (a, row) in &self.kib {
+            for i in 0..8 {
+                rhs[i] -= row[i] * y[*a];
+            }
+        }
+        let sol = &self.s_inv * rhs;
+        let mut x = vec![0.0; 2 * self.m];
+        for (dof, xv) in x.iter_mut().enumerate() {
+            *xv = match self.slot(dof) {
+                Slot::Border(i) => sol[i],
+                Slot::Interior(a) => y[a] - (0..8).map(|i| self.w[a][i] * sol[i]).sum::<f64>(),
+            };
+        }
+        (x, (0..nc).map(|r| sol[8 + r]).collect())
+    }
+
+    /// The 8 × 8 block of G (the displacement part of M⁻¹) on the dof blocks
+    /// `first .. first + 3`, and the multiplier rows (nc × 8) there, in O(1).
+    ///
+    /// # Panics
+    /// If the system was built without the selected inverse.
+    pub fn window(&self, first: usize) -> (nalgebra::SMatrix<f64, 8, 8>, DMatrix<f64>) {
+        let z = self
+            .z
+            .as_ref()
+            .expect("ConstrainedSystem built without selected inverse");
+        let dofs: [usize; 8] = std::array::from_fn(|i| 2 * ((first + i / 2) % self.m) + i % 2);
+        let slots = dofs.map(|d| self.slot(d));
+        let sbb = |i: usize, j: usize| self.s_inv[(i, j)];
+        // W S_BB rows for the interior dofs of the window, once each.
+        let ws: [[f64; 8]; 8] = std::array::from_fn(|i| match slots[i] {
+            Slot::Interior(a) => {
+                std::array::from_fn(|j| (0..8).map(|k| self.w[a][k] * sbb(k, j)).sum::<f64>())
+            }
+            Slot::Border(_) => [0.0; 8],
+        });
+        let mut g = nalgebra::SMatrix::<f64, 8, 8>::zeros();
+        for i in 0..8 {
+            for j in i..8 {
+                let v = match (slots[i], slots[j]) {
+                    (Slot::Border(p), Slot::Border(q)) => sbb(p, q),
+                    (Slot::Interior(_), Slot::Border(q)) => -ws[i][q],
+                    (Slot::Border(p), Slot::Interior(_)) => -ws[j][p],
+                    (Slot::Interior(a), Slot::Interior(b)) => {
+                        let (lo, hi) = if a <= b { (a, b) } else { (b, a) };
+                        z[lo][hi - lo] + (0..8).map(|q| ws[i][q] * self.w[b][q]).sum::<f64>()
+                    }
+                };
+                g[(i, j)] = v;
+                g[(j, i)] = v;
+            }
+        }
+        let nc = self.n_constraints;
+        let mut lam = DMatrix::<f64>::zeros(nc, 8);
+        for r in 0..nc {
+            for (i, slot) in slots.iter().enumerate() {
+                lam[(r, i)] = match *slot {
+                    Slot::Border(p) => self.s_inv[(8 + r, p)],
+                    Slot::Interior(a) => -(0..8)
+                        .map(|q| self.s_inv[(8 + r, q)] * self.w[a][q])
+                        .sum::<f64>(),
+                };
+            }
+        }
+        (g, lam)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn band_ldlt_solves_and_inverts_a_random_spd_band() {
+        let n = 40;
+        // A = diagonally dominant symmetric band with deterministic pseudo-random entries.
+        let val = |i: usize, j: usize| {
+            let (a, b) = if i >= j { (i, j) } else { (j, i) };
+            if a == b {
+                20.0 + (a % 5) as f64
+            } else {
+                ((a * 31 + b * 17) % 11) as f64 / 11.0 - 0.5
+            }
+        };
+        let f = BandLdlt::factor(n, |i, d| val(i, i - d)).unwrap();
+        let dense = nalgebra::DMatrix::from_fn(n, n, |i, j| {
+            if i.abs_diff(j) <= SCALAR_BANDWIDTH {
+                val(i, j)
+            } else {
+                0.0
+            }
+        });
+        let inv = dense.clone().try_inverse().unwrap();
+        let mut x: Vec<f64> = (0..n).map(|i| (i as f64).sin()).collect();
+        let b = nalgebra::DVector::from_vec(x.clone());
+        f.solve_in_place(&mut x);
+        let want = &inv * b;
+        for i in 0..n {
+            assert!((x[i] - want[i]).abs() < 1e-14);
+        }
+        let z = f.selected_inverse();
+        for i in 0..n {
+            for d in 0..=SCALAR_BANDWIDTH.min(n - 1 - i) {
+                assert!((z[i][d] - inv[(i, i + d)]).abs() < 1e-15, "{i} {d}");
+            }
+        }
+    }
+}

@@ -1,0 +1,626 @@
+//! [`FemEngine`]: the FEM behind the [`LinearEngine`] trait, pair solves with contact knots,
+//! and the O(N) fixed-finger sweep on the uniform mesh.
+
+use grasp_geom::{Contour, Vec2, cross};
+use nalgebra::{Matrix2, SMatrix};
+
+use super::assembly::{PeriodicBandMatrix, assemble_stiffness};
+use super::basis::PeriodicBasis;
+use super::constraint::{BorderRow, ConstrainedSystem};
+use super::element::strains;
+use super::mesh::{ContactKnot, Discretisation, Mesh, RotationRow, ValueRow};
+use crate::{Compliance, ContactModel, FemError, FixedFinger, LinearEngine, Material};
+
+/// Largest |ε| up to which a solution is reported as inside linear theory's range.
+pub const LINEAR_STRAIN_LIMIT: f64 = 1e-2;
+/// Largest |φ| (radians) up to which a solution is reported as inside linear theory's range.
+pub const LINEAR_ROTATION_LIMIT: f64 = 0.1;
+/// Contacts closer than this fraction of the perimeter are coincident.
+pub const MIN_SEPARATION: f64 = 1e-9;
+
+/// The cubic B-spline FEM of one shape, material and contact model on an N-element mesh.
+///
+/// - [`FemEngine::solve`] and [`LinearEngine::compliance`] solve one finger pair on the mesh
+///   refined with contact knots (the contact couples are carried, so both models converge at
+///   fourth order in N);
+/// - [`LinearEngine::fixed_finger`] factorises the uniform mesh once for q and then answers any
+///   p in O(1) (the paper's method made fast; in the `Clamped` model it inherits the uniform
+///   mesh's O(1/N) error at the contacts, see `docs/mechanics.md` §2).
+///
+/// ```
+/// use grasp_fem_linear::fem::FemEngine;
+/// use grasp_fem_linear::{ContactModel, LinearEngine, Material};
+/// use grasp_geom::{Circle, Contour, Vec2};
+/// let r = 4e-3;
+/// let ring = Contour::new(Circle::new(Vec2::zeros(), r)?)?;
+/// let material = Material::new(1e6, 1e-4, 1e-4)?;
+/// let fem = FemEngine::new(ring, material, ContactModel::Clamped, 64)?;
+/// let c = fem.compliance(0.0, std::f64::consts::PI * r)?;
+/// let pi = std::f64::consts::PI;
+/// let (ei, ea) = (material.bending_stiffness(), material.axial_stiffness());
+/// let want = (pi / 4.0 - 2.0 / pi) * r.powi(3) / ei + pi / 4.0 * r / ea;
+/// let u = c.direction();
+/// assert!(((c.matrix * u).dot(&u) / want - 1.0).abs() < 5e-4); // 3e-5 measured
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct FemEngine {
+    user: Contour,
+    material: Material,
+    model: ContactModel,
+    mesh: Mesh,
+    uniform: Discretisation,
+    uniform_k: PeriodicBandMatrix,
+    /// Length unit L of the dimensionless solve (mesh perimeter).
+    length: f64,
+    /// EA L² / EI.
+    axial_ratio: f64,
+}
+
+impl FemEngine {
+    /// The engine with `n_elements` elements.
+    ///
+    /// # Errors
+    /// [`FemError::InvalidMaterial`], [`FemError::TooFewElements`], [`FemError::Geom`].
+    pub fn new(
+        contour: Contour,
+        material: Material,
+        model: ContactModel,
+        n_elements: usize,
+    ) -> Result<Self, FemError> {
+        material.validate()?;
+        let mesh = Mesh::new(&contour, n_elements)?;
+        let length = mesh.contour().perimeter();
+        let axial_ratio =
+            material.axial_stiffness() * length * length / material.bending_stiffness();
+        let uniform = mesh.discretise(mesh.uniform_basis());
+        let uniform_k = assemble_stiffness(&uniform, axial_ratio, length);
+        Ok(Self {
+            user: contour,
+            material,
+            model,
+            mesh,
+            uniform,
+            uniform_k,
+            length,
+            axial_ratio,
+        })
+    }
+
+    /// The mesh.
+    pub fn mesh(&self) -> &Mesh {
+        &self.mesh
+    }
+
+    /// Stiffness of the uniform mesh, dimensionless (lengths over L, stiffness over EI).
+    pub fn uniform_stiffness(&self) -> &PeriodicBandMatrix {
+        &self.uniform_k
+    }
+
+    /// Quadrature of the uniform mesh.
+    pub fn uniform_discretisation(&self) -> &Discretisation {
+        &self.uniform
+    }
+
+    /// Length unit of the dimensionless system (the mesh perimeter).
+    pub fn length_scale(&self) -> f64 {
+        self.length
+    }
+
+    /// Compliance unit L³/EI (m/N) of the dimensionless system.
+    fn compliance_unit(&self) -> f64 {
+        self.length.powi(3) / self.material.bending_stiffness()
+    }
+
+    /// Checks a pair and locates it on the mesh: (u_q, u_p, q, p).
+    fn locate_pair(&self, s_q: f64, s_p: f64) -> Result<(f64, f64, Vec2, Vec2), FemError> {
+        for (name, v) in [("s_q", s_q), ("s_p", s_p)] {
+            if !v.is_finite() {
+                return Err(FemError::NonFinite { name, value: v });
+            }
+        }
+        let l = self.user.perimeter();
+        let gap = (s_p - s_q).rem_euclid(l);
+        if gap.min(l - gap) <= MIN_SEPARATION * l {
+            return Err(FemError::CoincidentContacts { s_q, s_p });
+        }
+        let u_q = self.mesh.param_at_user_arc_length(s_q)?;
+        let u_p = self.mesh.param_at_user_arc_length(s_p)?;
+        Ok((u_q, u_p, self.user.point(s_q), self.user.point(s_p)))
+    }
+
+    /// Constraint rows at q (two value rows, one rotation row) over the border blocks.
+    fn q_rows(&self, disc: &Discretisation, u_q: f64) -> (usize, [BorderRow; 3]) {
+        let v = disc.value_row(u_q);
+        let r = self.scaled_rotation_row(disc, u_q);
+        let mut rows = [[0.0; 8]; 3];
+        for j in 0..4 {
+            rows[0][2 * j] = v.coeffs[j];
+            rows[1][2 * j + 1] = v.coeffs[j];
+            rows[2][2 * j] = r.coeffs[j].x;
+            rows[2][2 * j + 1] = r.coeffs[j].y;
+        }
+        (v.first, rows)
+    }
+
+    /// Rotation row for dimensionless dofs (δ/L against s/L).
+    fn scaled_rotation_row(&self, disc: &Discretisation, u: f64) -> RotationRow {
+        let mut r = disc.rotation_row(&self.mesh, u);
+        for c in &mut r.coeffs {
+            *c *= self.length;
+        }
+        r
+    }
+
+    /// Factorises the mesh refined with contact knots for one pair and returns the unit-load
+    /// responses.
+    fn pair(&self, u_q: f64, u_p: f64) -> Result<PairResponse, FemError> {
+        let p_mult = match self.model {
+            ContactModel::Clamped => 2,
+            ContactModel::Point => 1,
+        };
+        let basis = self.mesh.basis_with_contacts(&[
+            ContactKnot {
+                u: u_q,
+                multiplicity: 2,
+            },
+            ContactKnot {
+                u: u_p,
+                multiplicity: p_mult,
+            },
+        ])?;
+        let disc = self.mesh.discretise(basis);
+        let k = assemble_stiffness(&disc, self.axial_ratio, self.length);
+        let (first, rows) = self.q_rows(&disc, u_q);
+        let system = ConstrainedSystem::new(&k, first, &rows, false)?;
+        let m = disc.n_blocks();
+        let vp = disc.value_row(u_p);
+        let mut cols = Vec::with_capacity(2);
+        for dir in [Vec2::x(), Vec2::y()] {
+            let mut b = vec![0.0; 2 * m];
+            vp.add_load(dir, &mut b);
+            cols.push(system.solve(&b));
+        }
+        let orientation = self.mesh.contour().orientation().sign();
+        let mut couple_p = Vec2::zeros();
+        if self.model == ContactModel::Clamped {
+            let cp = self.scaled_rotation_row(&disc, u_p);
+            let mut b = vec![0.0; 2 * m];
+            cp.add_load(1.0, &mut b);
+            let (x2, l2) = system.solve(&b);
+            let gamma = cp.apply(&x2);
+            if !(gamma.is_finite() && gamma > 0.0) {
+                return Err(FemError::Singular {
+                    what: "tangent constraint at p",
+                });
+            }
+            for (i, (x, l)) in cols.iter_mut().enumerate() {
+                // Generalised force μ c_p holds p's tangent: c_p·(x + μ x2) = 0.
+                let mu = -cp.apply(x) / gamma;
+                x.iter_mut().zip(&x2).for_each(|(a, b)| *a += mu * b);
+                l.iter_mut().zip(&l2).for_each(|(a, b)| *a += mu * b);
+                couple_p[i] = orientation * mu;
+            }
+        }
+        let couple_q = Vec2::new(-orientation * cols[0].1[2], -orientation * cols[1].1[2]);
+        let [(x0, _), (x1, _)] = <[(Vec<f64>, Vec<f64>); 2]>::try_from(cols)
+            .map_err(|_| FemError::Singular { what: "pair solve" })?;
+        Ok(PairResponse {
+            disc,
+            k,
+            columns: [x0, x1],
+            couple_q,
+            couple_p,
+            u_p,
+        })
+    }
+
+    fn compliance_from_pair(
+        &self,
+        s_q: f64,
+        s_p: f64,
+        q: Vec2,
+        p: Vec2,
+        r: &PairResponse,
+    ) -> Compliance {
+        let vp = r.disc.value_row(r.u_p);
+        let c0 = vp.apply(&r.columns[0]);
+        let c1 = vp.apply(&r.columns[1]);
+        // Not symmetrised: symmetry of B is a property to test, not to impose.
+        let b = Matrix2::from_columns(&[c0, c1]) * self.compliance_unit();
+        Compliance {
+            s_q,
+            s_p,
+            q,
+            p,
+            matrix: b,
+            couple_q: r.couple_q * self.length,
+            couple_p: r.couple_p * self.length,
+        }
+    }
+
+    /// Solves one pair squeezed by `force` (N) along u = (q − p)/|q − p|, on the mesh refined
+    /// with contact knots.
+    ///
+    /// # Errors
+    /// [`FemError::InvalidForce`], [`FemError::NonFinite`], [`FemError::CoincidentContacts`],
+    /// [`FemError::Singular`].
+    pub fn solve(&self, s_q: f64, s_p: f64, force: f64) -> Result<FemSolution<'_>, FemError> {
+        if !(force.is_finite() && force > 0.0) {
+            return Err(FemError::InvalidForce { value: force });
+        }
+        let (u_q, u_p, q, p) = self.locate_pair(s_q, s_p)?;
+        let r = self.pair(u_q, u_p)?;
+        let compliance = self.compliance_from_pair(s_q, s_p, q, p, &r);
+        let load = force * compliance.direction();
+        // Dimensionless load F L²/EI; dofs δ/L.
+        let f = load * self.length * self.length / self.material.bending_stiffness();
+        let dofs: Vec<f64> = r.columns[0]
+            .iter()
+            .zip(&r.columns[1])
+            .map(|(a, b)| f.x * a + f.y * b)
+            .collect();
+        let energy = r.k.energy(&dofs) * self.material.bending_stiffness() / self.length;
+        let (mut max_strain, mut max_rotation) = (0.0f64, 0.0f64);
+        let m = r.disc.n_blocks();
+        for qp in r.disc.points() {
+            let local: [f64; 8] =
+                std::array::from_fn(|i| dofs[2 * ((qp.first + i / 2) % m) + i % 2]);
+            let (eps, phi, _) = strains(qp, &local, self.length);
+            max_strain = max_strain.max(eps.abs());
+            max_rotation = max_rotation.max(phi.abs());
+        }
+        Ok(FemSolution {
+            engine: self,
+            compliance,
+            load,
+            disc: r.disc,
+            dofs,
+            energy,
+            couple_q: r.couple_q.dot(&load) * self.length,
+            couple_p: r.couple_p.dot(&load) * self.length,
+            max_strain,
+            max_rotation,
+            u_q,
+            u_p,
+        })
+    }
+
+    /// B at every node p ≠ q for q at node `node_q` of the uniform mesh, in O(N) total after
+    /// one factorisation (the synthesis sweep). Entry k − 1 is p at node `(node_q + k) mod N`.
+    ///
+    /// # Errors
+    /// [`FemError::NonFinite`] carrying `node_q` when it is not below N (the error enum has no
+    /// index variant); [`FemError::Singular`] from the factorisation.
+    ///
+    /// ```
+    /// use grasp_fem_linear::fem::FemEngine;
+    /// use grasp_fem_linear::{ContactModel, LinearEngine, Material};
+    /// use grasp_geom::{Contour, Ellipse, Vec2};
+    /// let shape = Contour::new(Ellipse::new(Vec2::zeros(), 0.012, 0.007)?)?;
+    /// let fem = FemEngine::new(shape, Material::new(1e6, 1e-4, 1e-4)?, ContactModel::Point, 40)?;
+    /// let row = fem.sweep(0)?;
+    /// assert_eq!(row.len(), 39);
+    /// // p at node 20 is the far end of the major axis: a grasp by symmetry.
+    /// assert!(row[19].g2_sine().abs() < 1e-9 && row[19].moves_toward_q());
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn sweep(&self, node_q: usize) -> Result<Vec<Compliance>, FemError> {
+        let n = self.mesh.n_elements();
+        if node_q >= n {
+            return Err(FemError::NonFinite {
+                name: "node_q",
+                value: node_q as f64,
+            });
+        }
+        let h = self.user.perimeter() / n as f64;
+        let finger = self.uniform_finger(node_q as f64 * h)?;
+        (1..n)
+            .map(|k| finger.compliance(((node_q + k) % n) as f64 * h))
+            .collect()
+    }
+
+    /// The fixed finger on the uniform mesh (see [`LinearEngine::fixed_finger`]).
+    ///
+    /// # Errors
+    /// [`FemError::NonFinite`], [`FemError::Singular`].
+    pub fn uniform_finger(&self, s_q: f64) -> Result<UniformFinger<'_>, FemError> {
+        if !s_q.is_finite() {
+            return Err(FemError::NonFinite {
+                name: "s_q",
+                value: s_q,
+            });
+        }
+        let u_q = self.mesh.param_at_user_arc_length(s_q)?;
+        let (first, rows) = self.q_rows(&self.uniform, u_q);
+        let system = ConstrainedSystem::new(&self.uniform_k, first, &rows, true)?;
+        Ok(UniformFinger {
+            engine: self,
+            s_q,
+            q: self.user.point(s_q),
+            system,
+        })
+    }
+
+    /// Compliance of p on the uniform mesh from the near-diagonal window of G at p.
+    pub(crate) fn window_compliance(
+        &self,
+        s_q: f64,
+        s_p: f64,
+        q: Vec2,
+        window: impl FnOnce(usize) -> (SMatrix<f64, 8, 8>, nalgebra::DMatrix<f64>),
+    ) -> Result<Compliance, FemError> {
+        let u_p = self.mesh.param_at_user_arc_length(s_p)?;
+        let p = self.user.point(s_p);
+        let l = self.user.perimeter();
+        let gap = (s_p - s_q).rem_euclid(l);
+        if gap.min(l - gap) <= MIN_SEPARATION * l {
+            return Err(FemError::CoincidentContacts { s_q, s_p });
+        }
+        let vp = self.uniform.value_row(u_p);
+        let cp = self.scaled_rotation_row(&self.uniform, u_p);
+        let (g, lam) = window(vp.first);
+        let (b, cq, cpv) = window_formulas(&g, &lam, &vp, &cp, self.model, self.orientation());
+        Ok(Compliance {
+            s_q,
+            s_p,
+            q,
+            p,
+            matrix: b * self.compliance_unit(),
+            couple_q: cq * self.length,
+            couple_p: cpv * self.length,
+        })
+    }
+
+    fn orientation(&self) -> f64 {
+        self.mesh.contour().orientation().sign()
+    }
+
+    /// q-rows on the uniform mesh (for the dense reference).
+    pub(crate) fn uniform_q_rows(&self, u_q: f64) -> (usize, [BorderRow; 3]) {
+        self.q_rows(&self.uniform, u_q)
+    }
+}
+
+/// Unit-load responses of a pair solve (dimensionless).
+#[derive(Debug)]
+struct PairResponse {
+    disc: Discretisation,
+    k: PeriodicBandMatrix,
+    /// Dofs under a unit force at p along x and along y (with p's tangent held in `Clamped`).
+    columns: [Vec<f64>; 2],
+    couple_q: Vec2,
+    couple_p: Vec2,
+    u_p: f64,
+}
+
+/// B, couple_q and couple_p (dimensionless, per unit force) from the window of G at p and the
+/// multiplier rows there (design.md's Schur complement for p's tangent in `Clamped`).
+pub(crate) fn window_formulas(
+    g: &SMatrix<f64, 8, 8>,
+    lam: &nalgebra::DMatrix<f64>,
+    vp: &ValueRow,
+    cp: &RotationRow,
+    model: ContactModel,
+    orientation: f64,
+) -> (Matrix2<f64>, Vec2, Vec2) {
+    let mut nmat = SMatrix::<f64, 2, 8>::zeros();
+    let mut c = SMatrix::<f64, 1, 8>::zeros();
+    for r in 0..4 {
+        nmat[(0, 2 * r)] = vp.coeffs[r];
+        nmat[(1, 2 * r + 1)] = vp.coeffs[r];
+        c[(0, 2 * r)] = cp.coeffs[r].x;
+        c[(0, 2 * r + 1)] = cp.coeffs[r].y;
+    }
+    let lam_rot = SMatrix::<f64, 1, 8>::from_fn(|_, j| lam[(2, j)]);
+    let b0 = nmat * g * nmat.transpose();
+    let lq = nmat * lam_rot.transpose();
+    match model {
+        ContactModel::Point => (
+            b0,
+            Vec2::new(-orientation * lq[0], -orientation * lq[1]),
+            Vec2::zeros(),
+        ),
+        ContactModel::Clamped => {
+            let gv = nmat * g * c.transpose();
+            let gamma = (c * g * c.transpose())[(0, 0)];
+            let b = b0 - gv * gv.transpose() / gamma;
+            let mu = -gv / gamma;
+            let lc = (c * lam_rot.transpose())[(0, 0)];
+            let cq = -orientation * (lq + mu * lc);
+            (
+                b,
+                Vec2::new(cq[0], cq[1]),
+                Vec2::new(orientation * mu[0], orientation * mu[1]),
+            )
+        }
+    }
+}
+
+impl LinearEngine for FemEngine {
+    fn contour(&self) -> &Contour {
+        &self.user
+    }
+
+    fn material(&self) -> &Material {
+        &self.material
+    }
+
+    fn contact_model(&self) -> ContactModel {
+        self.model
+    }
+
+    fn name(&self) -> &'static str {
+        "fem"
+    }
+
+    /// The bound of the uniform-mesh sweep (the fixed finger), from the convergence study of
+    /// `docs/mechanics.md` §2: O(1/N) in `Clamped`, O(1/N⁴) in `Point`.
+    fn g2_sine_error_bound(&self) -> f64 {
+        let n = self.mesh.n_elements() as f64;
+        match self.model {
+            ContactModel::Clamped => (10.0 / n).min(1.0),
+            ContactModel::Point => (2e5 / n.powi(4)).min(1.0),
+        }
+    }
+
+    fn fixed_finger(&self, s_q: f64) -> Result<Box<dyn FixedFinger + '_>, FemError> {
+        Ok(Box::new(self.uniform_finger(s_q)?))
+    }
+
+    /// One pair on the mesh refined with contact knots (fourth order in both models).
+    fn compliance(&self, s_q: f64, s_p: f64) -> Result<Compliance, FemError> {
+        let (u_q, u_p, q, p) = self.locate_pair(s_q, s_p)?;
+        let r = self.pair(u_q, u_p)?;
+        Ok(self.compliance_from_pair(s_q, s_p, q, p, &r))
+    }
+}
+
+/// The uniform mesh factorised for one still contact q; any p in O(1).
+#[derive(Debug)]
+pub struct UniformFinger<'a> {
+    engine: &'a FemEngine,
+    s_q: f64,
+    q: Vec2,
+    system: ConstrainedSystem,
+}
+
+impl FixedFinger for UniformFinger<'_> {
+    fn s_q(&self) -> f64 {
+        self.s_q
+    }
+
+    fn compliance(&self, s_p: f64) -> Result<Compliance, FemError> {
+        if !s_p.is_finite() {
+            return Err(FemError::NonFinite {
+                name: "s_p",
+                value: s_p,
+            });
+        }
+        self.engine
+            .window_compliance(self.s_q, s_p, self.q, |f| self.system.window(f))
+    }
+}
+
+/// One solved pair: displacement everywhere, p̃, energy, couples, strain and rotation bounds.
+#[derive(Debug)]
+pub struct FemSolution<'a> {
+    engine: &'a FemEngine,
+    compliance: Compliance,
+    load: Vec2,
+    disc: Discretisation,
+    /// Dimensionless dofs δ_j / L.
+    dofs: Vec<f64>,
+    energy: f64,
+    couple_q: f64,
+    couple_p: f64,
+    max_strain: f64,
+    max_rotation: f64,
+    u_q: f64,
+    u_p: f64,
+}
+
+impl FemSolution<'_> {
+    /// The compliance of the pair.
+    pub fn compliance(&self) -> &Compliance {
+        &self.compliance
+    }
+
+    /// The force applied at p (N), along u.
+    pub fn load(&self) -> Vec2 {
+        self.load
+    }
+
+    /// δ at arc length `s` of the user's curve.
+    ///
+    /// # Errors
+    /// [`FemError::NonFinite`] for a bad `s`.
+    pub fn displacement_at(&self, s: f64) -> Result<Vec2, FemError> {
+        let u = self.engine.mesh.param_at_user_arc_length(s)?;
+        Ok(self.disc.displacement(&self.dofs, u) * self.engine.length)
+    }
+
+    /// δ_p.
+    pub fn displacement_p(&self) -> Vec2 {
+        self.disc.displacement(&self.dofs, self.u_p) * self.engine.length
+    }
+
+    /// δ at q (zero to rounding: q is held).
+    pub fn displacement_q(&self) -> Vec2 {
+        self.disc.displacement(&self.dofs, self.u_q) * self.engine.length
+    }
+
+    /// The displaced point p̃ = p + δ_p.
+    pub fn p_displaced(&self) -> Vec2 {
+        self.compliance.p + self.displacement_p()
+    }
+
+    /// The deformed curve σ + δ at `n` points evenly spaced in the user's arc length.
+    pub fn deformed_curve(&self, n: usize) -> Vec<Vec2> {
+        let l = self.engine.user.perimeter();
+        (0..n)
+            .map(|k| {
+                let s = k as f64 * l / n as f64;
+                let u = self.engine.mesh.param_at_user_arc_length(s).unwrap_or(0.0);
+                self.engine.user.point(s)
+                    + self.disc.displacement(&self.dofs, u) * self.engine.length
+            })
+            .collect()
+    }
+
+    /// Tangent rotation φ = n·δ_s at arc length `s` (radians).
+    ///
+    /// # Errors
+    /// [`FemError::NonFinite`] for a bad `s`.
+    pub fn rotation_at(&self, s: f64) -> Result<f64, FemError> {
+        let u = self.engine.mesh.param_at_user_arc_length(s)?;
+        Ok(self
+            .disc
+            .rotation_row(&self.engine.mesh, u)
+            .apply(&self.dofs)
+            * self.engine.length)
+    }
+
+    /// Strain energy U (J).
+    pub fn strain_energy(&self) -> f64 {
+        self.energy
+    }
+
+    /// Reaction couples (M_q, M_p) that the fingers apply (N m, counter-clockwise positive;
+    /// M_p = 0 in the `Point` model).
+    pub fn couples(&self) -> (f64, f64) {
+        (self.couple_q, self.couple_p)
+    }
+
+    /// Largest |ε| over the quadrature points.
+    pub fn max_strain(&self) -> f64 {
+        self.max_strain
+    }
+
+    /// Largest |φ| over the quadrature points (radians).
+    pub fn max_rotation(&self) -> f64 {
+        self.max_rotation
+    }
+
+    /// Whether the solution is inside linear theory's range: strains below
+    /// [`LINEAR_STRAIN_LIMIT`], rotations below [`LINEAR_ROTATION_LIMIT`] and |δ_p| < |pq|.
+    pub fn within_linear_range(&self) -> bool {
+        self.max_strain <= LINEAR_STRAIN_LIMIT
+            && self.max_rotation <= LINEAR_ROTATION_LIMIT
+            && self.displacement_p().norm() < (self.compliance.q - self.compliance.p).norm()
+    }
+
+    /// Whether (G2) holds to within `sine_tolerance`: p̃ on segment pq, i.e. δ_p along u,
+    /// pointing toward q and shorter than |pq|.
+    pub fn satisfies_g2(&self, sine_tolerance: f64) -> bool {
+        let u = self.compliance.direction();
+        let d = self.displacement_p();
+        let len = (self.compliance.q - self.compliance.p).norm();
+        d.dot(&u) > 0.0 && d.norm() < len && (cross(&d, &u) / d.norm()).abs() <= sine_tolerance
+    }
+
+    /// The basis the solution lives in (the mesh refined with the contact knots).
+    pub fn basis(&self) -> &PeriodicBasis {
+        self.disc.basis()
+    }
+}
