@@ -1,1 +1,32 @@
-//! placeholder
+//! Large deformation of a thin closed elastic loop squeezed by two fingers (Section V-D of the
+//! paper), solved by Newton's method.
+//!
+//! Builds on `grasp-geom` (curves, arc length, frames) and `grasp-fem-linear` (material,
+//! contact models, the periodic B-spline basis of the FEM). The strains ε11 and ζ11 of
+//! Section V-D make the strain energy a quartic in the nodal displacements; this crate assembles
+//! its exact gradient and banded Hessian, solves the constrained equilibrium under a dead load
+//! by Newton with an energy-decreasing line search and load stepping (or, for comparison, by the
+//! paper's nonlinear conjugate gradient), and checks whether a finger placement is a grasp at a
+//! given force. It does not do grasp synthesis (`grasp-synth`) and knows nothing of files.
+//!
+//! Everything inside is dimensionless (lengths over the perimeter L, forces over EI/L²), so the
+//! same shape in mm or in m gives the same answer. The mathematics is in `docs/mechanics.md`,
+//! section 4.
+
+mod banded;
+mod cg;
+mod error;
+mod grasp;
+pub mod mesh;
+mod newton;
+mod solution;
+mod squeeze;
+pub mod strain;
+
+pub use cg::CgParams;
+pub use error::NonlinearError;
+pub use grasp::{ForceLimit, GraspCheck, GraspLimit, GraspParams};
+pub use newton::NewtonParams;
+pub use solution::{Method, Solution, SolveInfo};
+pub use squeeze::{NonlinearModel, Squeeze, Support};
+pub use strain::Bending;

@@ -1,0 +1,248 @@
+//! Is a placement G(p, q) a grasp at a given force? (G1), (G2) and the deformed friction cones.
+
+use grasp_geom::{FrictionCone, Vec2, cross};
+
+use crate::error::NonlinearError;
+use crate::newton::NewtonParams;
+use crate::solution::Solution;
+use crate::squeeze::{Squeeze, deformed_jet};
+
+/// Parameters of the grasp check.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GraspParams {
+    /// Friction coefficient μ at both contacts (the paper uses 1).
+    pub friction: f64,
+    /// Largest distance of p̃ from the line pq, relative to |pq|, that still counts as "on the
+    /// segment" for (G2). Default 1e-6 (a root of the (G2) residual is never exact in floating
+    /// point; placements that are grasps by symmetry meet it to rounding).
+    pub g2_tolerance: f64,
+    /// The Newton solver used at each force.
+    pub newton: NewtonParams,
+}
+
+impl Default for GraspParams {
+    fn default() -> Self {
+        Self {
+            friction: 1.0,
+            g2_tolerance: 1e-6,
+            newton: NewtonParams::default(),
+        }
+    }
+}
+
+/// The verdict and margins of one placement at one force. Angles in radians; a margin is
+/// `atan μ` minus the angle between the inward normal and the force line, so it is ≥ 0 inside
+/// the cone.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GraspCheck {
+    /// (G1) margin at p on the undeformed shape.
+    pub g1_margin_p: f64,
+    /// (G1) margin at q on the undeformed shape.
+    pub g1_margin_q: f64,
+    /// Signed distance of p̃ from the line through q along u, over |pq| ((G2) needs ≈ 0).
+    pub g2_offset: f64,
+    /// (p̃ − p)·u / |pq|: where p̃ sits along the segment ((G2) needs it in [0, 1)).
+    pub g2_along: f64,
+    /// Margin of segment p̃q in the friction cone at p̃ of the deformed shape.
+    pub deformed_margin_p: f64,
+    /// Margin of segment qp̃ in the friction cone at q of the deformed shape.
+    pub deformed_margin_q: f64,
+    /// Whether every condition holds.
+    pub is_grasp: bool,
+    /// The deformed equilibrium.
+    pub solution: Solution,
+}
+
+/// What ends a placement's range of grasping forces.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum GraspLimit {
+    /// Still a grasp at the largest force asked for.
+    None,
+    /// (G1) fails on the undeformed shape: not a grasp at any force.
+    ForceClosure,
+    /// p̃ leaves the line pq.
+    OffSegment,
+    /// p̃ reaches q.
+    PastQ,
+    /// Segment p̃q leaves a friction cone of the deformed shape.
+    DeformedCone,
+    /// The equilibrium path reaches a limit point.
+    Stability,
+}
+
+/// The largest force up to which a placement stays a grasp.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ForceLimit {
+    /// The force (N), to the bisection accuracy requested.
+    pub force: f64,
+    /// What fails just above it.
+    pub limited_by: GraspLimit,
+}
+
+/// Margin of `dir` in the friction cone with axis `inward` (grasp_geom's cone; μ is validated
+/// before any solve, and a degenerate normal counts as far outside).
+fn cone_margin(mu: f64, inward: Vec2, dir: Vec2) -> f64 {
+    match FrictionCone::new(Vec2::zeros(), inward, mu) {
+        Ok(cone) => cone.margin(&dir),
+        Err(_) => -std::f64::consts::PI,
+    }
+}
+
+impl Squeeze {
+    /// Solves at `force` (N) and checks the placement.
+    ///
+    /// # Errors
+    /// [`NonlinearError::InvalidParameter`] for a bad friction coefficient or tolerance; the
+    /// solver's errors.
+    pub fn check_grasp(
+        &self,
+        force: f64,
+        params: &GraspParams,
+    ) -> Result<GraspCheck, NonlinearError> {
+        validate(params)?;
+        let sol = self.solve(force, &params.newton)?;
+        Ok(self.grasp_of(sol, params))
+    }
+
+    fn grasp_of(&self, sol: Solution, params: &GraspParams) -> GraspCheck {
+        let mu = params.friction;
+        let o = self.mesh.orientation();
+        let inward = |ru: Vec2| o * Vec2::new(-ru.y, ru.x);
+        let u = self.direction;
+        let rp0 = self.mesh.jet(self.u_p).d1;
+        let rq0 = self.mesh.jet(self.u_q).d1;
+        let g1_margin_p = cone_margin(mu, inward(rp0), u);
+        let g1_margin_q = cone_margin(mu, inward(rq0), -u);
+        let (p_def, rp) = deformed_jet(self, &sol.dofs, self.u_p);
+        let (q_def, rq) = deformed_jet(self, &sol.dofs, self.u_q);
+        let pq = (self.q_hat - self.p_hat).norm();
+        let g2_offset = cross(&(p_def - self.q_hat), &u) / pq;
+        let g2_along = (p_def - self.p_hat).dot(&u) / pq;
+        let seg = q_def - p_def;
+        let deformed_margin_p = cone_margin(mu, inward(rp), seg);
+        let deformed_margin_q = cone_margin(mu, inward(rq), -seg);
+        let is_grasp = g1_margin_p >= 0.0
+            && g1_margin_q >= 0.0
+            && g2_offset.abs() <= params.g2_tolerance
+            && (0.0..1.0).contains(&g2_along)
+            && deformed_margin_p >= 0.0
+            && deformed_margin_q >= 0.0;
+        GraspCheck {
+            g1_margin_p,
+            g1_margin_q,
+            g2_offset,
+            g2_along,
+            deformed_margin_p,
+            deformed_margin_q,
+            is_grasp,
+            solution: sol,
+        }
+    }
+
+    /// The largest force in (0, `f_max`] up to which the placement stays a grasp, by
+    /// continuation in f over `steps` equal increments, then `bisections` halvings of the first
+    /// failing increment.
+    ///
+    /// # Errors
+    /// [`NonlinearError::InvalidForce`] for a bad `f_max`, [`NonlinearError::InvalidParameter`];
+    /// solver failures other than a limit point (which ends the range instead).
+    pub fn max_grasp_force(
+        &self,
+        f_max: f64,
+        steps: usize,
+        bisections: usize,
+        params: &GraspParams,
+    ) -> Result<ForceLimit, NonlinearError> {
+        validate(params)?;
+        if !(f_max.is_finite() && f_max > 0.0) {
+            return Err(NonlinearError::InvalidForce { value: f_max });
+        }
+        if steps == 0 {
+            return Err(NonlinearError::InvalidParameter {
+                name: "steps",
+                value: 0.0,
+            });
+        }
+        let rest = self.rest_solution();
+        let first = self.grasp_of(rest.clone(), params);
+        if first.g1_margin_p < 0.0 || first.g1_margin_q < 0.0 {
+            return Ok(ForceLimit {
+                force: 0.0,
+                limited_by: GraspLimit::ForceClosure,
+            });
+        }
+        let verdict = |c: &GraspCheck| -> GraspLimit {
+            if c.g2_offset.abs() > params.g2_tolerance {
+                GraspLimit::OffSegment
+            } else if !(0.0..1.0).contains(&c.g2_along) {
+                GraspLimit::PastQ
+            } else if c.deformed_margin_p < 0.0 || c.deformed_margin_q < 0.0 {
+                GraspLimit::DeformedCone
+            } else {
+                GraspLimit::None
+            }
+        };
+        let attempt = |from: &Solution, f: f64| -> Result<Option<GraspCheck>, NonlinearError> {
+            match self.solve_from(from, f, &params.newton) {
+                Ok(s) => Ok(Some(self.grasp_of(s, params))),
+                Err(NonlinearError::LimitPoint { .. }) => Ok(None),
+                Err(e) => Err(e),
+            }
+        };
+        let mut good = rest;
+        for k in 1..=steps {
+            let f = f_max * k as f64 / steps as f64;
+            let (fail, check) = match attempt(&good, f)? {
+                Some(c) => (verdict(&c), Some(c)),
+                None => (GraspLimit::Stability, None),
+            };
+            if fail == GraspLimit::None {
+                good = check.map(|c| c.solution).unwrap_or(good);
+                continue;
+            }
+            // Bisect between the last good force and f.
+            let (mut lo, mut hi, mut why) = (good.force, f, fail);
+            for _ in 0..bisections {
+                let mid = 0.5 * (lo + hi);
+                match attempt(&good, mid)? {
+                    Some(c) if verdict(&c) == GraspLimit::None => {
+                        lo = mid;
+                        good = c.solution;
+                    }
+                    Some(c) => {
+                        hi = mid;
+                        why = verdict(&c);
+                    }
+                    None => {
+                        hi = mid;
+                        why = GraspLimit::Stability;
+                    }
+                }
+            }
+            return Ok(ForceLimit {
+                force: lo,
+                limited_by: why,
+            });
+        }
+        Ok(ForceLimit {
+            force: f_max,
+            limited_by: GraspLimit::None,
+        })
+    }
+}
+
+fn validate(params: &GraspParams) -> Result<(), NonlinearError> {
+    if !(params.friction.is_finite() && params.friction >= 0.0) {
+        return Err(NonlinearError::InvalidParameter {
+            name: "friction",
+            value: params.friction,
+        });
+    }
+    if !(params.g2_tolerance.is_finite() && params.g2_tolerance >= 0.0) {
+        return Err(NonlinearError::InvalidParameter {
+            name: "g2_tolerance",
+            value: params.g2_tolerance,
+        });
+    }
+    params.newton.validate()
+}

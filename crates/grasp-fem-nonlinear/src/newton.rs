@@ -1,0 +1,489 @@
+//! Newton's method on the constrained quartic energy, with an energy-decreasing line search and
+//! load stepping from the linear solution.
+
+use crate::error::NonlinearError;
+use crate::solution::{Method, Solution, SolveInfo};
+use crate::squeeze::{Kkt, Squeeze, Support, deformed_jet, dot};
+
+/// Parameters of [`Squeeze::solve`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NewtonParams {
+    /// Relative residual in the energy norm, ‖g + Cᵀλ‖_{H⁻¹} / ‖f F‖_{H⁻¹} (see
+    /// [`SolveInfo::residual_history`]), at which a load step has converged. Default 1e-10.
+    pub tolerance: f64,
+    /// Newton iterations allowed per load step. Default 40.
+    pub max_iterations: usize,
+    /// Newton iterations allowed over the whole solve. Default 400.
+    pub max_total_iterations: usize,
+    /// First load step as a fraction of the target force (1 = try the full force at once, from
+    /// the linear solution). Default 1.
+    pub initial_load_step: f64,
+    /// Smallest load step (fraction of the target) before load stepping gives up. Default 1e-3.
+    pub min_load_step: f64,
+    /// Armijo constant of the line search. Default 1e-4.
+    pub armijo: f64,
+    /// Largest rotation (radians) of any tangent that the tangent predictor may take in one load
+    /// step; it sizes the steps so that Newton starts close to the path. Default 0.25.
+    pub max_rotation_step: f64,
+    /// Check after each load step that the equilibrium is a stable minimum (the reduced tangent
+    /// is positive definite), and report a limit point otherwise. Default true.
+    pub check_stability: bool,
+}
+
+impl Default for NewtonParams {
+    fn default() -> Self {
+        Self {
+            tolerance: 1e-10,
+            max_iterations: 40,
+            max_total_iterations: 400,
+            initial_load_step: 1.0,
+            min_load_step: 1e-3,
+            armijo: 1e-4,
+            max_rotation_step: 0.25,
+            check_stability: true,
+        }
+    }
+}
+
+impl NewtonParams {
+    /// Checks every parameter.
+    ///
+    /// # Errors
+    /// [`NonlinearError::InvalidParameter`] naming the first bad one.
+    pub fn validate(&self) -> Result<(), NonlinearError> {
+        let bad = |name, value: f64| Err(NonlinearError::InvalidParameter { name, value });
+        if !(self.tolerance > 0.0 && self.tolerance < 1.0) {
+            return bad("tolerance", self.tolerance);
+        }
+        if self.max_iterations == 0 {
+            return bad("max_iterations", 0.0);
+        }
+        if !(self.initial_load_step > 0.0 && self.initial_load_step <= 1.0) {
+            return bad("initial_load_step", self.initial_load_step);
+        }
+        if !(self.min_load_step > 0.0 && self.min_load_step <= self.initial_load_step) {
+            return bad("min_load_step", self.min_load_step);
+        }
+        if !(self.armijo > 0.0 && self.armijo < 0.5) {
+            return bad("armijo", self.armijo);
+        }
+        if !(self.max_rotation_step > 0.0 && self.max_rotation_step.is_finite()) {
+            return bad("max_rotation_step", self.max_rotation_step);
+        }
+        Ok(())
+    }
+}
+
+/// Why one load step failed.
+enum StepFailure {
+    NoConvergence,
+    Singular,
+}
+
+/// Running record of a solve.
+struct Record {
+    iterations: usize,
+    iterations_here: usize,
+    force_residuals: Vec<f64>,
+    step_starts: Vec<usize>,
+    load_steps: usize,
+    residuals: Vec<f64>,
+    energies: Vec<f64>,
+}
+
+impl Squeeze {
+    /// Solves for the deformed equilibrium under the squeezing force `force` (N) by Newton's
+    /// method with load stepping, starting from the undeformed shape (the first iterate is the
+    /// linear solution).
+    ///
+    /// # Errors
+    /// [`NonlinearError::InvalidForce`], [`NonlinearError::InvalidParameter`];
+    /// [`NonlinearError::LimitPoint`] when the equilibrium path stops being a stable minimum or
+    /// cannot be continued; [`NonlinearError::NoConvergence`] and
+    /// [`NonlinearError::SingularTangent`] otherwise. Each failure keeps the last iterate.
+    pub fn solve(&self, force: f64, params: &NewtonParams) -> Result<Solution, NonlinearError> {
+        let zero = self.rest_solution();
+        self.solve_from(&zero, force, params)
+    }
+
+    /// The undeformed state (force 0) as a [`Solution`], the start of every load path.
+    pub fn rest_solution(&self) -> Solution {
+        let x = vec![0.0; self.dof_count()];
+        let info = SolveInfo {
+            method: Method::Newton,
+            iterations: 0,
+            load_steps: 0,
+            residual_history: vec![0.0],
+            force_residual_history: vec![0.0],
+            energy_history: vec![0.0],
+            energy_step_starts: vec![0],
+            relative_residual: 0.0,
+            energy: 0.0,
+            converged: true,
+        };
+        self.make_solution(x, 0.0, None, info)
+    }
+
+    /// Continues the load path from a converged `start` (of this squeeze) to `force` (N).
+    ///
+    /// # Errors
+    /// As [`Squeeze::solve`].
+    pub fn solve_from(
+        &self,
+        start: &Solution,
+        force: f64,
+        params: &NewtonParams,
+    ) -> Result<Solution, NonlinearError> {
+        params.validate()?;
+        if !(force.is_finite() && force >= 0.0) {
+            return Err(NonlinearError::InvalidForce { value: force });
+        }
+        if start.dofs.len() != self.dof_count() {
+            return Err(NonlinearError::InvalidParameter {
+                name: "start.dofs.len",
+                value: start.dofs.len() as f64,
+            });
+        }
+        let f0 = start.force / self.force_unit;
+        let f1 = force / self.force_unit;
+        let mut rec = Record {
+            iterations: 0,
+            iterations_here: 0,
+            force_residuals: vec![],
+            step_starts: vec![],
+            load_steps: 0,
+            residuals: vec![],
+            energies: vec![],
+        };
+        let mut x = start.dofs.clone();
+        let mut lam = 0.0f64; // fraction of the way from f0 to f1
+        let mut step = params.initial_load_step;
+        let mut last_multipliers: Option<Vec<f64>> = None;
+        // Tangent dx/df̂ at the last converged state, for the predictor.
+        let mut tangent: Option<Vec<f64>> = None;
+        if f1 == f0 {
+            step = 1.0;
+        }
+        while lam < 1.0 {
+            let f_now = f0 + lam * (f1 - f0);
+            // Predictor: the tangent at the last state (from rest this is the linear solution).
+            let tan = match &tangent {
+                Some(t) => t.clone(),
+                None => match self.factor_kkt(&x, 0.0).and_then(|k| self.load_tangent(&k)) {
+                    Some(t) => t,
+                    None => {
+                        let sol = self.record_solution(x, f_now, None, &rec, false);
+                        return Err(NonlinearError::SingularTangent {
+                            force: f_now * self.force_unit,
+                            last: Box::new(sol),
+                        });
+                    }
+                },
+            };
+            // Size the step so that no tangent is predicted to turn by more than the cap.
+            let rate = self.max_rotation_rate(&tan) * (f1 - f0).abs();
+            if rate > 0.0 {
+                step = step.min((params.max_rotation_step / rate).max(params.min_load_step));
+            }
+            let target = (lam + step).min(1.0);
+            let f_next = f0 + target * (f1 - f0);
+            let df = f_next - f_now;
+            let x_pred: Vec<f64> = x.iter().zip(&tan).map(|(a, t)| a + df * t).collect();
+            let pred_norm = (df * df * dot(&tan, &tan)).sqrt();
+            match self.newton_at(x_pred.clone(), f_next, params, &mut rec) {
+                Ok((x_new, lambda, kkt)) => {
+                    // A corrector much longer than the predictor means the iterates left the
+                    // branch (a snap past a limit point): cut the step instead of accepting.
+                    let jump = x_new
+                        .iter()
+                        .zip(&x_pred)
+                        .map(|(a, b)| (a - b).powi(2))
+                        .sum::<f64>();
+                    let far = jump.sqrt() > pred_norm.max(1e-300);
+                    let stable = !params.check_stability
+                        || kkt.determinant_is_negative() == self.stable_det_negative();
+                    if far || !stable {
+                        if step <= params.min_load_step {
+                            let sol = self.record_solution(x, f_now, last_multipliers, &rec, true);
+                            return Err(NonlinearError::LimitPoint {
+                                force: f_now * self.force_unit,
+                                last: Box::new(sol),
+                            });
+                        }
+                        step = (0.5 * (target - lam)).max(params.min_load_step);
+                        continue;
+                    }
+                    x = x_new;
+                    lam = target;
+                    rec.load_steps += 1;
+                    last_multipliers = Some(lambda);
+                    tangent = if lam < 1.0 {
+                        self.load_tangent(&kkt)
+                    } else {
+                        None
+                    };
+                    step = (2.0 * step).min(params.initial_load_step.max(step));
+                }
+                Err(fail) => {
+                    if rec.iterations >= params.max_total_iterations || step <= params.min_load_step
+                    {
+                        let residual = rec.residuals.last().copied().unwrap_or(f64::NAN);
+                        let sol = self.record_solution(x, f_now, last_multipliers, &rec, false);
+                        return Err(match fail {
+                            // A tangent that turns singular along the path is a limit point.
+                            StepFailure::Singular if lam > 0.0 => NonlinearError::LimitPoint {
+                                force: f_now * self.force_unit,
+                                last: Box::new(sol),
+                            },
+                            StepFailure::Singular => NonlinearError::SingularTangent {
+                                force: f_now * self.force_unit,
+                                last: Box::new(sol),
+                            },
+                            StepFailure::NoConvergence if step <= params.min_load_step => {
+                                NonlinearError::LimitPoint {
+                                    force: f_now * self.force_unit,
+                                    last: Box::new(sol),
+                                }
+                            }
+                            StepFailure::NoConvergence => NonlinearError::NoConvergence {
+                                iterations: rec.iterations,
+                                residual,
+                                last: Box::new(sol),
+                            },
+                        });
+                    }
+                    step = (0.5 * (target - lam)).max(params.min_load_step);
+                }
+            }
+        }
+        Ok(self.record_solution(x, f1, last_multipliers, &rec, true))
+    }
+
+    /// Newton iterations at one dimensionless force from `x`; returns the converged unknowns
+    /// and multipliers.
+    fn newton_at(
+        &self,
+        mut x: Vec<f64>,
+        force_hat: f64,
+        params: &NewtonParams,
+        rec: &mut Record,
+    ) -> Result<(Vec<f64>, Vec<f64>, Kkt), StepFailure> {
+        let load_norm = self.load_norm() * force_hat.abs().max(f64::MIN_POSITIVE);
+        rec.iterations_here = 0;
+        let mut energy = self.energy(&x, force_hat);
+        rec.step_starts.push(rec.energies.len());
+        rec.energies.push(energy * self.energy_unit);
+        let unit_load = self.unit_load();
+        let zeros = vec![0.0; self.rows.len()];
+        for _ in 0..=params.max_iterations {
+            let g = self.gradient(&x, force_hat);
+            let (lambda, r) = self.project(&g);
+            rec.force_residuals.push(dot(&r, &r).sqrt() / load_norm);
+            // The constraints are linear and every step solves C dx = 0, so iterates stay
+            // feasible to rounding. (Correcting the drift C x here would pollute the slope g·dx
+            // with λ·(C x), which near convergence outweighs the true decrease.)
+            let drift = &zeros;
+            let neg_g: Vec<f64> = g.iter().map(|v| -v).collect();
+            // Newton direction; if it is not a descent direction of positive curvature (the
+            // reduced Hessian is indefinite), shift the Hessian (Levenberg) until it is.
+            let mut shift = 0.0;
+            let mut dir = None;
+            let mut res = f64::INFINITY;
+            for attempt in 0..30 {
+                if let Some(kkt) = self.factor_kkt(&x, shift) {
+                    let (dx, _) = kkt.solve(&neg_g, drift);
+                    if attempt == 0 {
+                        // Relative residual in the energy norm: ‖r‖_{H⁻¹} / ‖f̂ F‖_{H⁻¹}.
+                        let (t, _) = kkt.solve(&unit_load, &zeros);
+                        let num = dot(&g, &dx).abs().sqrt();
+                        let den = force_hat.abs() * dot(&unit_load, &t).abs().sqrt();
+                        res = if den > 0.0 { num / den } else { num };
+                        rec.residuals.push(res);
+                        if res <= params.tolerance {
+                            return Ok((x, lambda, kkt));
+                        }
+                        if rec.iterations >= params.max_total_iterations
+                            || rec.iterations_here >= params.max_iterations
+                        {
+                            return Err(StepFailure::NoConvergence);
+                        }
+                    }
+                    let slope = dot(&g, &dx);
+                    if dx.iter().all(|v| v.is_finite()) && slope < 0.0 {
+                        let c = self.energy_increment_along(&x, &dx, force_hat);
+                        // Prefer a direction of positive curvature (a Newton-like step); after
+                        // enough shifting any descent direction will do: the quartic is bounded
+                        // below along every line, so the line search still finds a decrease.
+                        if c[1] > 0.0 || attempt >= 12 {
+                            dir = Some((dx, slope, c));
+                            break;
+                        }
+                    }
+                } else if attempt == 0 {
+                    rec.residuals.push(res);
+                }
+                shift = if shift == 0.0 {
+                    1e-10 * self.row_scale
+                } else {
+                    10.0 * shift
+                };
+            }
+            let Some((dx, slope, c)) = dir else {
+                return Err(StepFailure::Singular);
+            };
+            rec.iterations += 1;
+            rec.iterations_here += 1;
+            let full = c.iter().sum::<f64>();
+            let alpha = if full <= params.armijo * slope && c[1] > 0.0 {
+                1.0
+            } else {
+                // Exact line search on the quartic, bracketing past α = 1 if need be.
+                let mut a_max = 1.0;
+                while poly_slope(&c, a_max) < 0.0 && a_max < 1e12 {
+                    a_max *= 2.0;
+                }
+                first_minimiser(&c, a_max)
+            };
+            let decrease = poly(&c, alpha);
+            if decrease.is_nan() || decrease >= 0.0 {
+                // No decrease is representable along a descent direction: rounding has won.
+                return Err(StepFailure::NoConvergence);
+            }
+            for (xi, di) in x.iter_mut().zip(&dx) {
+                *xi += alpha * di;
+            }
+            energy += decrease;
+            rec.energies.push(energy * self.energy_unit);
+        }
+        Err(StepFailure::NoConvergence)
+    }
+
+    /// The generalised unit load F (W = −f̂ F·x).
+    fn unit_load(&self) -> Vec<f64> {
+        let mut f = vec![0.0; self.dof_count()];
+        for &(i, c) in &self.load {
+            f[i] += c;
+        }
+        f
+    }
+
+    /// Largest |δ_s| (the rotation of a tangent, to first order) of the field `t` over the
+    /// quadrature points.
+    fn max_rotation_rate(&self, t: &[f64]) -> f64 {
+        let m = self.mesh.dim();
+        let mut best = 0.0f64;
+        for qp in self.mesh.points() {
+            let b = &qp.basis;
+            let mut du = grasp_geom::Vec2::zeros();
+            for r in 0..4 {
+                let j = (b.first + r) % m;
+                du += b.ders[1][r] * grasp_geom::Vec2::new(t[2 * j], t[2 * j + 1]);
+            }
+            best = best.max(du.norm() / qp.geometry.speed());
+        }
+        best
+    }
+
+    /// dx/df̂ from a factorised tangent: the solution of the KKT system with the unit load.
+    fn load_tangent(&self, kkt: &Kkt) -> Option<Vec<f64>> {
+        let zeros = vec![0.0; self.rows.len()];
+        let (dx, _) = kkt.solve(&self.unit_load(), &zeros);
+        dx.iter().all(|v| v.is_finite()).then_some(dx)
+    }
+
+    fn record_solution(
+        &self,
+        x: Vec<f64>,
+        force_hat: f64,
+        multipliers: Option<Vec<f64>>,
+        rec: &Record,
+        converged: bool,
+    ) -> Solution {
+        let info = SolveInfo {
+            method: Method::Newton,
+            iterations: rec.iterations,
+            load_steps: rec.load_steps,
+            residual_history: rec.residuals.clone(),
+            force_residual_history: rec.force_residuals.clone(),
+            energy_history: rec.energies.clone(),
+            energy_step_starts: rec.step_starts.clone(),
+            relative_residual: rec.residuals.last().copied().unwrap_or(0.0),
+            energy: self.energy(&x, force_hat) * self.energy_unit,
+            converged,
+        };
+        self.make_solution(x, force_hat * self.force_unit, multipliers, info)
+    }
+
+    /// Packs unknowns and multipliers into a [`Solution`] in the user's units.
+    pub(crate) fn make_solution(
+        &self,
+        x: Vec<f64>,
+        force: f64,
+        multipliers: Option<Vec<f64>>,
+        info: SolveInfo,
+    ) -> Solution {
+        let (p_def, rp) = deformed_jet(self, &x, self.u_p);
+        let (_, rq) = deformed_jet(self, &x, self.u_q);
+        let lambda = multipliers.unwrap_or_else(|| {
+            let g = self.gradient(&x, force / self.force_unit);
+            self.project(&g).0
+        });
+        // The tangent rows measure r' × t = |r'| sin ψ, so the work-conjugate couple of a
+        // multiplier λ is −λ |r'|/v (per unit of the row's δ_u / v normalisation: |r'| = |R_u|/v).
+        let couple = |row: usize, u: f64, ru: grasp_geom::Vec2| {
+            let v = self.mesh.jet(u).d1.norm();
+            -lambda[row] * ru.norm() / v * self.energy_unit
+        };
+        let couple_q = match self.support {
+            Support::MeanRotation => None,
+            _ => Some(couple(2, self.u_q, rq)),
+        };
+        let couple_p = (self.support == Support::Clamped).then(|| couple(3, self.u_p, rp));
+        Solution {
+            force,
+            q: self.to_physical(self.q_hat),
+            p: self.to_physical(self.p_hat),
+            p_tilde: self.to_physical(p_def),
+            direction: self.direction,
+            tangent_q: rq.normalize(),
+            tangent_p: rp.normalize(),
+            couple_q,
+            couple_p,
+            dofs: x,
+            info,
+        }
+    }
+}
+
+/// c1 α + c2 α² + c3 α³ + c4 α⁴.
+pub(crate) fn poly(c: &[f64; 4], a: f64) -> f64 {
+    a * (c[0] + a * (c[1] + a * (c[2] + a * c[3])))
+}
+
+fn poly_slope(c: &[f64; 4], a: f64) -> f64 {
+    c[0] + a * (2.0 * c[1] + a * (3.0 * c[2] + a * 4.0 * c[3]))
+}
+
+/// The first local minimiser in (0, a_max] of the quartic increment (c1 < 0 assumed), or a_max
+/// when the increment decreases all the way.
+pub(crate) fn first_minimiser(c: &[f64; 4], a_max: f64) -> f64 {
+    const SAMPLES: usize = 64;
+    let mut lo = 0.0;
+    for k in 1..=SAMPLES {
+        let a = a_max * k as f64 / SAMPLES as f64;
+        if poly_slope(c, a) >= 0.0 {
+            let mut hi = a;
+            for _ in 0..60 {
+                let mid = 0.5 * (lo + hi);
+                if poly_slope(c, mid) < 0.0 {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            return if lo > 0.0 { lo } else { hi };
+        }
+        lo = a;
+    }
+    a_max
+}

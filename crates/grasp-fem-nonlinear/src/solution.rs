@@ -1,0 +1,73 @@
+//! The result of a nonlinear solve and its convergence record.
+
+use grasp_geom::Vec2;
+
+/// Which iterative method produced a [`Solution`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Method {
+    /// Newton on the exact Hessian with load stepping.
+    Newton,
+    /// The paper's nonlinear conjugate gradient.
+    ConjugateGradient,
+}
+
+/// How a solve went.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SolveInfo {
+    /// The method.
+    pub method: Method,
+    /// Iterations in total (Newton steps or CG steps, over all load steps).
+    pub iterations: usize,
+    /// Load steps taken (1 for CG).
+    pub load_steps: usize,
+    /// Relative residual before each iteration and at the end, in the energy norm: with g the
+    /// gradient of the total potential energy, F the load vector and H the tangent (reduced to
+    /// the constraints), √|gᵀH⁻¹g| / √(Fᵀ H⁻¹ F) — the Newton decrement over the load's. Its
+    /// rounding floor does not grow with N, unlike the force residual below.
+    pub residual_history: Vec<f64>,
+    /// Force residual ‖g + Cᵀλ‖₂ / ‖F‖₂ (least-squares multipliers λ) at the same iterates.
+    /// Its rounding floor grows like N (about 2e-10 at N = 500 on the ring): the membrane strain
+    /// of a stiff loop is a small difference of large displacements.
+    pub force_residual_history: Vec<f64>,
+    /// Total potential energy (J) of each accepted iterate, in order (dimensionless increments
+    /// are exact, see `docs/mechanics.md`).
+    pub energy_history: Vec<f64>,
+    /// Indices into `energy_history` where a load level begins (the load, hence the potential,
+    /// changes there); within a level the energy never increases.
+    pub energy_step_starts: Vec<usize>,
+    /// Final relative residual.
+    pub relative_residual: f64,
+    /// Total potential energy at the end (J).
+    pub energy: f64,
+    /// Whether the final state satisfies the tolerance (false only inside an error).
+    pub converged: bool,
+}
+
+/// A deformed equilibrium of one squeeze at one force, in the user's units.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Solution {
+    /// The squeezing force f (N).
+    pub force: f64,
+    /// q on the mesh curve.
+    pub q: Vec2,
+    /// p on the mesh curve.
+    pub p: Vec2,
+    /// The displaced contact p̃.
+    pub p_tilde: Vec2,
+    /// Unit squeezing direction u = (q − p)/|q − p|.
+    pub direction: Vec2,
+    /// Deformed unit tangent at q.
+    pub tangent_q: Vec2,
+    /// Deformed unit tangent at p̃.
+    pub tangent_p: Vec2,
+    /// The couple (N m, counter-clockwise positive) that the still finger applies to hold q's
+    /// tangent; `None` where no such constraint exists (`MeanRotation`). In the `Point` model it
+    /// is the (G2) residual: it equals −(p̃ − q) × f exactly for the objective energy.
+    pub couple_q: Option<f64>,
+    /// The couple at p (N m) in the `Clamped` model.
+    pub couple_p: Option<f64>,
+    /// Dimensionless displacement unknowns (two per basis function, lengths over L).
+    pub dofs: Vec<f64>,
+    /// Convergence record.
+    pub info: SolveInfo,
+}
