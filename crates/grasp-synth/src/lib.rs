@@ -1,1 +1,28 @@
-//! placeholder
+//! Synthesis of every two-finger squeeze grasp of a deformable planar loop (Section IV of the
+//! paper).
+//!
+//! Builds on `grasp-geom` (arc length, friction cones, the (G1) arcs) and on the linear engines
+//! of `grasp-fem-linear` (the compliance B at p while q is held, whose eigenvectors decide
+//! (G2)). Given a shape, a material, μ, a contact model and a discretisation N, it:
+//! - places the still finger at s_q = i L / N, i = 0..N−1 (in parallel, deterministically),
+//!   finds the (G1) arcs of p, samples the (G2) residual on them and refines every sign change
+//!   in continuous arc length (Section IV-A);
+//! - reports a degenerate graspable region where the residual vanishes identically (a circle in
+//!   the `Clamped` model), decided with the engine's own error bound;
+//! - traces maximal pairs of graspable segments and the function ω on each (Section IV-B).
+//!
+//! It does not solve large deformations (`grasp-fem-nonlinear` verifies a grasp under a given
+//! force), read files or plot. The method is described in `docs/mechanics.md`, section 5.
+
+mod atlas;
+mod error;
+mod params;
+mod root;
+mod sweep;
+mod trace;
+
+pub use atlas::{
+    ArcSpan, ChartPoint, Grasp, GraspAtlas, GraspRegion, RegionRow, SegmentPair, SynthInfo,
+};
+pub use error::SynthError;
+pub use params::{AtlasParams, EngineKind, MIN_FINGERS};

@@ -1,0 +1,414 @@
+//! The result of a synthesis: every grasp, degenerate region and graspable segment of a shape.
+
+use grasp_fem_linear::{ContactModel, LinearEngine, Material};
+use grasp_geom::{Contour, Vec2};
+use rayon::prelude::*;
+
+use grasp_fem_linear::exact::{ExactEngine, ExactGrid};
+use grasp_fem_linear::fem::FemEngine;
+use grasp_fem_linear::{Compliance, FemError, FixedFinger};
+use grasp_geom::G1Solver;
+
+use crate::sweep::{Counters, FingerSweep, GridFrames, Probe, SweepContext, sweep_finger};
+use crate::{AtlasParams, EngineKind, SynthError};
+
+/// An arc of the boundary: arc lengths from `start` (in `[0, L)`) to `start + length`, going
+/// the way s increases (it may pass s = L and continue from 0).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct ArcSpan {
+    /// Arc length where the arc begins.
+    pub start: f64,
+    /// Length of the arc (at most L).
+    pub length: f64,
+}
+
+impl ArcSpan {
+    /// Whether the arc contains arc length `s` on a loop of perimeter `perimeter`.
+    pub fn contains(&self, s: f64, perimeter: f64) -> bool {
+        self.length >= perimeter || (s - self.start).rem_euclid(perimeter) <= self.length
+    }
+}
+
+/// One squeeze grasp G(p, q): (G1) and (G2) hold, p refined in continuous arc length.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Grasp {
+    /// Index i of the still-finger placement s_q = i L / N.
+    pub finger: usize,
+    /// Arc length of the still finger q.
+    pub s_q: f64,
+    /// Arc length of the squeezing finger p (a root of the (G2) residual, to the tolerance).
+    pub s_p: f64,
+    /// q = σ(s_q).
+    pub q: Vec2,
+    /// p = σ(s_p).
+    pub p: Vec2,
+    /// Unit principal direction of the compliance B at p closest to u = (q − p)/|q − p|; at a
+    /// grasp it equals u to the root tolerance.
+    pub direction: Vec2,
+    /// Eigenvalue of B along `direction` (m/N).
+    pub compliance: f64,
+    /// p̃ − p under the atlas force (m).
+    pub displacement: Vec2,
+    /// Friction margin at p (as `grasp_geom` defines it; non-negative where (G1) holds).
+    pub margin_p: f64,
+    /// Friction margin at q.
+    pub margin_q: f64,
+    /// Slope d(g2_sine)/d(s_p / L) of the residual across the root: its conditioning. The
+    /// root's position is uncertain by about the engine's error bound over this slope (times L).
+    pub residual_slope: f64,
+    /// Name of the engine that produced it ("exact", "fem").
+    pub engine: String,
+    /// The contact model.
+    pub model: ContactModel,
+}
+
+impl Grasp {
+    /// p̃ = p + displacement, the displaced squeezing contact; it lies on segment pq.
+    pub fn displaced(&self) -> Vec2 {
+        self.p + self.displacement
+    }
+}
+
+/// One still finger's slice of a degenerate region: every p on `p_arc` forms a grasp with q.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct RegionRow {
+    /// Index i of the still-finger placement.
+    pub finger: usize,
+    /// Arc length of q.
+    pub s_q: f64,
+    /// The p where the residual vanishes identically (bounds to the root tolerance).
+    pub p_arc: ArcSpan,
+}
+
+/// A degenerate graspable region: a connected set of placements where the (G2) residual
+/// vanishes identically (a circle in the `Clamped` model), reported by its bounds.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct GraspRegion {
+    /// Arc of the still fingers involved.
+    pub q_arc: ArcSpan,
+    /// Smallest arc holding every p of the region.
+    pub p_arc: ArcSpan,
+    /// The region's rows, one per still finger, by finger index.
+    pub rows: Vec<RegionRow>,
+}
+
+/// One point of the chart.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct ChartPoint {
+    /// Arc length of q (the function's argument t).
+    pub s_q: f64,
+    /// Arc length of p = ω(t).
+    pub s_p: f64,
+}
+
+/// A maximal pair of graspable segments (Section IV-B): wherever the still finger is placed on
+/// `q_arc`, the squeezing finger at ω(s_q) on `p_arc` forms a grasp.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct SegmentPair {
+    /// The still finger's segment [t_a, t_b] (grid resolution L / N).
+    pub q_arc: ArcSpan,
+    /// The squeezing finger's segment, the hull of ω over `q_arc`.
+    pub p_arc: ArcSpan,
+    /// ω sampled at every placement of `q_arc`, in order of increasing s_q.
+    pub omega: Vec<ChartPoint>,
+    /// Indices into [`GraspAtlas::grasps`], in the same order as `omega`.
+    pub grasps: Vec<usize>,
+    /// Whether the segment is the whole loop (ω defined for every q).
+    pub closed: bool,
+}
+
+/// Counters of a synthesis.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct SynthInfo {
+    /// Still fingers with at least one (G1) arc (only those need mechanics).
+    pub fingers_with_arcs: usize,
+    /// Residual samples on (G1) arcs.
+    pub samples: usize,
+    /// Sign changes (and exact zeros) refined into roots.
+    pub sign_changes: usize,
+    /// Residual evaluations spent by root refinement.
+    pub refinement_evaluations: usize,
+    /// Roots rejected because p would pass q at the atlas force (outside the linear range).
+    pub rejected_displacement: usize,
+    /// Roots bracketed across the end of a (G1) arc that fell outside it.
+    pub rejected_friction: usize,
+}
+
+/// Every squeeze grasp of one shape, material and contact model under linear elasticity.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct GraspAtlas {
+    /// The parameters used.
+    pub params: AtlasParams,
+    /// Name of the engine ("exact", "fem").
+    pub engine: String,
+    /// The contact model.
+    pub model: ContactModel,
+    /// Perimeter L of the shape.
+    pub perimeter: f64,
+    /// The squeezing force (N), `params.load` × EI / L².
+    pub force: f64,
+    /// |g2_sine| at or below this counted as zero: `params.region_factor` × the engine's
+    /// `g2_sine_error_bound()`.
+    pub zero_threshold: f64,
+    /// Every isolated grasp, sorted by still finger, then by s_p.
+    pub grasps: Vec<Grasp>,
+    /// Degenerate regions, in order of their first row.
+    pub regions: Vec<GraspRegion>,
+    /// Maximal graspable segment pairs, in order of their first grasp.
+    pub segments: Vec<SegmentPair>,
+    /// Counters.
+    pub info: SynthInfo,
+}
+
+impl GraspAtlas {
+    /// Every grasp of `contour` made of `material`, in contact model `model`, with the engine
+    /// chosen by `params.engine`.
+    ///
+    /// # Errors
+    /// [`SynthError::InvalidParameter`] for bad parameters, [`SynthError::Fem`] when the engine
+    /// cannot be built or fails, [`SynthError::RootNotConverged`] if a refinement stalls.
+    ///
+    /// ```
+    /// use grasp_fem_linear::{ContactModel, Material};
+    /// use grasp_geom::{Circle, Contour, Vec2};
+    /// use grasp_synth::{AtlasParams, GraspAtlas};
+    /// let ring = Contour::new(Circle::new(Vec2::zeros(), 0.01)?)?;
+    /// let material = Material::new(1e6, 1e-4, 1e-4)?;
+    /// let params = AtlasParams::with_fingers(64);
+    /// // Point contacts on a ring: the only grasps are the antipodal pairs ...
+    /// let atlas = GraspAtlas::compute(&ring, &material, ContactModel::Point, &params)?;
+    /// let l = ring.perimeter();
+    /// assert_eq!(atlas.grasps.len(), 64);
+    /// for g in &atlas.grasps {
+    ///     assert!(((g.s_p - g.s_q).rem_euclid(l) - 0.5 * l).abs() < 1e-9 * l);
+    /// }
+    /// // ... and they form one graspable segment pair covering the whole loop.
+    /// assert!(atlas.segments.len() == 1 && atlas.segments[0].closed);
+    /// // Clamped contacts: every force-closure chord of a ring is a grasp, one region.
+    /// let atlas = GraspAtlas::compute(&ring, &material, ContactModel::Clamped, &params)?;
+    /// assert!(atlas.grasps.is_empty() && atlas.regions.len() == 1);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn compute(
+        contour: &Contour,
+        material: &Material,
+        model: ContactModel,
+        params: &AtlasParams,
+    ) -> Result<Self, SynthError> {
+        params.validate()?;
+        material.validate()?;
+        match params.engine {
+            EngineKind::Exact => {
+                let engine = ExactEngine::new(contour.clone(), *material, model)?;
+                // One table of the grid answers every sample in O(1); continuous p (arc ends,
+                // refinement) goes through the engine's fixed finger.
+                let grid = if params.samples_per_cell == 1 {
+                    Some(engine.grid(params.fingers)?)
+                } else {
+                    None
+                };
+                Self::sweep(&engine, grid.as_ref(), params)
+            }
+            EngineKind::Fem { elements } => {
+                let n = elements.unwrap_or(params.fingers);
+                let engine = FemEngine::new(contour.clone(), *material, model, n)?;
+                Self::sweep(&engine, None, params)
+            }
+        }
+    }
+
+    /// Every grasp found with a given engine (its shape, material and contact model); every
+    /// sample goes through the engine's [`LinearEngine::fixed_finger`]. `params.engine` is
+    /// ignored.
+    ///
+    /// # Errors
+    /// As [`GraspAtlas::compute`].
+    pub fn from_engine(
+        engine: &dyn LinearEngine,
+        params: &AtlasParams,
+    ) -> Result<Self, SynthError> {
+        params.validate()?;
+        Self::sweep(engine, None, params)
+    }
+
+    /// Section IV-A for every still finger in parallel, then Section IV-B.
+    fn sweep(
+        engine: &dyn LinearEngine,
+        grid: Option<&ExactGrid>,
+        params: &AtlasParams,
+    ) -> Result<Self, SynthError> {
+        let contour = engine.contour();
+        let material = engine.material();
+        let l = contour.perimeter();
+        let n = params.fingers;
+        let bound = engine.g2_sine_error_bound();
+        if !(bound.is_finite() && bound >= 0.0) {
+            return Err(SynthError::InvalidParameter {
+                name: "g2_sine_error_bound",
+                value: bound,
+                reason: "the engine must state a finite, non-negative bound",
+            });
+        }
+        let force = params.load * material.bending_stiffness() / (l * l);
+        let ctx = SweepContext {
+            contour,
+            fingers: n,
+            friction: params.friction,
+            force,
+            tolerance: params.root_tolerance * l,
+            max_iterations: params.max_root_iterations,
+            samples_per_cell: params.samples_per_cell,
+            zero_threshold: params.region_factor * bound,
+            min_region_samples: params.min_region_samples,
+            engine: engine.name(),
+            model: engine.contact_model(),
+        };
+        let m = n * params.samples_per_cell;
+        let frames = match grid {
+            Some(grid) => {
+                let o = contour.orientation().sign();
+                GridFrames {
+                    positions: (0..m).map(|k| grid.position(k)).collect(),
+                    normals: (0..m)
+                        .map(|k| {
+                            let t = grid.tangent(k);
+                            o * Vec2::new(-t.y, t.x)
+                        })
+                        .collect(),
+                    cos_alpha: 1.0 / params.friction.hypot(1.0),
+                }
+            }
+            None => GridFrames::from_contour(contour, m, params.friction),
+        };
+        // The certified (G1) arcs are needed only to bound degenerate regions exactly.
+        let g1 = G1Solver::new(contour, params.friction)?;
+        let sweeps: Vec<Result<(bool, FingerSweep), SynthError>> = (0..n)
+            .into_par_iter()
+            .map(|i| {
+                let s_q = i as f64 * l / n as f64;
+                let runs = frames.g1_runs(i * params.samples_per_cell);
+                if runs.is_empty() {
+                    return Ok((false, FingerSweep::default()));
+                }
+                let finger = engine.fixed_finger(s_q)?;
+                let probe: Box<dyn Probe + '_> = match grid {
+                    Some(grid) => {
+                        let row = grid.g2_sine_row(i);
+                        Box::new(GridProbe {
+                            finger,
+                            grid,
+                            i_q: i,
+                            row,
+                        })
+                    }
+                    None => Box::new(finger),
+                };
+                let exact = || g1_arcs(&g1, s_q);
+                Ok((
+                    true,
+                    sweep_finger(&ctx, probe.as_ref(), i, s_q, &runs, &exact)?,
+                ))
+            })
+            .collect();
+        Self::assemble(params, &ctx, l, sweeps)
+    }
+
+    /// Gathers the per-finger sweeps in finger order (the first error wins, whatever the
+    /// scheduling), then traces segments and merges regions.
+    fn assemble(
+        params: &AtlasParams,
+        ctx: &SweepContext<'_>,
+        l: f64,
+        sweeps: Vec<Result<(bool, FingerSweep), SynthError>>,
+    ) -> Result<Self, SynthError> {
+        let mut info = SynthInfo::default();
+        let mut grasps = Vec::new();
+        let mut rows = Vec::new();
+        for sweep in sweeps {
+            let (had_arcs, sweep) = sweep?;
+            info.fingers_with_arcs += usize::from(had_arcs);
+            let Counters {
+                samples,
+                sign_changes,
+                evaluations,
+                rejected_displacement,
+                rejected_friction,
+            } = sweep.counters;
+            info.samples += samples;
+            info.sign_changes += sign_changes;
+            info.refinement_evaluations += evaluations;
+            info.rejected_displacement += rejected_displacement;
+            info.rejected_friction += rejected_friction;
+            grasps.extend(sweep.grasps);
+            rows.extend(sweep.rows);
+        }
+        let window = params.trace_window * l / params.fingers as f64;
+        let segments = crate::trace::trace_segments(&grasps, params.fingers, l, window);
+        let regions = crate::trace::merge_regions(&rows, params.fingers, l);
+        Ok(Self {
+            params: *params,
+            engine: ctx.engine.to_owned(),
+            model: ctx.model,
+            perimeter: l,
+            force: ctx.force,
+            zero_threshold: ctx.zero_threshold,
+            grasps,
+            regions,
+            segments,
+            info,
+        })
+    }
+
+    /// The chart: every (s_q, s_p) of an isolated grasp, grouped by segment.
+    pub fn chart(&self) -> impl Iterator<Item = (usize, ChartPoint)> + '_ {
+        self.segments
+            .iter()
+            .enumerate()
+            .flat_map(|(k, seg)| seg.omega.iter().map(move |c| (k, *c)))
+    }
+}
+
+/// The (G1) arcs of p for q at `s_q`, as spans.
+fn g1_arcs(solver: &G1Solver<'_>, s_q: f64) -> Result<Vec<ArcSpan>, SynthError> {
+    Ok(solver
+        .arcs(s_q)?
+        .into_iter()
+        .filter(|a| a.length > 0.0)
+        .map(|a| ArcSpan {
+            start: a.start,
+            length: a.length,
+        })
+        .collect())
+}
+
+/// The exact engine's fixed finger, with grid samples answered from the table's row of q
+/// (O(N) for the whole row, cheaper per entry than single pairs).
+struct GridProbe<'a> {
+    finger: Box<dyn FixedFinger + 'a>,
+    grid: &'a ExactGrid,
+    i_q: usize,
+    row: Vec<f64>,
+}
+
+impl Probe for GridProbe<'_> {
+    fn compliance(&self, s_p: f64) -> Result<Compliance, FemError> {
+        self.finger.compliance(s_p)
+    }
+
+    fn sample_residual(&self, index: usize, _s_p: f64) -> Result<f64, FemError> {
+        let r = self.row[index];
+        if r == 0.0 {
+            // The row reports a singular pair as 0: ask the pair itself for the typed error.
+            return Ok(self.grid.compliance(self.i_q, index)?.g2_sine());
+        }
+        Ok(r)
+    }
+}

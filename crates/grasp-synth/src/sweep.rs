@@ -1,0 +1,611 @@
+//! Section IV-A: one still finger q, every squeezing finger p on its (G1) arcs.
+//!
+//! Along each arc the (G2) residual (the sine of the angle from u to B u) is sampled at least at
+//! the grid resolution L / N. Runs of samples that vanish to within the engine's error bound
+//! become a degenerate graspable region; every other sign change is refined by Brent's method
+//! in continuous arc length. See `docs/mechanics.md`, section 5.
+
+use grasp_fem_linear::{Compliance, ContactModel, FemError, FixedFinger};
+use grasp_geom::{Contour, Vec2};
+use rayon::prelude::*;
+
+use crate::root::{RootFailure, brent};
+use crate::{ArcSpan, Grasp, RegionRow, SynthError};
+
+/// Everything a single still finger needs to know, shared by all of them.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct SweepContext<'a> {
+    pub contour: &'a Contour,
+    pub fingers: usize,
+    pub friction: f64,
+    /// Squeezing force (N).
+    pub force: f64,
+    /// Root tolerance in arc length (absolute).
+    pub tolerance: f64,
+    pub max_iterations: usize,
+    pub samples_per_cell: usize,
+    /// |g2_sine| at or below this counts as zero.
+    pub zero_threshold: f64,
+    pub min_region_samples: usize,
+    pub engine: &'static str,
+    pub model: ContactModel,
+}
+
+/// Compliance at p for one still finger. The sample index lets an engine answer grid points
+/// from a table.
+pub(crate) trait Probe {
+    /// Compliance at arc length `s_p` (in `[0, L)`).
+    fn compliance(&self, s_p: f64) -> Result<Compliance, FemError>;
+    /// The (G2) residual at sample `index` of the fine grid, whose arc length is `s_p`.
+    fn sample_residual(&self, _index: usize, s_p: f64) -> Result<f64, FemError> {
+        Ok(self.compliance(s_p)?.g2_sine())
+    }
+}
+
+impl Probe for Box<dyn FixedFinger + '_> {
+    fn compliance(&self, s_p: f64) -> Result<Compliance, FemError> {
+        self.as_ref().compliance(s_p)
+    }
+}
+
+/// Counters of one sweep.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub(crate) struct Counters {
+    pub samples: usize,
+    pub sign_changes: usize,
+    pub evaluations: usize,
+    pub rejected_displacement: usize,
+    pub rejected_friction: usize,
+}
+
+/// The grasps and region rows of one still finger.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct FingerSweep {
+    pub grasps: Vec<Grasp>,
+    pub rows: Vec<RegionRow>,
+    pub counters: Counters,
+}
+
+/// Positions and inward normals at the sample grid s_k = k L / M, for the (G1) test.
+#[derive(Debug, Clone)]
+pub(crate) struct GridFrames {
+    pub positions: Vec<Vec2>,
+    pub normals: Vec<Vec2>,
+    /// cos atan μ: a direction d is in a cone of axis n iff d · n ≥ |d| cos α.
+    pub cos_alpha: f64,
+}
+
+impl GridFrames {
+    /// Frames at `m` evenly spaced arc lengths of `contour`, friction coefficient `mu`.
+    pub(crate) fn from_contour(contour: &Contour, m: usize, mu: f64) -> Self {
+        let l = contour.perimeter();
+        let points: Vec<_> = (0..m)
+            .into_par_iter()
+            .map(|k| contour.at(k as f64 * l / m as f64))
+            .collect();
+        Self {
+            positions: points.iter().map(|p| p.position).collect(),
+            normals: points.iter().map(|p| p.normal).collect(),
+            cos_alpha: 1.0 / mu.hypot(1.0),
+        }
+    }
+
+    /// The maximal runs of sample indices where (G1) holds with q = sample `iq`, each widened
+    /// by one sample at both ends (so that a root between the last grid point inside an arc and
+    /// the arc's true end is still bracketed). Indices are unwrapped: a run is `(a, b)` with
+    /// `iq < a ≤ b < iq + M`.
+    pub(crate) fn g1_runs(&self, iq: usize) -> Vec<(usize, usize)> {
+        let m = self.positions.len();
+        let (q, nq) = (self.positions[iq], self.normals[iq]);
+        let holds = |k: usize| {
+            let j = k % m;
+            let d = q - self.positions[j];
+            let len = d.norm();
+            d.dot(&self.normals[j]) >= len * self.cos_alpha && -d.dot(&nq) >= len * self.cos_alpha
+        };
+        let mut runs: Vec<(usize, usize)> = Vec::new();
+        let mut k = iq + 1;
+        while k < iq + m {
+            if !holds(k) {
+                k += 1;
+                continue;
+            }
+            let a = k;
+            while k < iq + m && holds(k) {
+                k += 1;
+            }
+            let (a, b) = ((a - 1).max(iq + 1), k.min(iq + m - 1));
+            match runs.last_mut() {
+                Some(last) if a <= last.1 + 1 => last.1 = b,
+                _ => runs.push((a, b)),
+            }
+        }
+        runs
+    }
+}
+
+/// Runs Section IV-A for still finger `finger` at `s_q` (sample index `iq`) on the given runs
+/// of samples (from [`GridFrames::g1_runs`]). Every root is checked against (G1) exactly;
+/// region rows are clipped to the exact (G1) arcs given by `exact_arcs`.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn sweep_finger(
+    ctx: &SweepContext<'_>,
+    probe: &dyn Probe,
+    finger: usize,
+    s_q: f64,
+    runs: &[(usize, usize)],
+    exact_arcs: &dyn Fn() -> Result<Vec<ArcSpan>, SynthError>,
+) -> Result<FingerSweep, SynthError> {
+    let l = ctx.contour.perimeter();
+    let m = ctx.fingers * ctx.samples_per_cell;
+    let h = l / m as f64;
+    let mut out = FingerSweep::default();
+    let residual = |s: f64, c: &Compliance| -> Result<f64, SynthError> {
+        let r = c.g2_sine();
+        if r.is_finite() {
+            Ok(r)
+        } else {
+            Err(SynthError::NonFiniteResidual { s_q, s_p: s })
+        }
+    };
+    let eval = |x: f64| -> Result<f64, SynthError> {
+        let c = probe.compliance(ctx.contour.wrap(x))?;
+        residual(x, &c)
+    };
+    for &(a, b) in runs {
+        let s: Vec<f64> = (a..=b).map(|k| k as f64 * h).collect();
+        let mut r = Vec::with_capacity(s.len());
+        for (k, &x) in (a..=b).zip(&s) {
+            let v = probe.sample_residual(k % m, ctx.contour.wrap(x))?;
+            if !v.is_finite() {
+                return Err(SynthError::NonFiniteResidual { s_q, s_p: x });
+            }
+            r.push(v);
+        }
+        out.counters.samples += s.len();
+        let in_region = regions_on_run(ctx, probe, finger, s_q, &s, &r, exact_arcs, &mut out)?;
+        for k in 0..s.len() {
+            if in_region[k] {
+                continue;
+            }
+            if r[k] == 0.0 {
+                out.counters.sign_changes += 1;
+                push_grasp(ctx, probe, finger, s_q, s[k], slope(&s, &r, k, l), &mut out)?;
+                continue;
+            }
+            if k + 1 == s.len() || in_region[k + 1] || r[k + 1] == 0.0 {
+                continue;
+            }
+            if r[k].signum() != r[k + 1].signum() {
+                out.counters.sign_changes += 1;
+                let root = brent(
+                    eval,
+                    (s[k], r[k]),
+                    (s[k + 1], r[k + 1]),
+                    ctx.tolerance,
+                    ctx.max_iterations,
+                )
+                .map_err(|e| match e {
+                    RootFailure::Function(e) => e,
+                    RootFailure::NotConverged {
+                        lower,
+                        upper,
+                        iterations,
+                        residual,
+                    } => SynthError::RootNotConverged {
+                        s_q,
+                        lower,
+                        upper,
+                        iterations,
+                        residual,
+                    },
+                })?;
+                out.counters.evaluations += root.iterations;
+                let slope = l * (r[k + 1] - r[k]) / (s[k + 1] - s[k]);
+                push_grasp(ctx, probe, finger, s_q, root.x, slope, &mut out)?;
+            }
+        }
+    }
+    out.grasps.sort_by(|a, b| a.s_p.total_cmp(&b.s_p));
+    Ok(out)
+}
+
+/// Dimensionless slope d(g2_sine)/d(s/L) at sample k from its neighbours.
+fn slope(s: &[f64], r: &[f64], k: usize, l: f64) -> f64 {
+    let (i, j) = (k.saturating_sub(1), (k + 1).min(s.len() - 1));
+    if i == j {
+        0.0
+    } else {
+        l * (r[j] - r[i]) / (s[j] - s[i])
+    }
+}
+
+/// Finds the runs of vanishing residual that form degenerate regions, records their rows
+/// (clipped to the exact (G1) arcs) and returns which samples they cover.
+#[allow(clippy::too_many_arguments)]
+fn regions_on_run(
+    ctx: &SweepContext<'_>,
+    probe: &dyn Probe,
+    finger: usize,
+    s_q: f64,
+    s: &[f64],
+    r: &[f64],
+    exact_arcs: &dyn Fn() -> Result<Vec<ArcSpan>, SynthError>,
+    out: &mut FingerSweep,
+) -> Result<Vec<bool>, SynthError> {
+    let l = ctx.contour.perimeter();
+    let small: Vec<bool> = r.iter().map(|x| x.abs() <= ctx.zero_threshold).collect();
+    let mut in_region = vec![false; s.len()];
+    let mut arcs: Option<Vec<ArcSpan>> = None;
+    let mut k = 0;
+    while k < s.len() {
+        if !small[k] {
+            k += 1;
+            continue;
+        }
+        let first = k;
+        while k < s.len() && small[k] {
+            k += 1;
+        }
+        let last = k - 1;
+        let count = k - first;
+        let whole = first == 0 && last == s.len() - 1;
+        if count < ctx.min_region_samples && !(whole && count >= 2) {
+            continue;
+        }
+        // A simple root also leaves a run of small samples around it (of width 2T/slope), but
+        // the residual trends through zero across it by about 2T; an identically vanishing
+        // residual does not trend. The least-squares trend over the run tells them apart.
+        if trend(&s[first..=last], &r[first..=last]) > 0.5 * ctx.zero_threshold {
+            continue;
+        }
+        in_region[first..=last].iter_mut().for_each(|f| *f = true);
+        let is_small = |x: f64| -> Result<bool, SynthError> {
+            let c = probe.compliance(ctx.contour.wrap(x))?;
+            Ok(c.g2_sine().abs() <= ctx.zero_threshold)
+        };
+        let lo = if first == 0 {
+            s[0]
+        } else {
+            boundary(is_small, s[first - 1], s[first], ctx)?
+        };
+        let hi = if last == s.len() - 1 {
+            s[last]
+        } else {
+            boundary(is_small, s[last + 1], s[last], ctx)?
+        };
+        if arcs.is_none() {
+            arcs = Some(exact_arcs()?);
+        }
+        for arc in arcs.iter().flatten() {
+            let base = (lo / l).floor() * l;
+            for shift in [-l, 0.0, l] {
+                let a = arc.start + base + shift;
+                let (x, y) = (lo.max(a), hi.min(a + arc.length));
+                if y > x {
+                    out.rows.push(RegionRow {
+                        finger,
+                        s_q,
+                        p_arc: ArcSpan {
+                            start: ctx.contour.wrap(x),
+                            length: y - x,
+                        },
+                    });
+                }
+            }
+        }
+    }
+    Ok(in_region)
+}
+
+/// Change of the least-squares line through (s, r) across the samples' span.
+fn trend(s: &[f64], r: &[f64]) -> f64 {
+    let n = s.len() as f64;
+    let (ms, mr) = (s.iter().sum::<f64>() / n, r.iter().sum::<f64>() / n);
+    let (mut sxy, mut sxx) = (0.0, 0.0);
+    for (x, y) in s.iter().zip(r) {
+        sxy += (x - ms) * (y - mr);
+        sxx += (x - ms) * (x - ms);
+    }
+    if sxx > 0.0 {
+        (sxy / sxx).abs() * (s[s.len() - 1] - s[0])
+    } else {
+        0.0
+    }
+}
+
+/// Bisection for the edge of a region between `outside` (residual above the threshold) and
+/// `inside`, to the root tolerance; returns the last point known to be inside.
+fn boundary(
+    is_small: impl Fn(f64) -> Result<bool, SynthError>,
+    mut outside: f64,
+    mut inside: f64,
+    ctx: &SweepContext<'_>,
+) -> Result<f64, SynthError> {
+    for _ in 0..ctx.max_iterations {
+        if (inside - outside).abs() <= ctx.tolerance {
+            break;
+        }
+        let mid = 0.5 * (inside + outside);
+        if is_small(mid)? {
+            inside = mid;
+        } else {
+            outside = mid;
+        }
+    }
+    Ok(inside)
+}
+
+/// Builds the grasp at a root, unless p would pass q (outside the linear range).
+fn push_grasp(
+    ctx: &SweepContext<'_>,
+    probe: &dyn Probe,
+    finger: usize,
+    s_q: f64,
+    s_p: f64,
+    residual_slope: f64,
+    out: &mut FingerSweep,
+) -> Result<(), SynthError> {
+    let s_p = ctx.contour.wrap(s_p);
+    let closure = grasp_geom::force_closure(ctx.contour, s_p, s_q, ctx.friction)?;
+    if !closure.holds {
+        out.counters.rejected_friction += 1;
+        return Ok(());
+    }
+    let c = probe.compliance(s_p)?;
+    let u = c.direction();
+    let displacement = c.displacement(ctx.force);
+    if displacement.norm() >= (c.q - c.p).norm() || displacement.dot(&u) <= 0.0 {
+        out.counters.rejected_displacement += 1;
+        return Ok(());
+    }
+    let (direction, compliance) = principal_direction(&c, &u);
+    out.grasps.push(Grasp {
+        finger,
+        s_q,
+        s_p,
+        q: c.q,
+        p: c.p,
+        direction,
+        compliance,
+        displacement,
+        margin_p: closure.margin_p,
+        margin_q: closure.margin_q,
+        residual_slope,
+        engine: ctx.engine.to_owned(),
+        model: ctx.model,
+    });
+    Ok(())
+}
+
+/// The unit eigenvector of the symmetric B closest to `u` (oriented along it) and its
+/// eigenvalue.
+pub(crate) fn principal_direction(c: &Compliance, u: &Vec2) -> (Vec2, f64) {
+    let m = &c.matrix;
+    let (a, b, d) = (m[(0, 0)], 0.5 * (m[(0, 1)] + m[(1, 0)]), m[(1, 1)]);
+    let theta = 0.5 * (2.0 * b).atan2(a - d);
+    let e1 = Vec2::new(theta.cos(), theta.sin());
+    let e2 = Vec2::new(-e1.y, e1.x);
+    let e = if e1.dot(u).abs() >= e2.dot(u).abs() {
+        e1
+    } else {
+        e2
+    };
+    let e = if e.dot(u) < 0.0 { -e } else { e };
+    let lambda = e.dot(&(m * e));
+    (e, lambda)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use grasp_geom::Circle;
+    use nalgebra::Matrix2;
+    use std::f64::consts::PI;
+
+    /// A probe on a circle whose B has principal axes turned from u by a chosen angle g(s_p):
+    /// u is an eigenvector exactly where g vanishes (|g| < π/4), so the roots are known.
+    struct TurnedProbe<'a> {
+        contour: &'a Contour,
+        s_q: f64,
+        turn: &'a dyn Fn(f64) -> f64,
+        /// Eigenvalues; equal ones make the residual vanish identically.
+        lambda: (f64, f64),
+    }
+
+    impl Probe for TurnedProbe<'_> {
+        fn compliance(&self, s_p: f64) -> Result<Compliance, FemError> {
+            let q = self.contour.point(self.s_q);
+            let p = self.contour.point(s_p);
+            let u = (q - p).normalize();
+            let psi = u.y.atan2(u.x) + (self.turn)(s_p);
+            let (s, c) = psi.sin_cos();
+            let r = Matrix2::new(c, -s, s, c);
+            let matrix = r * Matrix2::new(self.lambda.0, 0.0, 0.0, self.lambda.1) * r.transpose();
+            Ok(Compliance {
+                s_q: self.s_q,
+                s_p,
+                q,
+                p,
+                matrix,
+                couple_q: Vec2::zeros(),
+                couple_p: Vec2::zeros(),
+            })
+        }
+    }
+
+    fn context(contour: &Contour, fingers: usize) -> SweepContext<'_> {
+        SweepContext {
+            contour,
+            fingers,
+            friction: 1.0,
+            force: 1e-3,
+            tolerance: 1e-9 * contour.perimeter(),
+            max_iterations: 100,
+            samples_per_cell: 1,
+            zero_threshold: 8e-13,
+            min_region_samples: 4,
+            engine: "mock",
+            model: ContactModel::Point,
+        }
+    }
+
+    /// The sweep of still finger `finger` on an `n`-point grid with μ = 1.
+    fn run(
+        c: &Contour,
+        n: usize,
+        probe: &dyn Probe,
+        finger: usize,
+    ) -> Result<FingerSweep, SynthError> {
+        let frames = GridFrames::from_contour(c, n, 1.0);
+        let s_q = finger as f64 * c.perimeter() / n as f64;
+        let exact = || -> Result<Vec<ArcSpan>, SynthError> {
+            Ok(grasp_geom::g1_arcs(c, s_q, 1.0)?
+                .into_iter()
+                .map(|a| ArcSpan {
+                    start: a.start,
+                    length: a.length,
+                })
+                .collect())
+        };
+        sweep_finger(
+            &context(c, n),
+            probe,
+            finger,
+            s_q,
+            &frames.g1_runs(finger),
+            &exact,
+        )
+    }
+
+    fn unit_circle() -> Contour {
+        Contour::new(Circle::new(Vec2::zeros(), 1.0).unwrap()).unwrap()
+    }
+
+    #[test]
+    fn simple_roots_are_refined_to_the_tolerance() {
+        let c = unit_circle();
+        let l = c.perimeter();
+        // Roots of g at s0 + m L / 10: five of them fall on the arc [L/4, 3L/4].
+        let s0 = 0.0123 * l;
+        let turn = move |s: f64| 0.3 * (2.0 * PI * 5.0 * (s - s0) / l).sin();
+        let probe = TurnedProbe {
+            contour: &c,
+            s_q: 0.0,
+            turn: &turn,
+            lambda: (2.0, 1.0),
+        };
+        let arc = ArcSpan {
+            start: 0.25 * l,
+            length: 0.5 * l,
+        };
+        let out = run(&c, 200, &probe, 0).unwrap();
+        let expected: Vec<f64> = (0..10)
+            .map(|m| s0 + m as f64 * l / 10.0)
+            .filter(|s| arc.contains(*s, l))
+            .collect();
+        assert_eq!(out.grasps.len(), expected.len(), "{:?}", out.grasps);
+        for (g, e) in out.grasps.iter().zip(&expected) {
+            assert!((g.s_p - e).abs() <= 1e-9 * l, "{} vs {e}", g.s_p);
+            // The principal direction is u at a root.
+            let u = (g.q - g.p).normalize();
+            assert!((g.direction - u).norm() < 1e-8);
+            // Slope of sin(2g)(λ1−λ2)/|Bu|-like residual is non-zero at a simple root.
+            assert!(g.residual_slope.abs() > 1.0);
+        }
+        assert!(out.rows.is_empty());
+    }
+
+    #[test]
+    fn isotropic_compliance_is_one_region_with_the_arc_bounds() {
+        let c = unit_circle();
+        let l = c.perimeter();
+        let turn = |s: f64| 0.2 * s;
+        let s_q = 3.0 * l / 100.0;
+        let probe = TurnedProbe {
+            contour: &c,
+            s_q,
+            turn: &turn,
+            lambda: (1.5, 1.5),
+        };
+        let out = run(&c, 100, &probe, 3).unwrap();
+        assert!(out.grasps.is_empty(), "{:?}", out.grasps);
+        assert_eq!(out.rows.len(), 1);
+        // The row is the exact (G1) arc: within π/2 of the antipode for μ = 1.
+        let row = out.rows[0];
+        assert!(
+            (row.p_arc.start - (s_q + 0.25 * l)).abs() < 1e-12 * l,
+            "{row:?}"
+        );
+        assert!((row.p_arc.length - 0.5 * l).abs() < 1e-12 * l, "{row:?}");
+    }
+
+    #[test]
+    fn flat_zero_inside_an_arc_gives_region_bounds_not_roots() {
+        let c = unit_circle();
+        let l = c.perimeter();
+        // g = k·sign(x)·max(|x| − w, 0), x = s − centre: zero on [centre − w, centre + w] and
+        // of one sign on each side, so the only "root" is the flat part.
+        let (centre, w, k) = (0.5 * l, 0.05 * l, 0.5);
+        let turn = move |s: f64| {
+            let x = s - centre;
+            k * x.signum() * (x.abs() - w).max(0.0)
+        };
+        let probe = TurnedProbe {
+            contour: &c,
+            s_q: 0.0,
+            turn: &turn,
+            lambda: (2.0, 1.0),
+        };
+        let ctx = context(&c, 300);
+        let out = run(&c, 300, &probe, 0).unwrap();
+        assert!(out.grasps.is_empty(), "{:?}", out.grasps);
+        assert_eq!(out.rows.len(), 1);
+        let row = out.rows[0];
+        // The edge is where |residual| reaches the threshold: with a residual slope of about
+        // about k/2 = 0.25 per unit s, that is within threshold/0.25 of the kink.
+        let slack = ctx.zero_threshold / 0.2 + ctx.tolerance;
+        assert!((row.p_arc.start - (centre - w)).abs() <= slack, "{row:?}");
+        assert!(
+            (row.p_arc.start + row.p_arc.length - (centre + w)).abs() <= slack,
+            "{row:?}"
+        );
+    }
+
+    #[test]
+    fn g1_runs_of_a_circle_are_the_antipodal_quarter_arcs_widened_by_one() {
+        let c = unit_circle();
+        let frames = GridFrames::from_contour(&c, 100, 1.0);
+        for iq in [0, 37, 99] {
+            let runs = frames.g1_runs(iq);
+            assert_eq!(runs.len(), 1, "{runs:?}");
+            let (a, b) = runs[0];
+            // (G1) holds exactly for central angles in [π/2, 3π/2], i.e. k − iq in [25, 75];
+            // the ends are on the cone edges, so rounding decides them.
+            assert!(
+                (23..=25).contains(&(a - iq)) && (75..=77).contains(&(b - iq)),
+                "{runs:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn principal_direction_of_a_known_matrix() {
+        let (s, c) = 0.4f64.sin_cos();
+        let r = Matrix2::new(c, -s, s, c);
+        let m = r * Matrix2::new(3.0, 0.0, 0.0, 1.0) * r.transpose();
+        let comp = Compliance {
+            s_q: 0.0,
+            s_p: 0.0,
+            q: Vec2::zeros(),
+            p: Vec2::zeros(),
+            matrix: m,
+            couple_q: Vec2::zeros(),
+            couple_p: Vec2::zeros(),
+        };
+        let (e, lam) = principal_direction(&comp, &Vec2::new(-s, c));
+        assert!((e - Vec2::new(-s, c)).norm() < 1e-14 && (lam - 1.0).abs() < 1e-14);
+        let (e, lam) = principal_direction(&comp, &Vec2::new(-c, -s));
+        assert!((e - Vec2::new(-c, -s)).norm() < 1e-14 && (lam - 3.0).abs() < 1e-14);
+    }
+}
