@@ -1,1 +1,468 @@
-fn main() {}
+//! The `grasp` command: shapes in, atlases, deformations and pictures out.
+//!
+//! Exit status: 0 on success, 2 for bad input (files, keys, values, arguments), 3 for a
+//! numerical failure. Every error is one line on stderr; outputs are written atomically.
+
+use std::io::{IsTerminal as _, Write as _};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Duration;
+
+use clap::{Parser, Subcommand, ValueEnum};
+use grasp::commands::deform::{DeformRequest, Engine, Model};
+use grasp::commands::synth::SynthRequest;
+use grasp::commands::{self, deform, synth};
+use grasp::error::{EXIT_BAD_INPUT, EXIT_NUMERICAL, Error};
+use grasp::fem_linear::ContactModel;
+use grasp::format::Shape;
+use grasp::output::Outputs;
+use grasp::plot::Figure;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+const EXAMPLES: &str = "\
+Examples:
+  grasp shape bean.json --svg bean.svg
+  grasp synth bean.json --nodes 500 --json -o atlas.json --svg chart.svg
+  grasp deform bean.json --q 3.2 --p 15.0 --force 0.3 --svg squeeze.svg
+  grasp deform bean.json --q 3.2 --p 15.0 --force 0.6 --model nonlinear --nodes 400 --json
+
+Arc lengths (--q, --p) and every printed length are in the shape file's units; forces in N.
+Exit status: 0 success, 2 bad input, 3 numerical failure.";
+
+/// Two-finger squeeze grasps of deformable planar loops.
+#[derive(Debug, Parser)]
+#[command(name = "grasp", version, about, after_help = EXAMPLES)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+/// Contact model (see docs/formats.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum ContactArg {
+    /// The paper's: q fixed, tangents at q and p held.
+    Clamped,
+    /// Point contact: q fixed and its tangent held, tangent at p free.
+    Point,
+}
+
+/// Linear engine.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum EngineArg {
+    /// Exact curved-beam solution (no mesh).
+    Exact,
+    /// Cubic B-spline finite elements.
+    Fem,
+}
+
+/// Elasticity model of `deform`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum ModelArg {
+    /// Small deformation (force-independent grasp test).
+    Linear,
+    /// Large deformation, solved by Newton with load stepping.
+    Nonlinear,
+}
+
+/// Pictures to write.
+#[derive(Debug, Clone, clap::Args)]
+struct PictureArgs {
+    /// Write an SVG picture here.
+    #[arg(long, value_name = "FILE")]
+    svg: Option<PathBuf>,
+    /// Write the same picture as PNG here.
+    #[arg(long, value_name = "FILE")]
+    png: Option<PathBuf>,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Perimeter, curvature extremes and inflections of a shape, and its picture.
+    #[command(after_help = "Example:\n  grasp shape bean.json --json --svg bean.svg")]
+    Shape {
+        /// The shape file (JSON, see docs/formats.md).
+        shape: PathBuf,
+        /// Print one JSON document on stdout instead of text.
+        #[arg(long)]
+        json: bool,
+        #[command(flatten)]
+        picture: PictureArgs,
+    },
+    /// Deformed shape under one squeeze, and whether the placement is a grasp.
+    #[command(
+        after_help = "Examples:\n  grasp deform bean.json --q 3.2 --p 15 --force 0.3 --svg squeeze.svg\n  \
+        grasp deform bean.json --q 3.2 --p 15 --force 0.6 --model nonlinear --nodes 400 --json"
+    )]
+    Deform {
+        /// The shape file.
+        shape: PathBuf,
+        /// Arc length of the still finger q (file units).
+        #[arg(long = "q", value_name = "S_Q", allow_negative_numbers = true)]
+        s_q: f64,
+        /// Arc length of the squeezing finger p (file units).
+        #[arg(long = "p", value_name = "S_P", allow_negative_numbers = true)]
+        s_p: f64,
+        /// Squeezing force in newtons.
+        #[arg(long, value_name = "F", allow_negative_numbers = true)]
+        force: f64,
+        /// Elasticity model.
+        #[arg(long, value_enum, default_value_t = ModelArg::Linear)]
+        model: ModelArg,
+        /// Contact model.
+        #[arg(long, value_enum, default_value_t = ContactArg::Clamped)]
+        contact: ContactArg,
+        /// Linear engine (the nonlinear model always uses finite elements).
+        #[arg(long, value_enum, default_value_t = EngineArg::Exact)]
+        engine: EngineArg,
+        /// Number of finite elements (FEM and nonlinear model; default 256).
+        #[arg(long, value_name = "N")]
+        nodes: Option<usize>,
+        /// (G2) tolerance: sine of the angle of p -> p~ off the line pq (linear), or distance of
+        /// p~ from that line over |pq| (nonlinear).
+        #[arg(long, value_name = "TOL", default_value_t = deform::DEFAULT_G2_TOLERANCE, allow_negative_numbers = true)]
+        g2_tolerance: f64,
+        /// Newton iterations allowed over the whole nonlinear solve.
+        #[arg(long, value_name = "N", default_value_t = deform::DEFAULT_MAX_ITERATIONS)]
+        max_iterations: usize,
+        /// Print one JSON document on stdout instead of text.
+        #[arg(long)]
+        json: bool,
+        /// Also write the JSON document to this file.
+        #[arg(short = 'o', long = "output", value_name = "FILE")]
+        output: Option<PathBuf>,
+        #[command(flatten)]
+        picture: PictureArgs,
+    },
+    /// The grasp atlas: every grasp for the fixed finger at s_q = i L / N, i = 0..N-1.
+    #[command(
+        after_help = "Example:\n  grasp synth bean.json --nodes 500 --json -o atlas.json --svg chart.svg"
+    )]
+    Synth {
+        /// The shape file.
+        shape: PathBuf,
+        /// Number of positions of the fixed finger (and FEM elements with --engine fem).
+        #[arg(long, value_name = "N")]
+        nodes: usize,
+        /// Contact model.
+        #[arg(long, value_enum, default_value_t = ContactArg::Clamped)]
+        contact: ContactArg,
+        /// Linear engine.
+        #[arg(long, value_enum, default_value_t = EngineArg::Exact)]
+        engine: EngineArg,
+        /// Print one JSON document on stdout instead of text.
+        #[arg(long)]
+        json: bool,
+        /// Also write the atlas JSON to this file.
+        #[arg(short = 'o', long = "output", value_name = "FILE")]
+        output: Option<PathBuf>,
+        #[command(flatten)]
+        picture: PictureArgs,
+    },
+}
+
+fn main() -> ExitCode {
+    // A bug must still end in one line and a status, never a backtrace.
+    std::panic::set_hook(Box::new(|info| {
+        let msg = info
+            .payload()
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| info.payload().downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "unknown".into());
+        let first = msg.lines().next().unwrap_or("");
+        eprintln!("grasp: internal error: {first}");
+    }));
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            use clap::error::ErrorKind;
+            if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) {
+                let _ = e.print();
+                return ExitCode::SUCCESS;
+            }
+            // clap's first paragraph, on one line (the usage that follows is in --help).
+            let rendered = e.render().to_string();
+            let paragraph: Vec<&str> = rendered
+                .lines()
+                .skip_while(|l| l.trim().is_empty())
+                .take_while(|l| !l.trim().is_empty())
+                .map(str::trim)
+                .collect();
+            let line = paragraph.join(" ");
+            let line = line.trim_start_matches("error: ");
+            eprintln!(
+                "grasp: {} (see grasp --help)",
+                if line.is_empty() {
+                    "bad arguments"
+                } else {
+                    line
+                }
+            );
+            return ExitCode::from(EXIT_BAD_INPUT as u8);
+        }
+    };
+    match std::panic::catch_unwind(|| run(cli)) {
+        Ok(Ok(())) => ExitCode::SUCCESS,
+        Ok(Err(e)) => {
+            eprintln!("grasp: {e}");
+            ExitCode::from(e.exit_code() as u8)
+        }
+        Err(_) => ExitCode::from(EXIT_NUMERICAL as u8),
+    }
+}
+
+/// Prints to stdout; a closed pipe is not an error worth a message.
+fn print(text: &str) {
+    let mut out = std::io::stdout().lock();
+    let _ = out.write_all(text.as_bytes());
+    let _ = out.flush();
+}
+
+/// serde_json writes a non-finite number as `null`; only these keys may legitimately be null.
+const OPTIONAL_KEYS: [&str; 3] = ["nodes", "q", "p"];
+
+/// The JSON path of the first null that stands for a non-finite number, if any.
+fn non_finite_at(v: &serde_json::Value, key: &str, path: &mut String) -> bool {
+    match v {
+        serde_json::Value::Null => !OPTIONAL_KEYS.contains(&key),
+        serde_json::Value::Array(items) => items.iter().enumerate().any(|(i, x)| {
+            let len = path.len();
+            path.push_str(&format!("[{i}]"));
+            let bad = non_finite_at(x, key, path);
+            if !bad {
+                path.truncate(len);
+            }
+            bad
+        }),
+        serde_json::Value::Object(map) => map.iter().any(|(k, x)| {
+            let len = path.len();
+            path.push_str(&format!(".{k}"));
+            let bad = non_finite_at(x, k, path);
+            if !bad {
+                path.truncate(len);
+            }
+            bad
+        }),
+        _ => false,
+    }
+}
+
+fn json_text<T: serde::Serialize>(value: &T) -> Result<String, Error> {
+    let tree = serde_json::to_value(value)
+        .map_err(|e| Error::Numerical(format!("cannot serialise the report: {e}")))?;
+    let mut at = String::new();
+    if non_finite_at(&tree, "", &mut at) {
+        return Err(Error::Numerical(format!(
+            "the result has a non-finite value at {at}"
+        )));
+    }
+    let mut s = serde_json::to_string_pretty(&tree)
+        .map_err(|e| Error::Numerical(format!("cannot serialise the report: {e}")))?;
+    s.push('\n');
+    Ok(s)
+}
+
+fn queue_pictures(
+    out: &mut Outputs,
+    picture: &PictureArgs,
+    fig: impl FnOnce() -> Figure,
+) -> Result<(), Error> {
+    if picture.svg.is_none() && picture.png.is_none() {
+        return Ok(());
+    }
+    let fig = fig();
+    if let Some(p) = &picture.svg {
+        out.add(p, fig.to_svg().into_bytes());
+    }
+    if let Some(p) = &picture.png {
+        out.add(p, fig.to_png()?);
+    }
+    Ok(())
+}
+
+/// Refuses to write an output over the input file.
+fn check_outputs(input: &Path, outputs: &[&Option<PathBuf>]) -> Result<(), Error> {
+    let input_c = std::fs::canonicalize(input).ok();
+    for p in outputs.iter().filter_map(|p| p.as_ref()) {
+        if p == input || (input_c.is_some() && std::fs::canonicalize(p).ok() == input_c) {
+            return Err(Error::Write {
+                path: p.clone(),
+                message: "refusing to overwrite the input shape file".into(),
+            });
+        }
+    }
+    Ok(())
+}
+
+fn run(cli: Cli) -> Result<(), Error> {
+    match cli.command {
+        Command::Shape {
+            shape,
+            json,
+            picture,
+        } => {
+            check_outputs(&shape, &[&picture.svg, &picture.png])?;
+            let shape = Shape::load(&shape)?;
+            let report = commands::shape_report(&shape);
+            let mut out = Outputs::default();
+            queue_pictures(&mut out, &picture, || {
+                grasp::plot::shape_figure(&commands::shape_scene(&shape, &report))
+            })?;
+            let text = if json {
+                json_text(&report)?
+            } else {
+                commands::shape_text(&report)
+            };
+            out.write_all()?;
+            print(&text);
+            Ok(())
+        }
+        Command::Deform {
+            shape,
+            s_q,
+            s_p,
+            force,
+            model,
+            contact,
+            engine,
+            nodes,
+            g2_tolerance,
+            max_iterations,
+            json,
+            output,
+            picture,
+        } => {
+            check_outputs(&shape, &[&picture.svg, &picture.png, &output])?;
+            let shape = Shape::load(&shape)?;
+            let req = DeformRequest {
+                s_q,
+                s_p,
+                force,
+                model: match model {
+                    ModelArg::Linear => Model::Linear,
+                    ModelArg::Nonlinear => Model::Nonlinear,
+                },
+                engine: engine_of(engine),
+                contact: contact_of(contact),
+                nodes,
+                g2_tolerance,
+                max_iterations,
+            };
+            let outcome = {
+                let _progress = Progress::start("solving the squeeze");
+                deform::deform(&shape, &req)
+            };
+            let report = match outcome {
+                Ok(r) => r,
+                Err(deform::Failure { error, partial }) => {
+                    // With --json the last iterate is still printed (not converged); no file
+                    // is written.
+                    if let (true, Some(partial)) = (json, partial) {
+                        print(&json_text(&*partial)?);
+                    }
+                    return Err(error);
+                }
+            };
+            let mut out = Outputs::default();
+            let doc = json_text(&report)?;
+            if let Some(p) = &output {
+                out.add(p, doc.clone().into_bytes());
+            }
+            queue_pictures(&mut out, &picture, || {
+                grasp::plot::deform_figure(&deform::deform_scene(&shape, &report))
+            })?;
+            out.write_all()?;
+            print(&if json {
+                doc
+            } else {
+                deform::deform_text(&report)
+            });
+            Ok(())
+        }
+        Command::Synth {
+            shape,
+            nodes,
+            contact,
+            engine,
+            json,
+            output,
+            picture,
+        } => {
+            check_outputs(&shape, &[&picture.svg, &picture.png, &output])?;
+            let shape = Shape::load(&shape)?;
+            let req = SynthRequest {
+                nodes,
+                contact: contact_of(contact),
+                engine: engine_of(engine),
+            };
+            let (_, report) = {
+                let _progress = Progress::start("computing the grasp atlas");
+                synth::atlas(&shape, &req)?
+            };
+            let mut out = Outputs::default();
+            let doc = json_text(&report)?;
+            if let Some(p) = &output {
+                out.add(p, doc.clone().into_bytes());
+            }
+            queue_pictures(&mut out, &picture, || {
+                grasp::plot::atlas_figure(&synth::atlas_scene(&shape, &report))
+            })?;
+            out.write_all()?;
+            print(&if json {
+                doc
+            } else {
+                synth::atlas_text(&report)
+            });
+            Ok(())
+        }
+    }
+}
+
+fn engine_of(e: EngineArg) -> Engine {
+    match e {
+        EngineArg::Exact => Engine::Exact,
+        EngineArg::Fem => Engine::Fem,
+    }
+}
+
+fn contact_of(c: ContactArg) -> ContactModel {
+    match c {
+        ContactArg::Clamped => ContactModel::Clamped,
+        ContactArg::Point => ContactModel::Point,
+    }
+}
+
+/// A spinner on stderr, shown only when stderr is a terminal and the work takes over a second.
+struct Progress {
+    bar: Option<ProgressBar>,
+}
+
+impl Progress {
+    fn start(message: &'static str) -> Self {
+        if !std::io::stderr().is_terminal() {
+            return Self { bar: None };
+        }
+        let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::hidden());
+        if let Ok(style) = ProgressStyle::with_template("{spinner} {msg} ({elapsed})") {
+            bar.set_style(style);
+        }
+        bar.set_message(message);
+        let shown = bar.clone();
+        std::thread::spawn(move || {
+            std::thread::sleep(Duration::from_secs(1));
+            if !shown.is_finished() {
+                shown.set_draw_target(ProgressDrawTarget::stderr());
+                shown.enable_steady_tick(Duration::from_millis(120));
+            }
+        });
+        Self { bar: Some(bar) }
+    }
+}
+
+impl Drop for Progress {
+    fn drop(&mut self) {
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
+    }
+}

@@ -1,0 +1,665 @@
+//! `grasp deform`: one squeeze, solved by a linear engine or the nonlinear model.
+
+use grasp_fem_linear::exact::ExactEngine;
+use grasp_fem_linear::fem::{FemEngine, LINEAR_ROTATION_LIMIT, LINEAR_STRAIN_LIMIT};
+use grasp_fem_linear::{ContactModel, FemError};
+use grasp_fem_nonlinear::{
+    GraspParams, NewtonParams, NonlinearError, NonlinearModel, Solution, Support,
+};
+use grasp_geom::{FrictionCone, Vec2, cross, force_closure};
+use serde::Serialize;
+
+use super::{OUTLINE_POINTS, fem_error};
+use crate::error::Error;
+use crate::format::Shape;
+use crate::plot::{self, ContactMark};
+
+/// Elasticity model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Model {
+    /// Linear (small deformation).
+    Linear,
+    /// Nonlinear (large deformation).
+    Nonlinear,
+}
+
+/// Linear engine.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Engine {
+    /// The exact curved-beam engine.
+    Exact,
+    /// Finite elements.
+    Fem,
+}
+
+impl Engine {
+    /// Lower-case name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Engine::Exact => "exact",
+            Engine::Fem => "fem",
+        }
+    }
+}
+
+/// Elements used by the FEM and the nonlinear model when `--nodes` is not given.
+pub const DEFAULT_NODES: usize = 256;
+/// Most elements accepted (memory and time grow linearly; beyond this nothing is gained).
+pub const MAX_NODES: usize = 100_000;
+/// Default (G2) tolerance: largest sine of the angle between p̃ − p and u (linear) or distance
+/// of p̃ from the line pq over |pq| (nonlinear) that still counts as on the segment.
+pub const DEFAULT_G2_TOLERANCE: f64 = 1e-6;
+
+/// Default cap on Newton iterations over a whole nonlinear solve.
+pub const DEFAULT_MAX_ITERATIONS: usize = 400;
+
+/// What to solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DeformRequest {
+    /// Arc length of q, file units (any real; wrapped into [0, L)).
+    pub s_q: f64,
+    /// Arc length of p, file units.
+    pub s_p: f64,
+    /// Squeezing force (N).
+    pub force: f64,
+    /// Elasticity model.
+    pub model: Model,
+    /// Linear engine (ignored by the nonlinear model, which is a FEM).
+    pub engine: Engine,
+    /// Contact model.
+    pub contact: ContactModel,
+    /// Elements (FEM and nonlinear), default [`DEFAULT_NODES`].
+    pub nodes: Option<usize>,
+    /// (G2) tolerance.
+    pub g2_tolerance: f64,
+    /// Newton iterations allowed over the whole nonlinear solve.
+    pub max_iterations: usize,
+}
+
+/// (G1) on the undeformed shape.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct G1Report {
+    /// Whether pq lies in both friction cones.
+    pub holds: bool,
+    /// Angular margin (rad) at p; ≥ 0 inside the cone.
+    pub margin_p: f64,
+    /// Angular margin (rad) at q.
+    pub margin_q: f64,
+}
+
+/// (G2): p̃ on segment pq.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct G2Report {
+    /// Whether it holds to the tolerance.
+    pub holds: bool,
+    /// Sine of the angle from u = (q − p)/|q − p| to p̃ − p.
+    pub sine: f64,
+    /// Signed distance of p̃ from the line pq, over |pq|.
+    pub offset: f64,
+    /// (p̃ − p)·u / |pq|: 0 at p, 1 at q; (G2) needs it in [0, 1).
+    pub along: f64,
+    /// The tolerance used (on `sine` for the linear model, on `offset` for the nonlinear).
+    pub tolerance: f64,
+}
+
+/// The reaction couples of the fingers (N·unit, counter-clockwise positive).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Couples {
+    /// At q.
+    pub q: Option<f64>,
+    /// At p (zero or absent in the point-contact model).
+    pub p: Option<f64>,
+}
+
+/// Convergence of the nonlinear solver.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SolverReport {
+    /// Whether the residual reached the tolerance.
+    pub converged: bool,
+    /// Newton iterations over all load steps.
+    pub iterations: usize,
+    /// Load steps.
+    pub load_steps: usize,
+    /// Final relative residual.
+    pub residual: f64,
+}
+
+/// Friction-cone margins at the contacts of the deformed shape (nonlinear model).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct DeformedCones {
+    /// Margin (rad) of p̃q in the cone at p̃.
+    pub margin_p: f64,
+    /// Margin (rad) of qp̃ in the cone at q.
+    pub margin_q: f64,
+}
+
+/// Output of `grasp deform`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DeformReport {
+    /// Shape name.
+    pub name: String,
+    /// Units of every length here.
+    pub units: &'static str,
+    /// Perimeter.
+    pub perimeter: f64,
+    /// `linear` or `nonlinear`.
+    pub model: &'static str,
+    /// `exact` or `fem` (the nonlinear model is always `fem`).
+    pub engine: &'static str,
+    /// `clamped` or `point`.
+    pub contact: &'static str,
+    /// Elements of the mesh (absent for the exact engine).
+    pub nodes: Option<usize>,
+    /// Force (N).
+    pub force: f64,
+    /// Arc length of q (wrapped into [0, L)).
+    pub s_q: f64,
+    /// Arc length of p.
+    pub s_p: f64,
+    /// q.
+    pub q: [f64; 2],
+    /// p.
+    pub p: [f64; 2],
+    /// p̃, where p moves to.
+    pub p_displaced: [f64; 2],
+    /// p̃ − p.
+    pub displacement: [f64; 2],
+    /// Reaction couples.
+    pub couples: Couples,
+    /// (G1) and (G2) both hold (and, nonlinear, the deformed cones still close).
+    pub is_grasp: bool,
+    /// (G1).
+    pub g1: G1Report,
+    /// (G2).
+    pub g2: G2Report,
+    /// Largest fibre strain (dimensionless).
+    pub max_strain: f64,
+    /// Linear model: whether strains, rotations and |δ_p| are small enough for linear theory.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub within_linear_range: Option<bool>,
+    /// Nonlinear model: the friction cones of the deformed shape.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub deformed_cones: Option<DeformedCones>,
+    /// Nonlinear model: the solver's record.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub solver: Option<SolverReport>,
+    /// The deformed curve at points evenly spaced in undeformed arc length from s = 0.
+    pub curve: Vec<[f64; 2]>,
+}
+
+fn check_request(shape: &Shape, req: &DeformRequest) -> Result<(f64, f64), Error> {
+    for (name, v) in [("--q", req.s_q), ("--p", req.s_p)] {
+        if !v.is_finite() {
+            return Err(Error::argument(
+                name,
+                format!("arc length must be finite, got {v}"),
+            ));
+        }
+    }
+    if !(req.force.is_finite() && req.force > 0.0) {
+        return Err(Error::argument(
+            "--force",
+            format!("must be finite and positive, got {}", req.force),
+        ));
+    }
+    if !(req.g2_tolerance.is_finite() && req.g2_tolerance > 0.0 && req.g2_tolerance < 1.0) {
+        return Err(Error::argument(
+            "--g2-tolerance",
+            format!("must be in (0, 1), got {}", req.g2_tolerance),
+        ));
+    }
+    if req.max_iterations == 0 {
+        return Err(Error::argument("--max-iterations", "must be at least 1"));
+    }
+    if let Some(n) = req.nodes
+        && n > MAX_NODES
+    {
+        return Err(Error::argument(
+            "--nodes",
+            format!("{n} is more than the {MAX_NODES} supported"),
+        ));
+    }
+    let c = &shape.contour;
+    Ok((
+        c.wrap(shape.units.to_si(req.s_q)),
+        c.wrap(shape.units.to_si(req.s_p)),
+    ))
+}
+
+/// Maps an engine error of `deform` to the CLI error (contacts and mesh size are arguments).
+fn deform_fem_error(e: FemError) -> Error {
+    match e {
+        FemError::CoincidentContacts { .. } => Error::argument(
+            "--q/--p",
+            "the two contacts coincide (or are too close to tell apart)",
+        ),
+        FemError::TooFewElements { got, min } => Error::argument(
+            "--nodes",
+            format!("{got} elements requested, at least {min} are needed"),
+        ),
+        other => fem_error(other),
+    }
+}
+
+fn nonlinear_error(e: NonlinearError) -> Error {
+    match e {
+        NonlinearError::Fem(f) => deform_fem_error(f),
+        NonlinearError::TooFewElements { got, min } => Error::argument(
+            "--nodes",
+            format!("{got} elements requested, at least {min} are needed"),
+        ),
+        NonlinearError::CoincidentContacts { .. } => Error::argument(
+            "--q/--p",
+            "the contacts are closer than two elements of the mesh: move them apart or raise --nodes",
+        ),
+        NonlinearError::InvalidForce { value } => Error::argument(
+            "--force",
+            format!("must be finite and positive, got {value}"),
+        ),
+        NonlinearError::NonFinite { name, value } => {
+            Error::argument("--q/--p", format!("{name} is not finite: {value}"))
+        }
+        NonlinearError::LimitPoint { force, .. } => Error::Numerical(format!(
+            "the nonlinear solver cannot follow this force: the equilibrium path reaches a limit \
+             point near {force:.6e} N (the loop snaps through or buckles)"
+        )),
+        NonlinearError::NoConvergence {
+            iterations,
+            residual,
+            ..
+        } => Error::Numerical(format!(
+            "the nonlinear solver did not converge after {iterations} iterations (relative \
+             residual {residual:.3e}); try a smaller force or more --nodes"
+        )),
+        NonlinearError::SingularTangent { force, .. } => Error::Numerical(format!(
+            "the nonlinear tangent matrix became singular at force {force:.6e} N"
+        )),
+        other => Error::Numerical(other.to_string()),
+    }
+}
+
+fn g1_of(shape: &Shape, s_q: f64, s_p: f64) -> Result<G1Report, Error> {
+    let fc = force_closure(&shape.contour, s_p, s_q, shape.friction)
+        .map_err(|e| Error::Numerical(e.to_string()))?;
+    Ok(G1Report {
+        holds: fc.holds,
+        margin_p: fc.margin_p,
+        margin_q: fc.margin_q,
+    })
+}
+
+/// (G2) numbers from p, q and p̃ (SI).
+fn g2_numbers(p: Vec2, q: Vec2, p_tilde: Vec2) -> (f64, f64, f64) {
+    let pq = (q - p).norm();
+    let u = (q - p) / pq;
+    let d = p_tilde - p;
+    let sine = if d.norm() > 0.0 {
+        cross(&u, &d) / d.norm()
+    } else {
+        0.0
+    };
+    let offset = cross(&u, &(p_tilde - q)) / pq;
+    let along = d.dot(&u) / pq;
+    (sine, offset, along)
+}
+
+/// A failed `deform`: the error, and the report of the solver's last iterate when there is one
+/// (nonlinear model; its `solver.converged` is false and `is_grasp` false).
+#[derive(Debug)]
+pub struct Failure {
+    /// What went wrong.
+    pub error: Error,
+    /// The last iterate, reported.
+    pub partial: Option<Box<DeformReport>>,
+}
+
+impl From<Error> for Failure {
+    fn from(error: Error) -> Self {
+        Self {
+            error,
+            partial: None,
+        }
+    }
+}
+
+/// Solves the squeeze and builds its report.
+///
+/// # Errors
+/// [`Error::Argument`] for bad arc lengths, force or mesh size; [`Error::Numerical`] when a
+/// solver fails (the nonlinear solver cannot follow the force, a singular system), with the
+/// report of the last iterate when the solver kept one.
+pub fn deform(shape: &Shape, req: &DeformRequest) -> Result<DeformReport, Failure> {
+    let (s_q, s_p) = check_request(shape, req)?;
+    let u = shape.units;
+    let g1 = g1_of(shape, s_q, s_p)?;
+    let contour = &shape.contour;
+    let l = contour.perimeter();
+    let sample_s = |k: usize| k as f64 * l / OUTLINE_POINTS as f64;
+    let base = DeformReport {
+        name: shape.name.clone(),
+        units: u.symbol(),
+        perimeter: u.from_si(l),
+        model: match req.model {
+            Model::Linear => "linear",
+            Model::Nonlinear => "nonlinear",
+        },
+        engine: match req.model {
+            Model::Linear => req.engine.name(),
+            Model::Nonlinear => "fem",
+        },
+        contact: req.contact.name(),
+        nodes: None,
+        force: req.force,
+        s_q: u.from_si(s_q),
+        s_p: u.from_si(s_p),
+        q: [0.0; 2],
+        p: [0.0; 2],
+        p_displaced: [0.0; 2],
+        displacement: [0.0; 2],
+        couples: Couples { q: None, p: None },
+        is_grasp: false,
+        g1,
+        g2: G2Report {
+            holds: false,
+            sine: 0.0,
+            offset: 0.0,
+            along: 0.0,
+            tolerance: req.g2_tolerance,
+        },
+        max_strain: 0.0,
+        within_linear_range: None,
+        deformed_cones: None,
+        solver: None,
+        curve: Vec::new(),
+    };
+    let couple_out = |c: f64| c / u.metres();
+    let finish_linear = |mut r: DeformReport,
+                         p: Vec2,
+                         q: Vec2,
+                         d: Vec2,
+                         couples: (f64, f64),
+                         max_strain: f64,
+                         max_rotation: f64,
+                         curve: Vec<Vec2>| {
+        let p_tilde = p + d;
+        let (sine, offset, along) = g2_numbers(p, q, p_tilde);
+        let holds = sine.abs() <= req.g2_tolerance && along > 0.0 && along < 1.0;
+        r.q = u.point_from_si(q);
+        r.p = u.point_from_si(p);
+        r.p_displaced = u.point_from_si(p_tilde);
+        r.displacement = u.point_from_si(d);
+        r.couples = Couples {
+            q: Some(couple_out(couples.0)),
+            p: Some(couple_out(couples.1)),
+        };
+        r.g2 = G2Report {
+            holds,
+            sine,
+            offset,
+            along,
+            tolerance: req.g2_tolerance,
+        };
+        r.is_grasp = r.g1.holds && holds;
+        r.max_strain = max_strain;
+        r.within_linear_range = Some(
+            max_strain <= LINEAR_STRAIN_LIMIT
+                && max_rotation <= LINEAR_ROTATION_LIMIT
+                && d.norm() < (q - p).norm(),
+        );
+        r.curve = curve.into_iter().map(|c| u.point_from_si(c)).collect();
+        r
+    };
+    match (req.model, req.engine) {
+        (Model::Linear, Engine::Exact) => {
+            let engine = ExactEngine::new(contour.clone(), shape.material, req.contact)
+                .map_err(deform_fem_error)?;
+            let sol = engine
+                .solve(s_q, s_p, req.force)
+                .map_err(deform_fem_error)?;
+            let mut curve = Vec::with_capacity(OUTLINE_POINTS);
+            for k in 0..OUTLINE_POINTS {
+                let s = sample_s(k);
+                curve.push(contour.point(s) + sol.displacement_at(s).map_err(deform_fem_error)?);
+            }
+            let c = sol.compliance();
+            Ok(finish_linear(
+                base,
+                c.p,
+                c.q,
+                sol.displacement_p(),
+                sol.couples(),
+                sol.max_strain(),
+                sol.max_rotation(),
+                curve,
+            ))
+        }
+        (Model::Linear, Engine::Fem) => {
+            let n = req.nodes.unwrap_or(DEFAULT_NODES);
+            let engine = FemEngine::new(contour.clone(), shape.material, req.contact, n)
+                .map_err(deform_fem_error)?;
+            let sol = engine
+                .solve(s_q, s_p, req.force)
+                .map_err(deform_fem_error)?;
+            let c = sol.compliance();
+            let r = DeformReport {
+                nodes: Some(n),
+                ..base
+            };
+            Ok(finish_linear(
+                r,
+                c.p,
+                c.q,
+                sol.displacement_p(),
+                sol.couples(),
+                sol.max_strain(),
+                sol.max_rotation(),
+                sol.deformed_curve(OUTLINE_POINTS),
+            ))
+        }
+        (Model::Nonlinear, _) => {
+            let n = req.nodes.unwrap_or(DEFAULT_NODES);
+            let model = NonlinearModel::new(
+                contour.clone(),
+                shape.material,
+                n,
+                Support::from(req.contact),
+            )
+            .map_err(nonlinear_error)?;
+            let squeeze = model.squeeze(s_q, s_p).map_err(nonlinear_error)?;
+            let params = GraspParams {
+                friction: shape.friction,
+                g2_tolerance: req.g2_tolerance,
+                newton: NewtonParams {
+                    max_total_iterations: req.max_iterations,
+                    max_iterations: NewtonParams::default()
+                        .max_iterations
+                        .min(req.max_iterations),
+                    ..NewtonParams::default()
+                },
+            };
+            // A solver failure keeps its last iterate: it is reported (not converged) with the
+            // error, so a caller can see how far the solve got.
+            let (check, failure) = match squeeze.check_grasp(req.force, &params) {
+                Ok(c) => (Some(c), None),
+                Err(e) => {
+                    let last = match &e {
+                        NonlinearError::NoConvergence { last, .. }
+                        | NonlinearError::SingularTangent { last, .. }
+                        | NonlinearError::LimitPoint { last, .. } => Some(last.as_ref().clone()),
+                        _ => None,
+                    };
+                    match last {
+                        Some(sol) => (None, Some((sol, nonlinear_error(e)))),
+                        None => return Err(nonlinear_error(e).into()),
+                    }
+                }
+            };
+            let sol: &Solution = match (&check, &failure) {
+                (Some(c), _) => &c.solution,
+                (None, Some((sol, _))) => sol,
+                (None, None) => return Err(Error::Numerical("no solution".into()).into()),
+            };
+            let mesh = squeeze.mesh();
+            let (origin, lm) = (mesh.origin(), mesh.perimeter());
+            let curve: Vec<[f64; 2]> = (0..OUTLINE_POINTS)
+                .map(|k| {
+                    let um = mesh.param_of(sample_s(k));
+                    let (d, _) = mesh.displacement(&sol.dofs, um);
+                    u.point_from_si(origin + (mesh.jet(um).position + d) * lm)
+                })
+                .collect();
+            let h_over_l = shape.material.height / lm;
+            let mut max_strain: f64 = 0.0;
+            for qp in mesh.points() {
+                let (mut du, mut duu) = (Vec2::zeros(), Vec2::zeros());
+                let m = mesh.dim();
+                for r in 0..4 {
+                    let j = (qp.basis.first + r) % m;
+                    let dj = Vec2::new(sol.dofs[2 * j], sol.dofs[2 * j + 1]);
+                    du += qp.basis.ders[1][r] * dj;
+                    duu += qp.basis.ders[2][r] * dj;
+                }
+                let st =
+                    grasp_fem_nonlinear::strain::strains(&qp.geometry, model.bending(), du, duu);
+                let e = st.membrane.value.abs() + 0.5 * h_over_l * st.bending.value.abs();
+                if e.is_finite() {
+                    max_strain = max_strain.max(e);
+                }
+            }
+            let (sine, offset, along) = g2_numbers(sol.p, sol.q, sol.p_tilde);
+            let (g1_margin_p, g1_margin_q) =
+                check.as_ref().map_or((g1.margin_p, g1.margin_q), |c| {
+                    (c.g1_margin_p, c.g1_margin_q)
+                });
+            let (offset, along) = check
+                .as_ref()
+                .map_or((offset, along), |c| (c.g2_offset, c.g2_along));
+            let info = &sol.info;
+            let report = DeformReport {
+                nodes: Some(n),
+                q: u.point_from_si(sol.q),
+                p: u.point_from_si(sol.p),
+                p_displaced: u.point_from_si(sol.p_tilde),
+                displacement: u.point_from_si(sol.p_tilde - sol.p),
+                couples: Couples {
+                    q: sol.couple_q.map(couple_out),
+                    p: sol.couple_p.map(couple_out),
+                },
+                is_grasp: check.as_ref().is_some_and(|c| c.is_grasp),
+                g1: G1Report {
+                    holds: g1.holds,
+                    margin_p: g1_margin_p,
+                    margin_q: g1_margin_q,
+                },
+                g2: G2Report {
+                    holds: offset.abs() <= req.g2_tolerance && (0.0..1.0).contains(&along),
+                    sine,
+                    offset,
+                    along,
+                    tolerance: req.g2_tolerance,
+                },
+                max_strain,
+                deformed_cones: check.as_ref().map(|c| DeformedCones {
+                    margin_p: c.deformed_margin_p,
+                    margin_q: c.deformed_margin_q,
+                }),
+                solver: Some(SolverReport {
+                    converged: info.converged && failure.is_none(),
+                    iterations: info.iterations,
+                    load_steps: info.load_steps,
+                    residual: info.relative_residual,
+                }),
+                curve,
+                ..base
+            };
+            match failure {
+                None => Ok(report),
+                Some((_, error)) => Err(Failure {
+                    error,
+                    partial: Some(Box::new(report)),
+                }),
+            }
+        }
+    }
+}
+
+/// A friction cone's edges at arc length `s` (SI), as plot vectors.
+pub(crate) fn cone_at(shape: &Shape, s: f64) -> Option<(plot::Point, plot::Point)> {
+    let pt = shape.contour.at(s);
+    let cone = FrictionCone::new(pt.position, pt.normal, shape.friction).ok()?;
+    let (r, l) = cone.edges();
+    Some(([r.x, r.y], [l.x, l.y]))
+}
+
+/// The picture of `grasp deform`.
+pub fn deform_scene(shape: &Shape, r: &DeformReport) -> plot::DeformScene {
+    let u = shape.units;
+    let mark = |s: f64, position: [f64; 2], label: &str| ContactMark {
+        position,
+        cone_edges: cone_at(shape, u.to_si(s)).unwrap_or(([0.0, 0.0], [0.0, 0.0])),
+        label: label.into(),
+    };
+    let verdict = if r.is_grasp { "grasp" } else { "not a grasp" };
+    plot::DeformScene {
+        title: format!(
+            "{}: {} {}, f = {} N, {}",
+            r.name,
+            r.model,
+            r.contact,
+            super::short_number(r.force),
+            verdict
+        ),
+        outline: super::outline(shape),
+        origin: shape.point_out(shape.contour.at(0.0).position),
+        deformed: Some(r.curve.clone()),
+        q: mark(r.s_q, r.q, "q"),
+        p: mark(r.s_p, r.p, "p"),
+        p_displaced: r.p_displaced,
+    }
+}
+
+/// A human-readable summary.
+pub fn deform_text(r: &DeformReport) -> String {
+    let un = r.units;
+    let mut s = format!(
+        "{}: {} model, {} engine, {} contact, force {} N\n  q at s = {:.6} {un}: ({:.6}, {:.6})\n  \
+         p at s = {:.6} {un}: ({:.6}, {:.6}) -> ({:.6}, {:.6})\n",
+        r.name,
+        r.model,
+        r.engine,
+        r.contact,
+        r.force,
+        r.s_q,
+        r.q[0],
+        r.q[1],
+        r.s_p,
+        r.p[0],
+        r.p[1],
+        r.p_displaced[0],
+        r.p_displaced[1]
+    );
+    s.push_str(&format!(
+        "  G1 {} (margins {:.4}, {:.4} rad)\n  G2 {} (sine {:.3e}, along {:.4})\n  grasp: {}\n  max strain {:.4e}\n",
+        if r.g1.holds { "holds" } else { "fails" },
+        r.g1.margin_p,
+        r.g1.margin_q,
+        if r.g2.holds { "holds" } else { "fails" },
+        r.g2.sine,
+        r.g2.along,
+        if r.is_grasp { "yes" } else { "no" },
+        r.max_strain
+    ));
+    if let Some(sv) = &r.solver {
+        s.push_str(&format!(
+            "  solver: {} after {} iterations, residual {:.2e}\n",
+            if sv.converged {
+                "converged"
+            } else {
+                "not converged"
+            },
+            sv.iterations,
+            sv.residual
+        ));
+    }
+    s
+}

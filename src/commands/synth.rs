@@ -1,0 +1,401 @@
+//! `grasp synth`: the grasp atlas of a shape under linear elasticity.
+
+use grasp_fem_linear::ContactModel;
+use grasp_synth::{ArcSpan, AtlasParams, EngineKind, GraspAtlas, MIN_FINGERS, SynthError};
+use serde::Serialize;
+
+use super::deform::Engine;
+use super::{fem_error, outline};
+use crate::error::Error;
+use crate::format::Shape;
+use crate::plot::{self, Point};
+
+/// Most still-finger placements accepted: the sweep costs O(N²) and the atlas grows with N.
+pub const MAX_FINGERS: usize = 100_000;
+
+/// What to compute.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SynthRequest {
+    /// N.
+    pub nodes: usize,
+    /// Contact model.
+    pub contact: ContactModel,
+    /// Linear engine.
+    pub engine: Engine,
+}
+
+/// One grasp, in file units.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GraspOut {
+    /// Index i of the still finger, s_q = i L / N.
+    pub finger: usize,
+    /// Arc length of q.
+    pub s_q: f64,
+    /// Arc length of p.
+    pub s_p: f64,
+    /// q.
+    pub q: [f64; 2],
+    /// p.
+    pub p: [f64; 2],
+    /// p̃ − p under the atlas force.
+    pub displacement: [f64; 2],
+    /// Friction margins (rad) at p and q.
+    pub margins: [f64; 2],
+}
+
+/// An arc of the curve: `[start, end]` with `start` in [0, L) and `end = start + length`; an
+/// `end` beyond L means the arc passes s = 0.
+pub type Range = [f64; 2];
+
+/// One row of a region: every p in `p_range` forms a grasp with q at `s_q`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RegionRowOut {
+    /// Arc length of q.
+    pub s_q: f64,
+    /// Range of p.
+    pub p_range: Range,
+}
+
+/// A degenerate graspable region.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RegionOut {
+    /// Range of q.
+    pub q_range: Range,
+    /// Range of p.
+    pub p_range: Range,
+    /// Its rows.
+    pub rows: Vec<RegionRowOut>,
+}
+
+/// A pair of graspable segments.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SegmentOut {
+    /// Segment of q.
+    pub q_range: Range,
+    /// Segment of p.
+    pub p_range: Range,
+    /// Number of the pair in pictures (from 1); a pair and its twin with the fingers swapped
+    /// share it.
+    pub pair: usize,
+    /// Whether the segment is the whole loop.
+    pub closed: bool,
+    /// [s_q, s_p] along the segment, in order of s_q.
+    pub samples: Vec<[f64; 2]>,
+}
+
+/// Counters of the synthesis.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct InfoOut {
+    /// Still fingers with at least one (G1) arc.
+    pub fingers_with_arcs: usize,
+    /// Residual samples.
+    pub samples: usize,
+    /// Sign changes refined.
+    pub sign_changes: usize,
+    /// Roots rejected because p would pass q at the atlas force.
+    pub rejected_displacement: usize,
+}
+
+/// Output of `grasp synth`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AtlasReport {
+    /// Shape name.
+    pub name: String,
+    /// Units of every length here.
+    pub units: &'static str,
+    /// Perimeter L.
+    pub perimeter: f64,
+    /// N.
+    pub nodes: usize,
+    /// `clamped` or `point`.
+    pub contact: &'static str,
+    /// `exact` or `fem`.
+    pub engine: String,
+    /// μ.
+    pub friction: f64,
+    /// The force (N) at which displacements are reported (grasps do not depend on it).
+    pub force: f64,
+    /// Every isolated grasp, by still finger then s_p.
+    pub grasps: Vec<GraspOut>,
+    /// Degenerate graspable regions.
+    pub regions: Vec<RegionOut>,
+    /// Graspable segment pairs.
+    pub segments: Vec<SegmentOut>,
+    /// Counters.
+    pub info: InfoOut,
+}
+
+fn synth_error(e: SynthError) -> Error {
+    match e {
+        SynthError::InvalidParameter {
+            name: "fingers",
+            value,
+            ..
+        } => Error::argument(
+            "--nodes",
+            format!("{value} placements requested, at least {MIN_FINGERS} are needed"),
+        ),
+        SynthError::Fem(f) => fem_error(f),
+        other => Error::Numerical(other.to_string()),
+    }
+}
+
+fn synth_atlas(shape: &Shape, req: &SynthRequest) -> Result<GraspAtlas, Error> {
+    if req.nodes < MIN_FINGERS {
+        return Err(Error::argument(
+            "--nodes",
+            format!(
+                "{} placements requested, at least {MIN_FINGERS} are needed",
+                req.nodes
+            ),
+        ));
+    }
+    if req.nodes > MAX_FINGERS {
+        return Err(Error::argument(
+            "--nodes",
+            format!(
+                "{} is more than the {MAX_FINGERS} placements supported",
+                req.nodes
+            ),
+        ));
+    }
+    let mut params = AtlasParams::with_fingers(req.nodes);
+    params.friction = shape.friction;
+    params.engine = match req.engine {
+        Engine::Exact => EngineKind::Exact,
+        Engine::Fem => EngineKind::Fem { elements: None },
+    };
+    GraspAtlas::compute(&shape.contour, &shape.material, req.contact, &params).map_err(synth_error)
+}
+
+/// Computes the atlas and its report.
+///
+/// # Errors
+/// [`Error::Argument`] for N out of range, [`Error::Numerical`] when the synthesis fails.
+pub fn atlas(shape: &Shape, req: &SynthRequest) -> Result<(GraspAtlas, AtlasReport), Error> {
+    let atlas = synth_atlas(shape, req)?;
+    let report = report(shape, req, &atlas);
+    Ok((atlas, report))
+}
+
+fn range(shape: &Shape, a: &ArcSpan) -> Range {
+    [shape.len_out(a.start), shape.len_out(a.start + a.length)]
+}
+
+/// The report of an atlas, in file units.
+pub fn report(shape: &Shape, req: &SynthRequest, atlas: &GraspAtlas) -> AtlasReport {
+    let u = shape.units;
+    let mut r = AtlasReport {
+        name: shape.name.clone(),
+        units: u.symbol(),
+        perimeter: u.from_si(atlas.perimeter),
+        nodes: req.nodes,
+        contact: atlas.model.name(),
+        engine: atlas.engine.clone(),
+        friction: shape.friction,
+        force: atlas.force,
+        grasps: atlas
+            .grasps
+            .iter()
+            .map(|g| GraspOut {
+                finger: g.finger,
+                s_q: u.from_si(g.s_q),
+                s_p: u.from_si(g.s_p),
+                q: u.point_from_si(g.q),
+                p: u.point_from_si(g.p),
+                displacement: u.point_from_si(g.displacement),
+                margins: [g.margin_p, g.margin_q],
+            })
+            .collect(),
+        regions: atlas
+            .regions
+            .iter()
+            .map(|r| RegionOut {
+                q_range: range(shape, &r.q_arc),
+                p_range: range(shape, &r.p_arc),
+                rows: r
+                    .rows
+                    .iter()
+                    .map(|row| RegionRowOut {
+                        s_q: u.from_si(row.s_q),
+                        p_range: range(shape, &row.p_arc),
+                    })
+                    .collect(),
+            })
+            .collect(),
+        segments: atlas
+            .segments
+            .iter()
+            .map(|s| SegmentOut {
+                q_range: range(shape, &s.q_arc),
+                p_range: range(shape, &s.p_arc),
+                pair: 0,
+                closed: s.closed,
+                samples: s
+                    .omega
+                    .iter()
+                    .map(|c| [u.from_si(c.s_q), u.from_si(c.s_p)])
+                    .collect(),
+            })
+            .collect(),
+        info: InfoOut {
+            fingers_with_arcs: atlas.info.fingers_with_arcs,
+            samples: atlas.info.samples,
+            sign_changes: atlas.info.sign_changes,
+            rejected_displacement: atlas.info.rejected_displacement,
+        },
+    };
+    let groups = pair_groups(&r.segments, r.perimeter, r.nodes);
+    for (seg, g) in r.segments.iter_mut().zip(groups) {
+        seg.pair = g + 1;
+    }
+    r
+}
+
+/// Points of the arc `[a, b]` (file units, b ≥ a, possibly past L) on the curve.
+fn arc_points(shape: &Shape, r: Range) -> Vec<Point> {
+    let l = shape.contour.perimeter();
+    let (a, b) = (shape.units.to_si(r[0]), shape.units.to_si(r[1]));
+    let n = (((b - a) / l) * super::OUTLINE_POINTS as f64)
+        .ceil()
+        .max(2.0) as usize;
+    (0..=n)
+        .map(|k| shape.point_out(shape.contour.point(a + (b - a) * k as f64 / n as f64)))
+        .collect()
+}
+
+/// Picture numbers (0-based) of segment pairs: a pair that is an earlier pair with the fingers
+/// swapped (same two segments, within two grid cells) shares its number.
+pub fn pair_groups(segments: &[SegmentOut], l: f64, nodes: usize) -> Vec<usize> {
+    let close = |a: Range, b: Range| {
+        let d = |x: f64, y: f64| {
+            let t = (x - y).rem_euclid(l);
+            t.min(l - t)
+        };
+        let tol = 2.0 * l / nodes as f64;
+        d(a[0], b[0]) <= tol && d(a[1], b[1]) <= tol
+    };
+    let mut groups: Vec<usize> = Vec::with_capacity(segments.len());
+    let mut next_group = 0;
+    for (i, s) in segments.iter().enumerate() {
+        let twin = (0..i).find(|&j| {
+            close(segments[j].q_range, s.p_range) && close(segments[j].p_range, s.q_range)
+        });
+        match twin {
+            Some(j) => groups.push(groups[j]),
+            None => {
+                groups.push(next_group);
+                next_group += 1;
+            }
+        }
+    }
+    groups
+}
+
+/// The picture of `grasp synth`: segment pairs on the shape and the (s_p, s_q) chart.
+pub fn atlas_scene(shape: &Shape, r: &AtlasReport) -> plot::AtlasScene {
+    let l = r.perimeter;
+    let wrap = |s: f64| s.rem_euclid(l);
+    let mut in_segment = vec![false; r.grasps.len()];
+    let groups: Vec<usize> = r
+        .segments
+        .iter()
+        .map(|s| s.pair.saturating_sub(1))
+        .collect();
+    let pairs = r
+        .segments
+        .iter()
+        .zip(&groups)
+        .map(|(s, &group)| plot::SegmentPairScene {
+            group,
+            q_arc: arc_points(shape, s.q_range),
+            p_arc: arc_points(shape, s.p_range),
+            chart: s
+                .samples
+                .iter()
+                .map(|&[sq, sp]| [wrap(sp), wrap(sq)])
+                .collect(),
+        })
+        .collect();
+    // Grasps that belong to a traced segment are drawn with it; the rest as dots.
+    for s in &r.segments {
+        for sample in &s.samples {
+            if let Some(i) = r
+                .grasps
+                .iter()
+                .position(|g| g.s_q == sample[0] && g.s_p == sample[1])
+            {
+                in_segment[i] = true;
+            }
+        }
+    }
+    let isolated = r
+        .grasps
+        .iter()
+        .zip(&in_segment)
+        .filter(|(_, used)| !**used)
+        .map(|(g, _)| [wrap(g.s_p), wrap(g.s_q)])
+        .collect();
+    let mut regions = Vec::new();
+    for region in &r.regions {
+        for row in &region.rows {
+            let (a, b) = (row.p_range[0], row.p_range[1]);
+            let y = wrap(row.s_q);
+            if b <= l {
+                regions.push(vec![[a, y], [b, y]]);
+            } else {
+                regions.push(vec![[a, y], [l, y]]);
+                regions.push(vec![[0.0, y], [b - l, y]]);
+            }
+        }
+    }
+    plot::AtlasScene {
+        title: format!(
+            "{}: {} grasps, {} segment pairs, {} regions (N = {}, {} contact, {} engine)",
+            r.name,
+            r.grasps.len(),
+            groups.iter().max().map_or(0, |g| g + 1),
+            r.regions.len(),
+            r.nodes,
+            r.contact,
+            r.engine
+        ),
+        units: r.units.to_string(),
+        perimeter: l,
+        outline: outline(shape),
+        origin: shape.point_out(shape.contour.at(0.0).position),
+        pairs,
+        isolated,
+        regions,
+        row_spacing: l / r.nodes.max(1) as f64,
+    }
+}
+
+/// A human-readable summary.
+pub fn atlas_text(r: &AtlasReport) -> String {
+    let un = r.units;
+    let mut s = format!(
+        "{}: perimeter {:.6} {un}, N = {}, {} contact, {} engine\n  {} grasps, {} regions, {} segment pairs\n",
+        r.name,
+        r.perimeter,
+        r.nodes,
+        r.contact,
+        r.engine,
+        r.grasps.len(),
+        r.regions.len(),
+        r.segments.len()
+    );
+    for (i, seg) in r.segments.iter().enumerate() {
+        s.push_str(&format!(
+            "  segment {} (pair {}): q in [{:.4}, {:.4}] {un}, p in [{:.4}, {:.4}] {un}, {} samples\n",
+            i + 1,
+            seg.pair,
+            seg.q_range[0],
+            seg.q_range[1],
+            seg.p_range[0],
+            seg.p_range[1],
+            seg.samples.len()
+        ));
+    }
+    s
+}

@@ -1,0 +1,108 @@
+//! Atomic file output: write to a temporary file in the destination's directory, then rename.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use crate::error::Error;
+
+/// The directory `path` will be written in, after checking that it exists and that `path` is
+/// not itself a directory.
+fn check_destination(path: &Path) -> Result<&Path, Error> {
+    let fail = |message: String| Error::Write {
+        path: path.to_path_buf(),
+        message,
+    };
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    if path.is_dir() {
+        return Err(fail("is a directory".into()));
+    }
+    if !dir.is_dir() {
+        return Err(fail(format!("directory {} does not exist", dir.display())));
+    }
+    Ok(dir)
+}
+
+/// Writes `bytes` to `path` atomically: a reader sees either the old file or the whole new
+/// one, and a failure leaves no partial file behind.
+///
+/// # Errors
+/// [`Error::Write`] when the directory does not exist or is not writable.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
+    let fail = |message: String| Error::Write {
+        path: path.to_path_buf(),
+        message,
+    };
+    let dir = check_destination(path)?;
+    let mut tmp = tempfile::Builder::new()
+        .prefix(".grasp-")
+        .suffix(".tmp")
+        .tempfile_in(dir)
+        .map_err(|e| {
+            fail(format!(
+                "cannot create a file in {}: {}",
+                dir.display(),
+                e.kind()
+            ))
+        })?;
+    tmp.write_all(bytes).map_err(|e| fail(e.to_string()))?;
+    tmp.as_file().sync_all().map_err(|e| fail(e.to_string()))?;
+    tmp.persist(path).map_err(|e| fail(e.error.to_string()))?;
+    Ok(())
+}
+
+/// Several outputs computed in full before any is written, then written one by one.
+#[derive(Debug, Default)]
+pub struct Outputs {
+    files: Vec<(PathBuf, Vec<u8>)>,
+}
+
+impl Outputs {
+    /// Queues a file.
+    pub fn add(&mut self, path: &Path, bytes: Vec<u8>) {
+        self.files.push((path.to_path_buf(), bytes));
+    }
+
+    /// Writes every queued file atomically, in order, after checking every destination, so
+    /// that one bad destination does not leave the others written.
+    ///
+    /// # Errors
+    /// The first [`Error::Write`].
+    pub fn write_all(self) -> Result<(), Error> {
+        for (path, _) in &self.files {
+            check_destination(path)?;
+        }
+        for (path, bytes) in &self.files {
+            write_atomic(path, bytes)?;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_bad_destination_stops_every_write() {
+        let dir = std::env::temp_dir().join(format!("grasp-output-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let good = dir.join("a.txt");
+        let mut out = Outputs::default();
+        out.add(&good, b"a".to_vec());
+        out.add(&dir.join("missing/b.txt"), b"b".to_vec());
+        assert!(matches!(out.write_all(), Err(Error::Write { .. })));
+        assert!(!good.exists());
+        write_atomic(&good, b"whole").unwrap();
+        assert_eq!(std::fs::read(&good).unwrap(), b"whole");
+        let names: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .collect();
+        assert_eq!(names.len(), 1, "no temporary file is left");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}

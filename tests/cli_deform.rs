@@ -1,0 +1,320 @@
+//! `grasp deform`, by running the binary, against mechanics nobody here wrote (the thin ring
+//! squeezed across a diameter, Timoshenko / Roark) and the symmetries of design.md.
+
+mod cli_common;
+
+use cli_common::{close, data, grasp, num, point, scratch};
+use std::f64::consts::PI;
+
+/// R = 5 mm, E = 1 MPa, w = h = 0.1 mm (tests/data/circle_mm.json).
+const R: f64 = 5e-3;
+const FORCE: f64 = 1e-9;
+
+fn ring_shortening_mm(force: f64) -> f64 {
+    let (e, w, h) = (1e6, 1e-4, 1e-4);
+    let ei = e * w * h * h * h / 12.0;
+    let ea = e * w * h;
+    ((PI / 4.0 - 2.0 / PI) * force * R.powi(3) / ei + PI / 4.0 * force * R / ea) * 1e3
+}
+
+fn deform_json(args: &[&str]) -> serde_json::Value {
+    let mut all = vec!["deform"];
+    all.extend_from_slice(args);
+    all.push("--json");
+    grasp(&all).ok().json()
+}
+
+#[test]
+fn ring_squeezed_across_a_diameter_matches_the_curved_beam_formula() {
+    let half = format!("{}", PI * 5.0);
+    let force = format!("{FORCE:e}");
+    let want = ring_shortening_mm(FORCE);
+    for contact in ["clamped", "point"] {
+        let v = deform_json(&[
+            &data("circle_mm.json"),
+            "--q",
+            "0",
+            "--p",
+            &half,
+            "--force",
+            &force,
+            "--contact",
+            contact,
+        ]);
+        for key in [
+            "p_displaced",
+            "displacement",
+            "curve",
+            "couples",
+            "is_grasp",
+            "g1",
+            "g2",
+            "max_strain",
+            "units",
+            "contact",
+            "engine",
+            "model",
+        ] {
+            assert!(v.get(key).is_some(), "missing {key}");
+        }
+        assert_eq!(v["units"], "mm");
+        assert_eq!(v["contact"], contact);
+        assert_eq!(v["engine"], "exact");
+        let d = point(&v["displacement"]);
+        // p = (−R, 0) moves toward q = (R, 0) by the classical shortening.
+        assert!(
+            close(d[0], want, 0.0, 1e-9),
+            "{contact}: {} vs {want}",
+            d[0]
+        );
+        assert!(d[1].abs() < 1e-9 * want, "{contact}: {d:?}");
+        let pt = point(&v["p_displaced"]);
+        assert!(close(pt[0], -5.0 + want, 1e-12, 0.0));
+        assert_eq!(v["is_grasp"], true);
+        assert_eq!(v["g1"]["holds"], true);
+        assert_eq!(v["g2"]["holds"], true);
+        assert!(num(&v["g2"]["sine"]).abs() < 1e-9);
+        assert_eq!(v["within_linear_range"], true);
+        let strain = num(&v["max_strain"]);
+        assert!(strain > 0.0 && strain < 1e-3, "{strain}");
+        let curve = v["curve"].as_array().unwrap();
+        assert!(curve.len() >= 100);
+        // The deformed curve starts at q (s = 0), which does not move.
+        let c0 = point(&curve[0]);
+        assert!(
+            close(c0[0], 5.0, 1e-12, 0.0) && c0[1].abs() < 1e-12,
+            "{c0:?}"
+        );
+        // By symmetry the contact tangents do not rotate: the clamped couples are the
+        // statically indeterminate ring moment, the point model's vanish at p.
+        assert!(v["couples"]["q"].is_number());
+    }
+}
+
+#[test]
+fn finite_elements_converge_to_the_exact_engine() {
+    let half = format!("{}", PI * 5.0);
+    let exact = deform_json(&[
+        &data("circle_mm.json"),
+        "--q",
+        "0",
+        "--p",
+        &half,
+        "--force",
+        "1e-9",
+    ]);
+    let fem = deform_json(&[
+        &data("circle_mm.json"),
+        "--q",
+        "0",
+        "--p",
+        &half,
+        "--force",
+        "1e-9",
+        "--engine",
+        "fem",
+        "--nodes",
+        "128",
+    ]);
+    assert_eq!(fem["engine"], "fem");
+    assert_eq!(fem["nodes"], 128);
+    let (a, b) = (point(&exact["displacement"]), point(&fem["displacement"]));
+    assert!(close(a[0], b[0], 0.0, 1e-4), "{a:?} {b:?}");
+    // A generic placement on the bean: the two engines agree there too.
+    let args = |engine: &str| {
+        deform_json(&[
+            &data("bean_mm.json"),
+            "--q",
+            "3",
+            "--p",
+            "15",
+            "--force",
+            "1e-9",
+            "--engine",
+            engine,
+            "--nodes",
+            "256",
+        ])
+    };
+    let (e, f) = (args("exact"), args("fem"));
+    let (a, b) = (point(&e["displacement"]), point(&f["displacement"]));
+    let scale = a[0].hypot(a[1]);
+    assert!(
+        (a[0] - b[0]).hypot(a[1] - b[1]) < 1e-3 * scale,
+        "{a:?} {b:?}"
+    );
+    assert_eq!(e["is_grasp"], f["is_grasp"]);
+}
+
+#[test]
+fn the_same_squeeze_in_m_and_in_mm_gives_the_same_answer_scaled() {
+    let mm = deform_json(&[
+        &data("bean_mm.json"),
+        "--q",
+        "3",
+        "--p",
+        "15",
+        "--force",
+        "1e-9",
+    ]);
+    let m = deform_json(&[
+        &data("bean_m.json"),
+        "--q",
+        "0.003",
+        "--p",
+        "0.015",
+        "--force",
+        "1e-9",
+    ]);
+    assert_eq!(m["units"], "m");
+    for key in ["q", "p", "p_displaced", "displacement"] {
+        let (a, b) = (point(&m[key]), point(&mm[key]));
+        for k in 0..2 {
+            assert!(close(a[k] * 1e3, b[k], 1e-12, 1e-8), "{key}: {a:?} {b:?}");
+        }
+    }
+    // Couples in N·m and N·mm.
+    for key in ["q", "p"] {
+        let (a, b) = (num(&m["couples"][key]), num(&mm["couples"][key]));
+        assert!(close(a * 1e3, b, 1e-20, 1e-8), "{key}: {a} {b}");
+    }
+    assert!(close(
+        num(&m["max_strain"]),
+        num(&mm["max_strain"]),
+        0.0,
+        1e-8
+    ));
+    assert_eq!(m["is_grasp"], mm["is_grasp"]);
+}
+
+#[test]
+fn chords_perpendicular_to_a_mirror_line_are_grasps_and_others_are_not() {
+    let shape = grasp(&["shape", &data("ellipse_mm.json"), "--json"])
+        .ok()
+        .json();
+    let l = num(&shape["perimeter"]);
+    let (q, p) = (format!("{}", 0.25 * l), format!("{}", 0.75 * l));
+    for contact in ["clamped", "point"] {
+        let v = deform_json(&[
+            &data("ellipse_mm.json"),
+            "--q",
+            &q,
+            "--p",
+            &p,
+            "--force",
+            "1e-9",
+            "--contact",
+            contact,
+        ]);
+        assert_eq!(v["is_grasp"], true, "{contact}: {}", v["g2"]);
+        let d = point(&v["displacement"]);
+        // p at the bottom of the minor axis moves straight up toward q.
+        assert!(d[1] > 0.0 && d[0].abs() < 1e-9 * d[1].abs(), "{d:?}");
+    }
+    let v = deform_json(&[
+        &data("bean_mm.json"),
+        "--q",
+        "3",
+        "--p",
+        "15",
+        "--force",
+        "1e-9",
+    ]);
+    assert_eq!(v["g1"]["holds"], true);
+    assert_eq!(v["g2"]["holds"], false);
+    assert_eq!(v["is_grasp"], false);
+}
+
+#[test]
+fn nonlinear_model_reports_its_solver_and_agrees_with_linear_at_small_force() {
+    let half = format!("{}", PI * 5.0);
+    let v = deform_json(&[
+        &data("circle_mm.json"),
+        "--q",
+        "0",
+        "--p",
+        &half,
+        "--force",
+        "1e-10",
+        "--model",
+        "nonlinear",
+        "--nodes",
+        "128",
+    ]);
+    assert_eq!(v["model"], "nonlinear");
+    let solver = &v["solver"];
+    assert_eq!(solver["converged"], true);
+    assert!(solver["iterations"].as_u64().unwrap() >= 1);
+    assert!(num(&solver["residual"]) <= 1e-8);
+    let d = point(&v["displacement"]);
+    let want = ring_shortening_mm(1e-10);
+    assert!(close(d[0], want, 0.0, 1e-2), "{} vs {want}", d[0]);
+    assert_eq!(v["is_grasp"], true);
+    assert!(v["deformed_cones"].is_object());
+    // A moderate squeeze (P R² / EI = 0.3): still converges, and stays within a few per cent of
+    // linear theory (geometric nonlinearity is a second-order effect there).
+    let big = deform_json(&[
+        &data("circle_mm.json"),
+        "--q",
+        "0",
+        "--p",
+        &half,
+        "--force",
+        "1e-7",
+        "--model",
+        "nonlinear",
+        "--nodes",
+        "128",
+        "--contact",
+        "point",
+    ]);
+    assert_eq!(big["solver"]["converged"], true);
+    let db = point(&big["displacement"])[0];
+    assert!(close(db, ring_shortening_mm(1e-7), 0.0, 0.1), "{db}");
+}
+
+#[test]
+fn outputs_are_written_and_match_stdout() {
+    let dir = scratch("deform-out");
+    let (json, svg, png) = (dir.join("d.json"), dir.join("d.svg"), dir.join("d.png"));
+    let run = grasp(&[
+        "deform",
+        &data("bean_mm.json"),
+        "--q",
+        "3",
+        "--p",
+        "15",
+        "--force",
+        "1e-7",
+        "--json",
+        "-o",
+        json.to_str().unwrap(),
+        "--svg",
+        svg.to_str().unwrap(),
+        "--png",
+        png.to_str().unwrap(),
+    ]);
+    run.ok();
+    assert_eq!(std::fs::read_to_string(&json).unwrap(), run.stdout);
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(
+        text.contains("<svg") && text.contains("stroke-dasharray"),
+        "the deformed shape is dashed"
+    );
+    assert_eq!(&std::fs::read(&png).unwrap()[..4], b"\x89PNG");
+    let text_run = grasp(&[
+        "deform",
+        &data("bean_mm.json"),
+        "--q",
+        "3",
+        "--p",
+        "15",
+        "--force",
+        "1e-7",
+    ]);
+    assert!(
+        text_run.ok().stdout.contains("grasp: no"),
+        "{}",
+        text_run.stdout
+    );
+}
