@@ -42,6 +42,10 @@ pub struct ExactGrid {
     prefix: Vec<DdMoments>,
     /// Inverse of EI × the loop's flexibility about p_i.
     loop_inverse: Vec<Sym3>,
+    /// Positions and loop inverses again as structure-of-arrays, for the chart's inner loop.
+    px: Vec<f64>,
+    py: Vec<f64>,
+    z_soa: [Vec<f64>; 6],
 }
 
 impl ExactGrid {
@@ -65,6 +69,11 @@ impl ExactGrid {
             acc = acc.add(&cell);
             prefix.push(acc);
         }
+        let loop_inverse: Vec<Sym3> = points
+            .iter()
+            .map(|p| engine.loop_inverse(p.position))
+            .collect();
+        let z_soa = std::array::from_fn(|k| loop_inverse.iter().map(|z| z[k]).collect());
         Ok(Self {
             n,
             perimeter: l,
@@ -75,10 +84,10 @@ impl ExactGrid {
             tangents: points.iter().map(|p| p.tangent).collect(),
             cells,
             prefix,
-            loop_inverse: points
-                .iter()
-                .map(|p| engine.loop_inverse(p.position))
-                .collect(),
+            px: points.iter().map(|p| p.position.x).collect(),
+            py: points.iter().map(|p| p.position.y).collect(),
+            loop_inverse,
+            z_soa,
         })
     }
 
@@ -146,8 +155,9 @@ impl ExactGrid {
     }
 
     /// The (G2) residual [`Compliance::g2_sine`] of every p for q = point `i_q`: entry j is the
-    /// residual of the pair (i_q, j); the diagonal entry (p = q) is 0. O(n), allocation-free
-    /// apart from the returned vector.
+    /// residual of the pair (i_q, j); the diagonal entry (p = q) is 0. O(n); allocates the
+    /// returned vector and an O(n) scratch. Bitwise equal to row i_q of
+    /// [`Self::g2_sine_chart`].
     pub fn g2_sine_row(&self, i_q: usize) -> Vec<f64> {
         let mut out = vec![0.0; self.n];
         self.row_into(i_q % self.n, &mut out);
@@ -158,59 +168,209 @@ impl ExactGrid {
     /// parallel with rayon; the result does not depend on the number of threads.
     pub fn g2_sine_chart(&self) -> Vec<f64> {
         let mut out = vec![0.0; self.n * self.n];
-        out.par_chunks_mut(self.n)
-            .enumerate()
-            .for_each(|(i, row)| self.row_into(i, row));
+        out.par_chunks_mut(self.n).enumerate().for_each_init(
+            || RowScratch::new(self.n),
+            |scratch, (i, row)| self.row_with(i, row, scratch),
+        );
         out
     }
 
     /// One row. The shorter arc between q and each p is accumulated cell by cell outward from
     /// q, about q, so it stays exact-to-rounding however close p is (mechanics.md, 3.7).
     fn row_into(&self, i: usize, out: &mut [f64]) {
-        match self.model {
-            ContactModel::Clamped => self.row_kernel::<true>(i, out),
-            ContactModel::Point => self.row_kernel::<false>(i, out),
-        }
+        let mut scratch = RowScratch::new(self.n);
+        self.row_with(i, out, &mut scratch);
     }
 
-    #[inline(always)]
-    fn row_kernel<const CLAMPED: bool>(&self, i: usize, out: &mut [f64]) {
+    /// [`Self::row_into`] with caller-owned scratch (one per rayon task in the chart).
+    fn row_with(&self, i: usize, out: &mut [f64], scratch: &mut RowScratch) {
+        self.accumulate_row(i, scratch);
+        match self.model {
+            ContactModel::Clamped => self.evaluate_row::<true>(i, scratch, out),
+            ContactModel::Point => self.evaluate_row::<false>(i, scratch, out),
+        }
+        out[i] = 0.0;
+    }
+
+    /// Pass 1 (serial in j): the shorter arc's moments about q for every p_j, stored at index
+    /// j. Forward arcs [q, p_j] for j = i + 1 … i + ⌊n/2⌋, backward arcs [p_j, q] for the rest.
+    fn accumulate_row(&self, i: usize, sc: &mut RowScratch) {
         let n = self.n;
         let q = self.positions[i];
-        out[i] = 0.0;
-        let eval = |acc: &Moments, j: usize| -> f64 {
-            let p = self.positions[j];
-            let (rx, ry) = (p.x - q.x, p.y - q.y);
-            let m = acc.shifted(-rx, -ry);
-            let d = m.flexibility(self.lambda);
-            let s = moments::parallel(&d, &self.loop_inverse[j]);
-            let model = if CLAMPED {
-                ContactModel::Clamped
-            } else {
-                ContactModel::Point
-            };
-            match moments::reduce(&s, model) {
-                Some((b, _)) => moments::sine(&b, rx, ry),
-                None => 0.0,
-            }
-        };
-        // Forward: arc A = [q, p_j] for j = i + 1 … i + ⌊n/2⌋.
         let mut acc = Moments::default();
         let mut cell = i;
         for _ in 0..n / 2 {
             let c = self.positions[cell];
             acc.add(&self.cells[cell].shifted(c.x - q.x, c.y - q.y));
             cell = if cell + 1 == n { 0 } else { cell + 1 };
-            out[cell] = eval(&acc, cell);
+            sc.store(cell, &acc);
         }
-        // Backward: arc B = [p_j, q] for j = i − 1 … (the rest).
         let mut acc = Moments::default();
         let mut j = i;
         for _ in 0..n - 1 - n / 2 {
             j = if j == 0 { n - 1 } else { j - 1 };
             let c = self.positions[j];
             acc.add(&self.cells[j].shifted(c.x - q.x, c.y - q.y));
+            sc.store(j, &acc);
+        }
+    }
+
+    /// Pass 2 (independent in j, branch-free over contiguous arrays so that it vectorises):
+    /// moments moved to p_j, the closed form of mechanics.md 3.3–3.4, and the (G2) sine.
+    /// Entry i is garbage (the caller zeroes it). Every pair gets the same f64 operations in
+    /// the same order whatever the lane width, so the result does not depend on vectorisation.
+    #[inline(always)]
+    fn evaluate_row<const CLAMPED: bool>(&self, i: usize, sc: &RowScratch, out: &mut [f64]) {
+        let n = self.n;
+        let q = self.positions[i];
+        let lambda = self.lambda;
+        let (px, py) = (&self.px[..n], &self.py[..n]);
+        let z = &self.z_soa;
+        let (z0, z1, z2, z3, z4, z5) = (
+            &z[0][..n],
+            &z[1][..n],
+            &z[2][..n],
+            &z[3][..n],
+            &z[4][..n],
+            &z[5][..n],
+        );
+        let (len, mx, my) = (&sc.len[..n], &sc.mx[..n], &sc.my[..n]);
+        let (qxx, qxy, qyy) = (&sc.qxx[..n], &sc.qxy[..n], &sc.qyy[..n]);
+        let (txx, txy, tyy) = (&sc.txx[..n], &sc.txy[..n], &sc.tyy[..n]);
+        let out = &mut out[..n];
+        for j in 0..n {
+            let (rx, ry) = (px[j] - q.x, py[j] - q.y);
+            let acc = Moments {
+                len: len[j],
+                mx: mx[j],
+                my: my[j],
+                qxx: qxx[j],
+                qxy: qxy[j],
+                qyy: qyy[j],
+                txx: txx[j],
+                txy: txy[j],
+                tyy: tyy[j],
+            };
+            let d = acc.shifted(-rx, -ry).flexibility(lambda);
+            let s = moments::parallel(&d, &[z0[j], z1[j], z2[j], z3[j], z4[j], z5[j]]);
+            out[j] = if CLAMPED {
+                let (b, ok) = moments::reduce_clamped_unchecked(&s);
+                let v = moments::sine(&b, rx, ry);
+                if ok { v } else { 0.0 }
+            } else {
+                moments::sine(&[s[3], s[4], s[5]], rx, ry)
+            };
+        }
+    }
+}
+
+/// Per-row structure-of-arrays of the shorter arc's moments about q, indexed by p's grid index.
+#[derive(Debug, Clone)]
+struct RowScratch {
+    len: Vec<f64>,
+    mx: Vec<f64>,
+    my: Vec<f64>,
+    qxx: Vec<f64>,
+    qxy: Vec<f64>,
+    qyy: Vec<f64>,
+    txx: Vec<f64>,
+    txy: Vec<f64>,
+    tyy: Vec<f64>,
+}
+
+impl RowScratch {
+    fn new(n: usize) -> Self {
+        let v = || vec![0.0; n];
+        Self {
+            len: v(),
+            mx: v(),
+            my: v(),
+            qxx: v(),
+            qxy: v(),
+            qyy: v(),
+            txx: v(),
+            txy: v(),
+            tyy: v(),
+        }
+    }
+
+    #[inline(always)]
+    fn store(&mut self, j: usize, m: &Moments) {
+        self.len[j] = m.len;
+        self.mx[j] = m.mx;
+        self.my[j] = m.my;
+        self.qxx[j] = m.qxx;
+        self.qxy[j] = m.qxy;
+        self.qyy[j] = m.qyy;
+        self.txx[j] = m.txx;
+        self.txy[j] = m.txy;
+        self.tyy[j] = m.tyy;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Material;
+    use grasp_geom::{Contour, CubicBSpline};
+
+    /// The per-pair scalar kernel the two-pass row replaced, kept as the reference.
+    fn scalar_row(g: &ExactGrid, i: usize) -> Vec<f64> {
+        let n = g.n;
+        let q = g.positions[i];
+        let mut out = vec![0.0; n];
+        let eval = |acc: &Moments, j: usize| -> f64 {
+            let p = g.positions[j];
+            let (rx, ry) = (p.x - q.x, p.y - q.y);
+            let d = acc.shifted(-rx, -ry).flexibility(g.lambda);
+            let s = moments::parallel(&d, &g.loop_inverse[j]);
+            match moments::reduce(&s, g.model) {
+                Some((b, _)) => moments::sine(&b, rx, ry),
+                None => 0.0,
+            }
+        };
+        let mut acc = Moments::default();
+        for k in 0..n / 2 {
+            let cell = (i + k) % n;
+            let c = g.positions[cell];
+            acc.add(&g.cells[cell].shifted(c.x - q.x, c.y - q.y));
+            out[(cell + 1) % n] = eval(&acc, (cell + 1) % n);
+        }
+        let mut acc = Moments::default();
+        for k in 1..n - n / 2 {
+            let j = (i + n - k) % n;
+            let c = g.positions[j];
+            acc.add(&g.cells[j].shifted(c.x - q.x, c.y - q.y));
             out[j] = eval(&acc, j);
+        }
+        out
+    }
+
+    #[test]
+    fn two_pass_rows_are_bitwise_the_scalar_kernel() {
+        let xy = [
+            (0.03, 0.0),
+            (0.01, 0.02),
+            (0.0, 0.008),
+            (-0.02, 0.015),
+            (-0.01, -0.02),
+        ];
+        let pts = xy.iter().map(|&(x, y)| Vec2::new(x, y)).collect();
+        let contour = Contour::new(CubicBSpline::new(pts).unwrap()).unwrap();
+        let material = Material::new(1e6, 1e-3, 1e-4).unwrap();
+        for model in [ContactModel::Clamped, ContactModel::Point] {
+            let e = ExactEngine::new(contour.clone(), material, model).unwrap();
+            for n in [2usize, 3, 64, 101] {
+                let g = e.grid(n).unwrap();
+                let chart = g.g2_sine_chart();
+                for i in 0..n {
+                    let want = scalar_row(&g, i);
+                    let got = &chart[i * n..(i + 1) * n];
+                    for j in 0..n {
+                        assert_eq!(got[j].to_bits(), want[j].to_bits(), "{model:?} {n} {i} {j}");
+                    }
+                }
+            }
         }
     }
 }

@@ -258,6 +258,17 @@ pub(crate) fn reduce(s: &Sym3, model: ContactModel) -> Option<([f64; 3], [f64; 2
     }
 }
 
+/// The `Clamped` branch of [`reduce`] without the early return, for vectorised loops: the
+/// same 2×2 compliance (same operations) and whether it is valid; garbage when it is not.
+#[inline(always)]
+pub(crate) fn reduce_clamped_unchecked(s: &Sym3) -> ([f64; 3], bool) {
+    let ok = s[0] > 0.0 && s[0].is_finite();
+    let k = 1.0 / s[0];
+    let cx = -s[1] * k;
+    let cy = -s[2] * k;
+    ([s[3] + s[1] * cx, s[4] + s[1] * cy, s[5] + s[2] * cy], ok)
+}
+
 /// sin of the angle from u to B u, with u along ±ρ (the sign of u does not matter).
 #[inline(always)]
 pub(crate) fn sine(b: &[f64; 3], rx: f64, ry: f64) -> f64 {

@@ -46,6 +46,15 @@ impl PeriodicBandMatrix {
         self.block(a / 2, b / 2)[(a % 2, b % 2)]
     }
 
+    /// The scalar lower band, `band[a][d] = K(a, a − d mod 2m)` for `d = 0..=7`, read once so
+    /// that a factorisation per q needs no block look-ups ([`lower_band_entry`]).
+    pub(crate) fn lower_band(&self) -> Vec<[f64; 8]> {
+        let n = 2 * self.blocks.len();
+        (0..n)
+            .map(|a| std::array::from_fn(|d| self.entry(a, (a + n - d) % n)))
+            .collect()
+    }
+
     /// Adds an 8 × 8 element matrix on blocks `first .. first + 3` (cyclic).
     pub fn add_local(&mut self, first: usize, local: &SMatrix<f64, 8, 8>) {
         let m = self.blocks.len();
@@ -94,6 +103,20 @@ impl PeriodicBandMatrix {
     pub fn to_dense(&self) -> faer::Mat<f64> {
         let n = 2 * self.blocks.len();
         faer::Mat::from_fn(n, n, |a, b| self.entry(a, b))
+    }
+}
+
+/// Scalar entry (a, b) of K from its [`PeriodicBandMatrix::lower_band`] (equal to
+/// [`PeriodicBandMatrix::entry`]: K is stored symmetric, and zero beyond scalar distance 7).
+pub(crate) fn lower_band_entry(band: &[[f64; 8]], a: usize, b: usize) -> f64 {
+    let n = band.len();
+    let d = (a + n - b) % n;
+    if d < 8 {
+        band[a][d]
+    } else if n - d < 8 {
+        band[b][n - d]
+    } else {
+        0.0
     }
 }
 

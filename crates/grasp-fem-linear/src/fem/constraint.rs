@@ -14,7 +14,7 @@
 
 use nalgebra::DMatrix;
 
-use super::assembly::PeriodicBandMatrix;
+use super::assembly::{PeriodicBandMatrix, lower_band_entry};
 use crate::FemError;
 
 /// Scalar half-bandwidth of the interior matrix (blocks j, j+3 couple: 2·3 + 1).
@@ -93,29 +93,67 @@ impl BandLdlt {
         }
     }
 
+    /// Solves A X = B in place for the 8 columns of `x` at once (the same operations, column by
+    /// column, as [`BandLdlt::solve_in_place`], in one pass over the factor).
+    fn solve_columns_in_place(&self, x: &mut [BorderRow]) {
+        let n = self.d.len();
+        let bw = SCALAR_BANDWIDTH;
+        for i in 0..n {
+            let lo = i.saturating_sub(bw);
+            let mut v = [-0.0; 8];
+            for (k, xk) in (lo..i).zip(&x[lo..i]) {
+                let lik = self.l[i][i - k];
+                v.iter_mut().zip(xk).for_each(|(a, b)| *a += lik * b);
+            }
+            x[i].iter_mut().zip(&v).for_each(|(a, b)| *a -= b);
+        }
+        for (xi, di) in x.iter_mut().zip(&self.d) {
+            xi.iter_mut().for_each(|a| *a /= di);
+        }
+        for i in (0..n).rev() {
+            let mut v = [-0.0; 8];
+            let hi = (i + bw + 1).min(n);
+            for (k, xk) in (i + 1..hi).zip(&x[i + 1..hi]) {
+                let lki = self.l[k][k - i];
+                v.iter_mut().zip(xk).for_each(|(a, b)| *a += lki * b);
+            }
+            x[i].iter_mut().zip(&v).for_each(|(a, b)| *a -= b);
+        }
+    }
+
     /// Entries of A⁻¹ within the band: `z[i][d] = A⁻¹(i, i + d)`, `d = 0..=7` (Takahashi).
     pub fn selected_inverse(&self) -> Vec<[f64; SCALAR_BANDWIDTH + 1]> {
         let n = self.d.len();
         let bw = SCALAR_BANDWIDTH;
         let mut z = vec![[0.0; SCALAR_BANDWIDTH + 1]; n];
-        let get = |z: &Vec<[f64; SCALAR_BANDWIDTH + 1]>, a: usize, b: usize| {
-            if a <= b { z[a][b - a] } else { z[b][a - b] }
-        };
         for i in (0..n).rev() {
-            let hi = (i + bw).min(n - 1);
-            // Lᵀ Z = D⁻¹ L⁻¹ read on and above the diagonal of row i.
-            for j in (i + 1..=hi).rev() {
+            let w = (i + bw).min(n - 1) - i;
+            // Column i of L below the diagonal, and the rows of Z after i (already final).
+            let mut lc = [0.0; SCALAR_BANDWIDTH + 1];
+            for (t, c) in lc.iter_mut().enumerate().take(w + 1).skip(1) {
+                *c = self.l[i + t][t];
+            }
+            let (head, tail) = z.split_at_mut(i + 1);
+            let zi = &mut head[i];
+            // Lᵀ Z = D⁻¹ L⁻¹ read on and above the diagonal of row i; Z(i + t, i + u) is
+            // `tail[t − 1][u − t]` for t ≤ u, by symmetry `tail[u − 1][t − u]` otherwise.
+            for u in (1..=w).rev() {
                 let mut v = 0.0;
-                for k in i + 1..=hi {
-                    v -= self.l[k][k - i] * get(&z, k, j);
+                for t in 1..=w {
+                    let zk = if t <= u {
+                        tail[t - 1][u - t]
+                    } else {
+                        tail[u - 1][t - u]
+                    };
+                    v -= lc[t] * zk;
                 }
-                z[i][j - i] = v;
+                zi[u] = v;
             }
             let mut v = 1.0 / self.d[i];
-            for k in i + 1..=hi {
-                v -= self.l[k][k - i] * z[i][k - i];
+            for t in 1..=w {
+                v -= lc[t] * zi[t];
             }
-            z[i][0] = v;
+            zi[0] = v;
         }
         z
     }
@@ -144,8 +182,19 @@ pub struct ConstrainedSystem {
     w: Vec<BorderRow>,
     /// S⁻¹, (8 + nc) square.
     s_inv: DMatrix<f64>,
-    /// Band of A⁻¹ (only when requested).
-    z: Option<Vec<[f64; SCALAR_BANDWIDTH + 1]>>,
+    /// The first 8 columns of S⁻¹ by rows (the window reads them per node).
+    s_inv_rows: Vec<BorderRow>,
+    /// Band of A⁻¹ and W S_BB (only when requested).
+    selected: Option<Selected>,
+}
+
+/// What the window reads besides W and S⁻¹, prepared once per factorisation.
+#[derive(Debug, Clone)]
+struct Selected {
+    /// Band of A⁻¹: `z[i][d] = A⁻¹(i, i + d)`.
+    z: Vec<[f64; SCALAR_BANDWIDTH + 1]>,
+    /// Rows of W S_BB, n_I × 8 (shared by the four windows that contain an interior dof).
+    ws: Vec<BorderRow>,
 }
 
 impl ConstrainedSystem {
@@ -161,37 +210,41 @@ impl ConstrainedSystem {
         constraints: &[BorderRow],
         selected_inverse: bool,
     ) -> Result<Self, FemError> {
-        let m = k.n_blocks();
+        Self::from_lower_band(&k.lower_band(), border_first, constraints, selected_inverse)
+    }
+
+    /// [`ConstrainedSystem::new`] from K's [`PeriodicBandMatrix::lower_band`] (read once per
+    /// engine for the sweep).
+    pub(crate) fn from_lower_band(
+        band: &[[f64; 8]],
+        border_first: usize,
+        constraints: &[BorderRow],
+        selected_inverse: bool,
+    ) -> Result<Self, FemError> {
+        let m = band.len() / 2;
         let ni = 2 * (m - 4);
-        let gdof = |a: usize| {
-            let blk = (border_first + 4 + a / 2) % m;
-            2 * blk + a % 2
-        };
+        // Interior dofs are numbered cyclically from the one after the border.
+        let g0 = 2 * ((border_first + 4) % m);
+        let gdof = |a: usize| (g0 + a) % (2 * m);
         let bdof = |b: usize| 2 * ((border_first + b / 2) % m) + b % 2;
-        let factor = BandLdlt::factor(ni, |i, d| k.entry(gdof(i), gdof(i - d)))?;
+        let entry = |a: usize, b: usize| lower_band_entry(band, a, b);
+        let factor = BandLdlt::factor(ni, |i, d| band[gdof(i)][d])?;
         // Interior dofs coupled to the border: the first and last 6.
         let mut kib = Vec::new();
         for a in (0..6.min(ni)).chain(ni.saturating_sub(6).max(6)..ni) {
-            let row: BorderRow = std::array::from_fn(|b| k.entry(gdof(a), bdof(b)));
+            let row: BorderRow = std::array::from_fn(|b| entry(gdof(a), bdof(b)));
             kib.push((a, row));
         }
         let mut w = vec![[0.0; 8]; ni];
-        let mut col = vec![0.0; ni];
-        for b in 0..8 {
-            col.iter_mut().for_each(|v| *v = 0.0);
-            for (a, row) in &kib {
-                col[*a] = row[b];
-            }
-            factor.solve_in_place(&mut col);
-            for (wa, v) in w.iter_mut().zip(&col) {
-                wa[b] = *v;
-            }
+        for (a, row) in &kib {
+            w[*a] = *row;
         }
+        factor.solve_columns_in_place(&mut w);
         let nc = constraints.len();
         let mut s = DMatrix::<f64>::zeros(8 + nc, 8 + nc);
         for b in 0..8 {
             for c in 0..8 {
-                let mut v = k.entry(bdof(b), bdof(c));
+                let mut v = entry(bdof(b), bdof(c));
                 for (a, row) in &kib {
                     v -= row[b] * w[*a][c];
                 }
@@ -225,7 +278,18 @@ impl ConstrainedSystem {
                 what: "constraint Schur complement",
             });
         }
-        let z = selected_inverse.then(|| factor.selected_inverse());
+        let s_inv_rows: Vec<BorderRow> = (0..8 + nc)
+            .map(|i| std::array::from_fn(|j| s_inv[(i, j)]))
+            .collect();
+        let selected = selected_inverse.then(|| Selected {
+            z: factor.selected_inverse(),
+            ws: w
+                .iter()
+                .map(|wa| {
+                    std::array::from_fn(|j| (0..8).map(|k| wa[k] * s_inv_rows[k][j]).sum::<f64>())
+                })
+                .collect(),
+        });
         Ok(Self {
             m,
             border_first,
@@ -234,7 +298,8 @@ impl ConstrainedSystem {
             kib,
             w,
             s_inv,
-            z,
+            s_inv_rows,
+            selected,
         })
     }
 
@@ -293,19 +358,66 @@ impl ConstrainedSystem {
     /// # Panics
     /// If the system was built without the selected inverse.
     pub fn window(&self, first: usize) -> (nalgebra::SMatrix<f64, 8, 8>, DMatrix<f64>) {
-        let z = self
-            .z
+        let (slots, g) = self.window_g(first);
+        let nc = self.n_constraints;
+        let mut lam = DMatrix::<f64>::zeros(nc, 8);
+        for r in 0..nc {
+            let row = self.multiplier_row(&slots, r);
+            for (i, v) in row.iter().enumerate() {
+                lam[(r, i)] = *v;
+            }
+        }
+        (g, lam)
+    }
+
+    /// [`ConstrainedSystem::window`] with only multiplier row `r` (no allocation; the sweep).
+    ///
+    /// # Panics
+    /// If the system was built without the selected inverse, or `r` is not a constraint.
+    pub(crate) fn window_row(
+        &self,
+        first: usize,
+        r: usize,
+    ) -> (nalgebra::SMatrix<f64, 8, 8>, nalgebra::SMatrix<f64, 1, 8>) {
+        assert!(r < self.n_constraints, "no constraint row {r}");
+        let (slots, g) = self.window_g(first);
+        let row = self.multiplier_row(&slots, r);
+        (g, nalgebra::SMatrix::<f64, 1, 8>::from_fn(|_, j| row[j]))
+    }
+
+    /// Multiplier row `r` of M⁻¹ on the window's dofs.
+    fn multiplier_row(&self, slots: &[Slot; 8], r: usize) -> [f64; 8] {
+        let sr = &self.s_inv_rows[8 + r];
+        slots.map(|slot| match slot {
+            Slot::Border(p) => sr[p],
+            Slot::Interior(a) => -(0..8).map(|q| sr[q] * self.w[a][q]).sum::<f64>(),
+        })
+    }
+
+    /// The slots of the window's dofs and the 8 × 8 block of G there.
+    fn window_g(&self, first: usize) -> ([Slot; 8], nalgebra::SMatrix<f64, 8, 8>) {
+        let sel = self
+            .selected
             .as_ref()
             .expect("ConstrainedSystem built without selected inverse");
-        let dofs: [usize; 8] = std::array::from_fn(|i| 2 * ((first + i / 2) % self.m) + i % 2);
-        let slots = dofs.map(|d| self.slot(d));
-        let sbb = |i: usize, j: usize| self.s_inv[(i, j)];
-        // W S_BB rows for the interior dofs of the window, once each.
-        let ws: [[f64; 8]; 8] = std::array::from_fn(|i| match slots[i] {
-            Slot::Interior(a) => {
-                std::array::from_fn(|j| (0..8).map(|k| self.w[a][k] * sbb(k, j)).sum::<f64>())
+        let z = &sel.z;
+        // Same slots as `self.slot` on the window's dofs, with one modulo.
+        let r0 = (first + self.m - self.border_first % self.m) % self.m;
+        let slots: [Slot; 8] = std::array::from_fn(|i| {
+            let r = r0 + i / 2;
+            let r = if r >= self.m { r - self.m } else { r };
+            if r < 4 {
+                Slot::Border(2 * r + i % 2)
+            } else {
+                Slot::Interior(2 * (r - 4) + i % 2)
             }
-            Slot::Border(_) => [0.0; 8],
+        });
+        let sbb = |i: usize, j: usize| self.s_inv_rows[i][j];
+        // W S_BB rows for the interior dofs of the window.
+        const ZERO: BorderRow = [0.0; 8];
+        let ws: [&BorderRow; 8] = std::array::from_fn(|i| match slots[i] {
+            Slot::Interior(a) => &sel.ws[a],
+            Slot::Border(_) => &ZERO,
         });
         let mut g = nalgebra::SMatrix::<f64, 8, 8>::zeros();
         for i in 0..8 {
@@ -323,19 +435,7 @@ impl ConstrainedSystem {
                 g[(j, i)] = v;
             }
         }
-        let nc = self.n_constraints;
-        let mut lam = DMatrix::<f64>::zeros(nc, 8);
-        for r in 0..nc {
-            for (i, slot) in slots.iter().enumerate() {
-                lam[(r, i)] = match *slot {
-                    Slot::Border(p) => self.s_inv[(8 + r, p)],
-                    Slot::Interior(a) => -(0..8)
-                        .map(|q| self.s_inv[(8 + r, q)] * self.w[a][q])
-                        .sum::<f64>(),
-                };
-            }
-        }
-        (g, lam)
+        (slots, g)
     }
 }
 

@@ -2,6 +2,8 @@
 //! and the O(N) fixed-finger sweep on the uniform mesh.
 
 use grasp_geom::{Contour, Vec2, cross};
+use std::sync::OnceLock;
+
 use nalgebra::{Matrix2, SMatrix};
 
 use super::assembly::{PeriodicBandMatrix, assemble_stiffness};
@@ -51,10 +53,24 @@ pub struct FemEngine {
     mesh: Mesh,
     uniform: Discretisation,
     uniform_k: PeriodicBandMatrix,
+    /// Scalar lower band of `uniform_k` (each q's factorisation reads it).
+    uniform_band: Vec<[f64; 8]>,
     /// Length unit L of the dimensionless solve (mesh perimeter).
     length: f64,
     /// EA L² / EI.
     axial_ratio: f64,
+    /// Curve data at the uniform mesh's nodes, built on the first sweep (see [`UniformNode`]).
+    nodes: OnceLock<Vec<UniformNode>>,
+}
+
+/// What the sweep needs at node i of the uniform mesh (s = i L/N), evaluated once per engine
+/// with the same calls as the generic path, so that the sweep's results are unchanged.
+#[derive(Debug, Clone, Copy)]
+struct UniformNode {
+    s: f64,
+    p: Vec2,
+    vp: ValueRow,
+    cp: RotationRow,
 }
 
 impl FemEngine {
@@ -75,6 +91,7 @@ impl FemEngine {
             material.axial_stiffness() * length * length / material.bending_stiffness();
         let uniform = mesh.discretise(mesh.uniform_basis());
         let uniform_k = assemble_stiffness(&uniform, axial_ratio, length);
+        let uniform_band = uniform_k.lower_band();
         Ok(Self {
             user: contour,
             material,
@@ -82,9 +99,33 @@ impl FemEngine {
             mesh,
             uniform,
             uniform_k,
+            uniform_band,
             length,
             axial_ratio,
+            nodes: OnceLock::new(),
         })
+    }
+
+    /// The node table of the uniform mesh, built once.
+    fn uniform_nodes(&self) -> Result<&[UniformNode], FemError> {
+        if let Some(nodes) = self.nodes.get() {
+            return Ok(nodes);
+        }
+        let n = self.mesh.n_elements();
+        let h = self.user.perimeter() / n as f64;
+        let nodes = (0..n)
+            .map(|i| {
+                let s = i as f64 * h;
+                let u = self.mesh.param_at_user_arc_length(s)?;
+                Ok(UniformNode {
+                    s,
+                    p: self.user.point(s),
+                    vp: self.uniform.value_row(u),
+                    cp: self.scaled_rotation_row(&self.uniform, u),
+                })
+            })
+            .collect::<Result<Vec<_>, FemError>>()?;
+        Ok(self.nodes.get_or_init(|| nodes))
     }
 
     /// The mesh.
@@ -313,10 +354,29 @@ impl FemEngine {
                 value: node_q as f64,
             });
         }
-        let h = self.user.perimeter() / n as f64;
-        let finger = self.uniform_finger(node_q as f64 * h)?;
+        let nodes = self.uniform_nodes()?;
+        let finger = self.uniform_finger(nodes[node_q].s)?;
+        let l = self.user.perimeter();
         (1..n)
-            .map(|k| finger.compliance(((node_q + k) % n) as f64 * h))
+            .map(|k| {
+                let node = &nodes[(node_q + k) % n];
+                let gap = (node.s - finger.s_q).rem_euclid(l);
+                if gap.min(l - gap) <= MIN_SEPARATION * l {
+                    return Err(FemError::CoincidentContacts {
+                        s_q: finger.s_q,
+                        s_p: node.s,
+                    });
+                }
+                Ok(self.rows_compliance(
+                    finger.s_q,
+                    finger.q,
+                    node.s,
+                    node.p,
+                    &node.vp,
+                    &node.cp,
+                    |f| finger.system.window_row(f, 2),
+                ))
+            })
             .collect()
     }
 
@@ -333,7 +393,7 @@ impl FemEngine {
         }
         let u_q = self.mesh.param_at_user_arc_length(s_q)?;
         let (first, rows) = self.q_rows(&self.uniform, u_q);
-        let system = ConstrainedSystem::new(&self.uniform_k, first, &rows, true)?;
+        let system = ConstrainedSystem::from_lower_band(&self.uniform_band, first, &rows, true)?;
         Ok(UniformFinger {
             engine: self,
             s_q,
@@ -359,9 +419,27 @@ impl FemEngine {
         }
         let vp = self.uniform.value_row(u_p);
         let cp = self.scaled_rotation_row(&self.uniform, u_p);
-        let (g, lam) = window(vp.first);
-        let (b, cq, cpv) = window_formulas(&g, &lam, &vp, &cp, self.model, self.orientation());
-        Ok(Compliance {
+        Ok(self.rows_compliance(s_q, q, s_p, p, &vp, &cp, |first| {
+            let (g, lam) = window(first);
+            (g, SMatrix::<f64, 1, 8>::from_fn(|_, j| lam[(2, j)]))
+        }))
+    }
+
+    /// Compliance of p on the uniform mesh from its rows and the window of G there.
+    #[allow(clippy::too_many_arguments)]
+    fn rows_compliance(
+        &self,
+        s_q: f64,
+        q: Vec2,
+        s_p: f64,
+        p: Vec2,
+        vp: &ValueRow,
+        cp: &RotationRow,
+        window: impl FnOnce(usize) -> (SMatrix<f64, 8, 8>, SMatrix<f64, 1, 8>),
+    ) -> Compliance {
+        let (g, lam_rot) = window(vp.first);
+        let (b, cq, cpv) = window_formulas(&g, &lam_rot, vp, cp, self.model, self.orientation());
+        Compliance {
             s_q,
             s_p,
             q,
@@ -369,7 +447,7 @@ impl FemEngine {
             matrix: b * self.compliance_unit(),
             couple_q: cq * self.length,
             couple_p: cpv * self.length,
-        })
+        }
     }
 
     fn orientation(&self) -> f64 {
@@ -395,10 +473,11 @@ struct PairResponse {
 }
 
 /// B, couple_q and couple_p (dimensionless, per unit force) from the window of G at p and the
-/// multiplier rows there (design.md's Schur complement for p's tangent in `Clamped`).
+/// multiplier row of q's rotation constraint there (design.md's Schur complement for p's
+/// tangent in `Clamped`).
 pub(crate) fn window_formulas(
     g: &SMatrix<f64, 8, 8>,
-    lam: &nalgebra::DMatrix<f64>,
+    lam_rot: &SMatrix<f64, 1, 8>,
     vp: &ValueRow,
     cp: &RotationRow,
     model: ContactModel,
@@ -412,7 +491,6 @@ pub(crate) fn window_formulas(
         c[(0, 2 * r)] = cp.coeffs[r].x;
         c[(0, 2 * r + 1)] = cp.coeffs[r].y;
     }
-    let lam_rot = SMatrix::<f64, 1, 8>::from_fn(|_, j| lam[(2, j)]);
     let b0 = nmat * g * nmat.transpose();
     let lq = nmat * lam_rot.transpose();
     match model {

@@ -1,0 +1,54 @@
+//! The sweep reads curve data from the engine's node table; it must give exactly what the
+//! fixed finger computes from arc lengths (regression for the node table of the fast sweep).
+use grasp_fem_linear::fem::FemEngine;
+use grasp_fem_linear::{Compliance, ContactModel, FixedFinger, Material};
+use grasp_geom::{Contour, Ellipse, Vec2};
+
+fn fields(c: &Compliance) -> [f64; 14] {
+    [
+        c.s_q,
+        c.s_p,
+        c.q.x,
+        c.q.y,
+        c.p.x,
+        c.p.y,
+        c.matrix[(0, 0)],
+        c.matrix[(0, 1)],
+        c.matrix[(1, 0)],
+        c.matrix[(1, 1)],
+        c.couple_q.x,
+        c.couple_q.y,
+        c.couple_p.x,
+        c.couple_p.y,
+    ]
+}
+
+#[test]
+fn sweep_equals_the_fixed_finger_at_every_node_bit_for_bit() {
+    let contour = Contour::new(Ellipse::new(Vec2::zeros(), 0.012, 0.007).unwrap()).unwrap();
+    let material = Material::new(1e6, 1e-4, 1e-4).unwrap();
+    for model in [ContactModel::Clamped, ContactModel::Point] {
+        for n in [40, 97] {
+            let fem = FemEngine::new(contour.clone(), material, model, n).unwrap();
+            let h = contour.perimeter() / n as f64;
+            for node_q in [0, 5, n - 1] {
+                // Twice: the second sweep reads the node table built by the first.
+                for _ in 0..2 {
+                    let row = fem.sweep(node_q).unwrap();
+                    assert_eq!(row.len(), n - 1);
+                    let finger = fem.uniform_finger(node_q as f64 * h).unwrap();
+                    for (k, c) in (1..n).zip(&row) {
+                        let want = finger.compliance(((node_q + k) % n) as f64 * h).unwrap();
+                        assert_eq!(
+                            fields(c),
+                            fields(&want),
+                            "{model:?} N = {n} q {node_q} k {k}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+    let fem = FemEngine::new(contour, material, ContactModel::Point, 40).unwrap();
+    assert!(fem.sweep(40).is_err());
+}
