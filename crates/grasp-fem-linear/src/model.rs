@@ -50,7 +50,11 @@ impl Material {
     /// # Ok::<(), grasp_fem_linear::FemError>(())
     /// ```
     pub fn new(youngs_modulus: f64, width: f64, height: f64) -> Result<Self, FemError> {
-        let m = Self { youngs_modulus, width, height };
+        let m = Self {
+            youngs_modulus,
+            width,
+            height,
+        };
         m.validate()?;
         Ok(m)
     }
@@ -60,9 +64,11 @@ impl Material {
     /// # Errors
     /// [`FemError::InvalidMaterial`] naming the first bad constant.
     pub fn validate(&self) -> Result<(), FemError> {
-        for (name, value) in
-            [("youngs_modulus", self.youngs_modulus), ("width", self.width), ("height", self.height)]
-        {
+        for (name, value) in [
+            ("youngs_modulus", self.youngs_modulus),
+            ("width", self.width),
+            ("height", self.height),
+        ] {
             if !(value.is_finite() && value > 0.0) {
                 return Err(FemError::InvalidMaterial { name, value });
             }
