@@ -47,10 +47,38 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
                 e.kind()
             ))
         })?;
+    // A temporary file is private (0600); give the result the permissions of the file it
+    // replaces, or those of an ordinary new file.
+    let permissions = match std::fs::metadata(path) {
+        Ok(meta) => meta.permissions(),
+        Err(_) => default_permissions(tmp.as_file())?,
+    };
+    tmp.as_file()
+        .set_permissions(permissions)
+        .map_err(|e| fail(e.to_string()))?;
     tmp.write_all(bytes).map_err(|e| fail(e.to_string()))?;
     tmp.as_file().sync_all().map_err(|e| fail(e.to_string()))?;
     tmp.persist(path).map_err(|e| fail(e.error.to_string()))?;
     Ok(())
+}
+
+/// Permissions of an ordinary new file: `rw-r--r--` on Unix, the temporary's elsewhere.
+fn default_permissions(file: &std::fs::File) -> Result<std::fs::Permissions, Error> {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let _ = file;
+        Ok(std::fs::Permissions::from_mode(0o644))
+    }
+    #[cfg(not(unix))]
+    {
+        file.metadata()
+            .map(|m| m.permissions())
+            .map_err(|e| Error::Write {
+                path: PathBuf::new(),
+                message: e.to_string(),
+            })
+    }
 }
 
 /// Several outputs computed in full before any is written, then written one by one.

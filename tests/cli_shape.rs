@@ -182,6 +182,13 @@ fn pictures_are_written_as_svg_and_png_and_text_goes_to_stdout() {
         files_in(&dir),
         vec!["bean.png".to_string(), "bean.svg".to_string()]
     );
+    // Outputs are ordinary files, not the temporary's private mode.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let mode = std::fs::metadata(&svg).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode, 0o644, "mode {mode:o}");
+    }
     // Deterministic output.
     let again = dir.join("again.svg");
     grasp(&[

@@ -326,7 +326,7 @@ fn sweep_matches_dense(c: Contour, model: ContactModel, n: usize, node_q: usize)
     let fem = FemEngine::new(c, material(), model, n).unwrap();
     let h = fem.contour().perimeter() / n as f64;
     let sweep = fem.sweep(node_q).unwrap();
-    let dense = DenseReference::new(&fem, node_q as f64 * h).unwrap();
+    let dense = DenseReference::refined(&fem, node_q as f64 * h).unwrap();
     for (k, fast) in sweep.iter().enumerate() {
         let s_p = ((node_q + k + 1) % n) as f64 * h;
         let slow: Compliance = dense.compliance(s_p).unwrap();

@@ -18,6 +18,28 @@ pub struct DenseReference<'a> {
     n_dofs: usize,
 }
 
+/// Refinement steps of [`DenseReference::refined`]; each gains about 16 − log10(cond) digits.
+const REFINEMENT_STEPS: usize = 3;
+
+/// I − A X with every entry accumulated in double-double (error-free products and sums), then
+/// rounded once.
+fn exact_residual(a: &Mat<f64>, x: &Mat<f64>) -> Mat<f64> {
+    let n = a.nrows();
+    Mat::<f64>::from_fn(n, n, |i, j| {
+        let (mut hi, mut lo) = (if i == j { 1.0 } else { 0.0 }, 0.0);
+        for k in 0..n {
+            let p = -a[(i, k)] * x[(k, j)];
+            let p_err = (-a[(i, k)]).mul_add(x[(k, j)], -p);
+            let s = hi + p;
+            let bb = s - hi;
+            let s_err = (hi - (s - bb)) + (p - bb);
+            hi = s;
+            lo += s_err + p_err;
+        }
+        hi + lo
+    })
+}
+
 impl<'a> DenseReference<'a> {
     /// Builds and inverts the dense bordered system for q = σ(s_q).
     ///
@@ -25,6 +47,24 @@ impl<'a> DenseReference<'a> {
     /// [`FemError::NonFinite`] for a bad `s_q`, [`FemError::Singular`] if the inverse is not
     /// finite.
     pub fn new(engine: &'a FemEngine, s_q: f64) -> Result<Self, FemError> {
+        Self::build(engine, s_q, false)
+    }
+
+    /// [`DenseReference::new`] followed by iterative refinement X ← X + X (I − A X) on the
+    /// equilibrated system, with the residual I − A X accumulated in double-double: the
+    /// reference for accuracy tests. The bordered system's condition number reaches ~1e8 on
+    /// random shapes (membrane against bending stiffness, (L/h)²), so the plain LU inverse can
+    /// be off by ~1e-8 relative (visible as an asymmetric B); refinement with an exactly
+    /// computed residual converges to rounding level whatever the condition, while a
+    /// working-precision residual would not.
+    ///
+    /// # Errors
+    /// As [`DenseReference::new`].
+    pub fn refined(engine: &'a FemEngine, s_q: f64) -> Result<Self, FemError> {
+        Self::build(engine, s_q, true)
+    }
+
+    fn build(engine: &'a FemEngine, s_q: f64, refine: bool) -> Result<Self, FemError> {
         if !s_q.is_finite() {
             return Err(FemError::NonFinite {
                 name: "s_q",
@@ -63,7 +103,13 @@ impl<'a> DenseReference<'a> {
             d[2 * m + r] = 1.0 / big;
         }
         let scaled = Mat::<f64>::from_fn(n, n, |i, j| d[i] * a[(i, j)] * d[j]);
-        let inv = scaled.partial_piv_lu().inverse();
+        let mut inv = scaled.partial_piv_lu().inverse();
+        if refine {
+            for _ in 0..REFINEMENT_STEPS {
+                let residual = exact_residual(&scaled, &inv);
+                inv = &inv + &inv * &residual;
+            }
+        }
         let inverse = Mat::<f64>::from_fn(n, n, |i, j| d[i] * inv[(i, j)] * d[j]);
         if (0..n).any(|i| !inverse[(i, i)].is_finite()) {
             return Err(FemError::Singular {
