@@ -281,6 +281,29 @@ fn queue_pictures(
 }
 
 /// Refuses to write an output over the input file.
+/// Finishes a mechanics command: the JSON document (always built, since building it is also
+/// the check that nothing non-finite is reported), the `-o` file and the pictures are all
+/// computed before anything is written; then the report goes to stdout, as JSON with `--json`
+/// and as text otherwise.
+fn emit<R: serde::Serialize>(
+    report: &R,
+    json: bool,
+    output: Option<&Path>,
+    picture: &PictureArgs,
+    figure: impl FnOnce() -> Figure,
+    text: impl FnOnce(&R) -> String,
+) -> Result<(), Error> {
+    let mut out = Outputs::default();
+    let doc = json_text(report)?;
+    if let Some(p) = output {
+        out.add(p, doc.clone().into_bytes());
+    }
+    queue_pictures(&mut out, picture, figure)?;
+    out.write_all()?;
+    print(&if json { doc } else { text(report) });
+    Ok(())
+}
+
 fn check_outputs(input: &Path, outputs: &[&Option<PathBuf>]) -> Result<(), Error> {
     let input_c = std::fs::canonicalize(input).ok();
     for p in outputs.iter().filter_map(|p| p.as_ref()) {
@@ -363,21 +386,14 @@ fn run(cli: Cli) -> Result<(), Error> {
                     return Err(error);
                 }
             };
-            let mut out = Outputs::default();
-            let doc = json_text(&report)?;
-            if let Some(p) = &output {
-                out.add(p, doc.clone().into_bytes());
-            }
-            queue_pictures(&mut out, &picture, || {
-                grasp::plot::deform_figure(&deform::deform_scene(&shape, &report))
-            })?;
-            out.write_all()?;
-            print(&if json {
-                doc
-            } else {
-                deform::deform_text(&report)
-            });
-            Ok(())
+            emit(
+                &report,
+                json,
+                output.as_deref(),
+                &picture,
+                || grasp::plot::deform_figure(&deform::deform_scene(&shape, &report)),
+                deform::deform_text,
+            )
         }
         Command::Synth {
             shape,
@@ -399,21 +415,14 @@ fn run(cli: Cli) -> Result<(), Error> {
                 let _progress = Progress::start("computing the grasp atlas");
                 synth::atlas(&shape, &req)?
             };
-            let mut out = Outputs::default();
-            let doc = json_text(&report)?;
-            if let Some(p) = &output {
-                out.add(p, doc.clone().into_bytes());
-            }
-            queue_pictures(&mut out, &picture, || {
-                grasp::plot::atlas_figure(&synth::atlas_scene(&shape, &report))
-            })?;
-            out.write_all()?;
-            print(&if json {
-                doc
-            } else {
-                synth::atlas_text(&report)
-            });
-            Ok(())
+            emit(
+                &report,
+                json,
+                output.as_deref(),
+                &picture,
+                || grasp::plot::atlas_figure(&synth::atlas_scene(&shape, &report)),
+                synth::atlas_text,
+            )
         }
     }
 }
