@@ -176,6 +176,19 @@ pub trait FixedFinger: Send + Sync {
     /// # Errors
     /// [`FemError::CoincidentContacts`] when p = q, [`FemError::NonFinite`] for a bad `s_p`.
     fn compliance(&self, s_p: f64) -> Result<Compliance, FemError>;
+
+    /// Compliance of p at point `k` of a grid of `m` evenly spaced arc lengths, where the caller
+    /// has computed `s_p` = k L / m. An engine whose discretisation has these points as nodes
+    /// answers from its node table (the FEM's uniform mesh when `m` is its element count);
+    /// the default is [`FixedFinger::compliance`] at `s_p`. Both give the same compliance to
+    /// rounding.
+    ///
+    /// # Errors
+    /// As [`FixedFinger::compliance`].
+    fn grid_compliance(&self, k: usize, m: usize, s_p: f64) -> Result<Compliance, FemError> {
+        let _ = (k, m);
+        self.compliance(s_p)
+    }
 }
 
 /// Errors of the linear layer.

@@ -357,3 +357,33 @@ proptest! {
         sweep_matches_dense(c, model, n, node_q);
     }
 }
+
+/// The node table behind `grid_compliance` answers exactly what the continuous path does at
+/// a node (same rows, same window), and any other grid falls back to the continuous path.
+#[test]
+fn grid_compliance_at_nodes_equals_the_continuous_path() {
+    let c = Contour::new(Ellipse::new(Vec2::zeros(), 0.012, 0.007).unwrap()).unwrap();
+    let l = c.perimeter();
+    let n = 40;
+    for model in [ContactModel::Clamped, ContactModel::Point] {
+        let fem = FemEngine::new(c.clone(), material(), model, n).unwrap();
+        let node_q = 7;
+        let finger = fem.fixed_finger(node_q as f64 * l / n as f64).unwrap();
+        for k in (0..n).filter(|&k| k != node_q) {
+            let s = k as f64 * l / n as f64;
+            let table = finger.grid_compliance(k, n, s).unwrap();
+            let direct = finger.compliance(s).unwrap();
+            assert!(close(&table.matrix, &direct.matrix, 1e-13), "node {k}");
+            assert!((table.couple_q - direct.couple_q).norm() <= 1e-12 * direct.couple_q.norm());
+            assert!((table.couple_p - direct.couple_p).norm() <= 1e-12 * direct.couple_p.norm());
+            assert!((table.s_p - s).abs() <= 4.0 * f64::EPSILON * l);
+            // A grid that is not the mesh's nodes takes the continuous path.
+            let other = finger.grid_compliance(2 * k, 2 * n, s).unwrap();
+            assert_eq!(other.matrix, direct.matrix);
+        }
+        assert!(matches!(
+            finger.grid_compliance(node_q, n, node_q as f64 * l / n as f64),
+            Err(FemError::CoincidentContacts { .. })
+        ));
+    }
+}

@@ -31,39 +31,45 @@ pub struct BandLdlt {
 impl BandLdlt {
     /// Factorises the band given by `entry(i, i − d)` for `d = 0..=7`.
     ///
+    /// Row by row ("up-looking"): with `y_e = L(i, i − e) d_{i−e}` for the entries of row i
+    /// already found, `L(i, i − d) = (A(i, i − d) − Σ_{e > d} y_e L(i − d, i − e)) / d_{i−d}`
+    /// for d = 7, …, 1, and `d_i = A(i, i) − Σ_e y_e L(i, i − e)`. All bounds are constants
+    /// away from the first rows, so the inner loops unroll.
+    ///
     /// # Errors
     /// [`FemError::Singular`] if a pivot is not positive and finite (relative to the diagonal).
     pub fn factor(n: usize, entry: impl Fn(usize, usize) -> f64) -> Result<Self, FemError> {
-        let bw = SCALAR_BANDWIDTH;
-        let mut l = vec![[0.0; SCALAR_BANDWIDTH + 1]; n];
+        const BW: usize = SCALAR_BANDWIDTH;
+        let mut l = vec![[0.0; BW + 1]; n];
         let mut d = vec![0.0; n];
-        for (i, row) in l.iter_mut().enumerate() {
-            for (dd, v) in row.iter_mut().enumerate().take(bw.min(i) + 1) {
-                *v = entry(i, dd);
+        for i in 0..n {
+            let reach = BW.min(i);
+            let mut y = [0.0; BW + 1];
+            let mut row = [0.0; BW + 1];
+            for dd in (1..=reach).rev() {
+                let j = i - dd;
+                let lj = &l[j];
+                let mut v = entry(i, dd);
+                for e in dd + 1..=reach {
+                    v -= y[e] * lj[e - dd];
+                }
+                let lij = v / d[j];
+                row[dd] = lij;
+                y[dd] = lij * d[j];
             }
-        }
-        for j in 0..n {
-            let lo = j.saturating_sub(bw);
-            let mut dj = l[j][0];
-            for k in lo..j {
-                let ljk = l[j][j - k];
-                dj -= ljk * ljk * d[k];
+            let diag = entry(i, 0);
+            let mut di = diag;
+            for e in 1..=reach {
+                di -= y[e] * row[e];
             }
-            if !(dj.is_finite() && dj > 1e-14 * l[j][0].abs()) {
+            if !(di.is_finite() && di > 1e-14 * diag.abs()) {
                 return Err(FemError::Singular {
                     what: "interior stiffness (banded LDLᵀ)",
                 });
             }
-            d[j] = dj;
-            l[j][0] = 1.0;
-            for i in j + 1..(j + bw + 1).min(n) {
-                let lo_i = i.saturating_sub(bw);
-                let mut v = l[i][i - j];
-                for k in lo_i.max(lo)..j {
-                    v -= l[i][i - k] * l[j][j - k] * d[k];
-                }
-                l[i][i - j] = v / dj;
-            }
+            row[0] = 1.0;
+            l[i] = row;
+            d[i] = di;
         }
         Ok(Self { l, d })
     }
@@ -122,38 +128,38 @@ impl BandLdlt {
     }
 
     /// Entries of A⁻¹ within the band: `z[i][d] = A⁻¹(i, i + d)`, `d = 0..=7` (Takahashi).
+    ///
+    /// From the last row up: `Z(i, i + u) = −Σ_t L(i + t, i) Z(i + t, i + u)` for u ≥ 1 and
+    /// `Z(i, i) = 1/d_i − Σ_t L(i + t, i) Z(i, i + t)`, t = 1..=7, reading the rows below i,
+    /// which are final. Each stored `Z(i + t, i + t + e)` is read once for both of its places
+    /// in the symmetric sum, so the loops have no branches.
     pub fn selected_inverse(&self) -> Vec<[f64; SCALAR_BANDWIDTH + 1]> {
+        const BW: usize = SCALAR_BANDWIDTH;
         let n = self.d.len();
-        let bw = SCALAR_BANDWIDTH;
-        let mut z = vec![[0.0; SCALAR_BANDWIDTH + 1]; n];
+        let mut z = vec![[0.0; BW + 1]; n];
         for i in (0..n).rev() {
-            let w = (i + bw).min(n - 1) - i;
-            // Column i of L below the diagonal, and the rows of Z after i (already final).
-            let mut lc = [0.0; SCALAR_BANDWIDTH + 1];
+            let w = BW.min(n - 1 - i);
+            let mut lc = [0.0; BW + 1];
             for (t, c) in lc.iter_mut().enumerate().take(w + 1).skip(1) {
                 *c = self.l[i + t][t];
             }
-            let (head, tail) = z.split_at_mut(i + 1);
-            let zi = &mut head[i];
-            // Lᵀ Z = D⁻¹ L⁻¹ read on and above the diagonal of row i; Z(i + t, i + u) is
-            // `tail[t − 1][u − t]` for t ≤ u, by symmetry `tail[u − 1][t − u]` otherwise.
-            for u in (1..=w).rev() {
-                let mut v = 0.0;
-                for t in 1..=w {
-                    let zk = if t <= u {
-                        tail[t - 1][u - t]
-                    } else {
-                        tail[u - 1][t - u]
-                    };
-                    v -= lc[t] * zk;
+            let mut row = [0.0; BW + 1];
+            for t in 1..=w {
+                let zt = &z[i + t];
+                // Z(i + t, i + t + e) sits at u = t + e (weight L(i + t, i)) and, off the
+                // diagonal, at u = t (weight L(i + t + e, i)).
+                row[t] -= lc[t] * zt[0];
+                for e in 1..=w - t {
+                    row[t + e] -= lc[t] * zt[e];
+                    row[t] -= lc[t + e] * zt[e];
                 }
-                zi[u] = v;
             }
             let mut v = 1.0 / self.d[i];
             for t in 1..=w {
-                v -= lc[t] * zi[t];
+                v -= lc[t] * row[t];
             }
-            zi[0] = v;
+            row[0] = v;
+            z[i] = row;
         }
         z
     }

@@ -578,6 +578,28 @@ impl FixedFinger for UniformFinger<'_> {
         self.engine
             .window_compliance(self.s_q, s_p, self.q, |f| self.system.window(f))
     }
+
+    /// From the node table when the grid is the uniform mesh's nodes (no arc-length inversion
+    /// or basis evaluation per call); otherwise [`FixedFinger::compliance`].
+    fn grid_compliance(&self, k: usize, m: usize, s_p: f64) -> Result<Compliance, FemError> {
+        if m != self.engine.mesh.n_elements() || k >= m {
+            return self.compliance(s_p);
+        }
+        let node = &self.engine.uniform_nodes()?[k];
+        let l = self.engine.user.perimeter();
+        let gap = (node.s - self.s_q).rem_euclid(l);
+        if gap.min(l - gap) <= MIN_SEPARATION * l {
+            return Err(FemError::CoincidentContacts {
+                s_q: self.s_q,
+                s_p: node.s,
+            });
+        }
+        Ok(self
+            .engine
+            .rows_compliance(self.s_q, self.q, node.s, node.p, &node.vp, &node.cp, |f| {
+                self.system.window_row(f, 2)
+            }))
+    }
 }
 
 /// One solved pair: displacement everywhere, p̃, energy, couples, strain and rotation bounds.
