@@ -533,13 +533,17 @@ impl LinearEngine for FemEngine {
     }
 
     /// The bound of the uniform-mesh sweep (the fixed finger), from the convergence study of
-    /// `docs/mechanics.md` §2: O(1/N) in `Clamped`, O(1/N⁴) in `Point`.
+    /// `docs/mechanics.md` §2: O(1/N) in `Clamped`, O(1/N⁴) in `Point`, plus the rounding
+    /// floor of the solve, 16 ε times the condition estimate (EA L²/EI) N + N³ (membrane and
+    /// bending stiffness of one element against the softest loop mode).
     fn g2_sine_error_bound(&self) -> f64 {
         let n = self.mesh.n_elements() as f64;
-        match self.model {
-            ContactModel::Clamped => (10.0 / n).min(1.0),
-            ContactModel::Point => (2e5 / n.powi(4)).min(1.0),
-        }
+        let rounding = 16.0 * f64::EPSILON * (self.axial_ratio * n + n.powi(3));
+        let discretisation = match self.model {
+            ContactModel::Clamped => 10.0 / n,
+            ContactModel::Point => 2e5 / n.powi(4),
+        };
+        (discretisation + rounding).min(1.0)
     }
 
     fn fixed_finger(&self, s_q: f64) -> Result<Box<dyn FixedFinger + '_>, FemError> {
