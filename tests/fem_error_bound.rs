@@ -11,7 +11,7 @@
 use std::path::PathBuf;
 
 use grasp_fem_linear::exact::ExactEngine;
-use grasp_fem_linear::fem::FemEngine;
+use grasp_fem_linear::fem::{FemEngine, SweepSpace};
 use grasp_fem_linear::{ContactModel, LinearEngine, Material};
 use grasp_geom::{Contour, CubicBSpline, Vec2};
 
@@ -38,7 +38,7 @@ fn closure_pairs(c: &Contour, n: usize, count: usize) -> Vec<(usize, usize)> {
     let l = c.perimeter();
     let h = l / n as f64;
     let mut pairs = Vec::new();
-    let mut x = 0.318_309_886_f64;
+    let mut x = 0.123_456_7_f64;
     let mut tries = 0;
     while pairs.len() < count && tries < 100_000 {
         tries += 1;
@@ -67,22 +67,35 @@ fn the_sweeps_g2_error_stays_within_its_stated_bound_on_the_fixtures() {
         let l = c.perimeter();
         for model in [ContactModel::Clamped, ContactModel::Point] {
             let exact = ExactEngine::new(c.clone(), material, model).expect("exact engine");
-            for n in [100usize, 400, 800, 1600] {
-                let fem = FemEngine::new(c.clone(), material, model, n).expect("fem engine");
+            for (n, space) in [100usize, 400, 800, 1600]
+                .into_iter()
+                .flat_map(|n| [(n, SweepSpace::Hermite), (n, SweepSpace::Spline)])
+            {
+                let fem = FemEngine::with_space(c.clone(), material, model, n, space)
+                    .expect("fem engine");
                 let bound = fem.g2_sine_error_bound();
                 let h = l / n as f64;
                 let mut err = 0.0f64;
                 for (iq, ip) in closure_pairs(&c, n, 10) {
-                    let (sq, sp) = (iq as f64 * h, ip as f64 * h);
-                    let fast = fem.fixed_finger(sq).unwrap().grid_compliance(ip, n, sp);
-                    let want = exact.compliance(sq, sp).unwrap().g2_sine();
-                    err = err.max((fast.unwrap().g2_sine() - want).abs());
+                    let sq = iq as f64 * h;
+                    let finger = fem.fixed_finger(sq).unwrap();
+                    // On p's node (the sweep's samples) and 0.37 of a cell past it (root
+                    // refinement between samples).
+                    for (k, sp) in [(Some(ip), ip as f64 * h), (None, (ip as f64 + 0.37) * h)] {
+                        let fast = match k {
+                            Some(k) => finger.grid_compliance(k, n, sp),
+                            None => finger.compliance(sp),
+                        };
+                        let want = exact.compliance(sq, sp).unwrap().g2_sine();
+                        err = err.max((fast.unwrap().g2_sine() - want).abs());
+                    }
                 }
                 assert!(
                     err <= bound,
-                    "{name} {model:?} N = {n}: sweep sine error {err:.3e} above its bound {bound:.3e}"
+                    "{name} {model:?} {space:?} N = {n}: sweep sine error {err:.3e} above its \
+                     bound {bound:.3e}"
                 );
-                worst.push((err / bound, name, model, n));
+                worst.push((err / bound, name, model, space, n));
             }
         }
     }

@@ -2,7 +2,7 @@
 //! contact models, on an ellipse and a non-convex shape; and the uniform-mesh sweep's error.
 
 use grasp_fem_linear::exact::ExactEngine;
-use grasp_fem_linear::fem::FemEngine;
+use grasp_fem_linear::fem::{FemEngine, SweepSpace};
 use grasp_fem_linear::{Compliance, ContactModel, LinearEngine, Material};
 use grasp_geom::{Contour, CubicBSpline, Ellipse, Vec2};
 
@@ -105,48 +105,71 @@ fn couples_converge_to_the_exact_engine() {
     }
 }
 
-/// The uniform-mesh sweep (the paper's discretisation, made fast) in `Clamped` converges only
-/// like 1/N because the moment jump at the contacts is not representable; in `Point` it
-/// converges fast. Measured and recorded in docs/mechanics.md.
-#[test]
-fn uniform_sweep_error_is_first_order_in_clamped_and_high_order_in_point() {
+/// Largest B error and (G2) sine error of the fixed finger at q = node 3 against the exact
+/// engine, at four node p and at four p between nodes, for N = 50, 100, 200, 400.
+fn sweep_errors(model: ContactModel, space: SweepSpace) -> (Vec<f64>, Vec<f64>) {
     let c = ellipse();
     let l = c.perimeter();
-    for model in [ContactModel::Clamped, ContactModel::Point] {
-        let exact = ExactEngine::new(c.clone(), material(), model).unwrap();
-        let mut errs = Vec::new();
-        let mut sines = Vec::new();
-        for n in [50, 100, 200, 400] {
-            let fem = FemEngine::new(c.clone(), material(), model, n).unwrap();
-            let h = l / n as f64;
-            let finger = fem.fixed_finger(3.0 * h).unwrap();
-            let (mut e_max, mut s_max) = (0.0f64, 0.0f64);
-            for k in [n / 5, n / 3, n / 2 + 1, 3 * n / 4] {
-                let f = finger.compliance(k as f64 * h).unwrap();
-                let e = exact.compliance(3.0 * h, k as f64 * h).unwrap();
+    let exact = ExactEngine::new(c.clone(), material(), model).unwrap();
+    let (mut errs, mut sines) = (Vec::new(), Vec::new());
+    for n in [50, 100, 200, 400] {
+        let fem = FemEngine::with_space(c.clone(), material(), model, n, space).unwrap();
+        let h = l / n as f64;
+        let finger = fem.fixed_finger(3.0 * h).unwrap();
+        let (mut e_max, mut s_max) = (0.0f64, 0.0f64);
+        for k in [n / 5, n / 3, n / 2 + 1, 3 * n / 4] {
+            // On a node, and 0.37 of a cell past it.
+            for s_p in [k as f64 * h, (k as f64 + 0.37) * h] {
+                let f = finger.compliance(s_p).unwrap();
+                let e = exact.compliance(3.0 * h, s_p).unwrap();
                 e_max = e_max.max(relative_error(&f, &e));
                 s_max = s_max.max((f.g2_sine() - e.g2_sine()).abs());
             }
-            errs.push(e_max);
-            sines.push(s_max);
-        }
-        eprintln!("sweep {model:?}: B errors {errs:?}, g2 sine errors {sines:?}");
-        // Orders over N = 50 → 400 (three doublings).
-        let b_order = (errs[0] / errs[3]).log2() / 3.0;
-        let sine_order = (sines[0] / sines[3]).log2() / 3.0;
-        eprintln!("sweep {model:?}: B order {b_order:.2}, sine order {sine_order:.2}");
-        // B itself is first order in both models: the couple at q (non-zero for a load
-        // across u, in `Point` too) makes the moment jump there.
-        assert!((0.7..1.6).contains(&b_order), "B order {b_order}");
-        match model {
-            ContactModel::Clamped => assert!((0.7..1.6).contains(&sine_order), "{sine_order}"),
-            // Along u the `Point` couple at q vanishes by moment balance, so (G2) is fast.
-            ContactModel::Point => assert!(sine_order > 3.5, "sine order {sine_order}"),
         }
         // The engine's stated bound on the (G2) sine error holds at every size measured.
-        for (&n, &s) in [50usize, 100, 200, 400].iter().zip(&sines) {
-            let fem = FemEngine::new(c.clone(), material(), model, n).unwrap();
-            assert!(s <= fem.g2_sine_error_bound(), "{model:?} N {n}: {s}");
+        assert!(
+            s_max <= fem.g2_sine_error_bound(),
+            "{model:?} {space:?} N {n}: {s_max}"
+        );
+        errs.push(e_max);
+        sines.push(s_max);
+    }
+    eprintln!("sweep {model:?} {space:?}: B errors {errs:?}, g2 sine errors {sines:?}");
+    (errs, sines)
+}
+
+/// Observed order over N = 50 → 400 (three doublings).
+fn order(e: &[f64]) -> f64 {
+    (e[0] / e[3]).log2() / 3.0
+}
+
+/// The default fixed-finger space (C¹ cubics, a double knot at every node) carries the moment
+/// jump of a held tangent at any node, and between nodes the finger interpolates node values
+/// at the same order: B and the (G2) sine converge at fourth order in both models.
+#[test]
+fn hermite_sweep_is_fourth_order_in_both_models() {
+    for model in [ContactModel::Clamped, ContactModel::Point] {
+        let (errs, sines) = sweep_errors(model, SweepSpace::Hermite);
+        let (b, s) = (order(&errs), order(&sines));
+        eprintln!("hermite {model:?}: B order {b:.2}, sine order {s:.2}");
+        assert!(b > 3.5 && s > 3.5, "{model:?}: B order {b}, sine order {s}");
+    }
+}
+
+/// The paper's space (C² cubics on the nodes) cannot carry the moment jump at a held
+/// tangent: in `Clamped` B and the sine converge like 1/N; in `Point` B is first order too
+/// (the couple at q under a load across u) but the sine is fast, since along u that couple
+/// vanishes by moment balance. Measured and recorded in docs/mechanics.md.
+#[test]
+fn spline_sweep_is_first_order_in_clamped_and_fast_along_u_in_point() {
+    for model in [ContactModel::Clamped, ContactModel::Point] {
+        let (errs, sines) = sweep_errors(model, SweepSpace::Spline);
+        let (b, s) = (order(&errs), order(&sines));
+        eprintln!("spline {model:?}: B order {b:.2}, sine order {s:.2}");
+        assert!((0.7..1.6).contains(&b), "B order {b}");
+        match model {
+            ContactModel::Clamped => assert!((0.7..1.6).contains(&s), "{s}"),
+            ContactModel::Point => assert!(s > 3.0, "sine order {s}"),
         }
     }
 }

@@ -2,8 +2,8 @@
 //! B, rigid-motion, mirror and scale invariance, swap symmetry in `Clamped`, moment balance of
 //! the reaction couples, the O(N) sweep against the paper's dense inverse, and typed errors.
 
-use grasp_fem_linear::fem::FemEngine;
 use grasp_fem_linear::fem::dense::DenseReference;
+use grasp_fem_linear::fem::{FemEngine, SweepSpace};
 use grasp_fem_linear::{Compliance, ContactModel, FemError, LinearEngine, Material};
 use grasp_geom::{Contour, CubicBSpline, Curve, Ellipse, RigidMotion, Vec2, cross};
 use nalgebra::{DMatrix, Matrix2};
@@ -36,7 +36,33 @@ fn close(a: &Matrix2<f64>, b: &Matrix2<f64>, rel: f64) -> bool {
 
 #[test]
 fn stiffness_null_space_is_exactly_the_rigid_motions() {
+    // The default C¹ space holds the C² one, so it has the same three rigid motions.
     let fem = FemEngine::new(blob(), material(), ContactModel::Clamped, 16).unwrap();
+    let k = fem.uniform_stiffness();
+    assert_eq!(k.n_blocks(), 32);
+    let dense = DMatrix::from_fn(64, 64, |i, j| k.entry(i, j));
+    let mut ev: Vec<f64> = dense
+        .symmetric_eigen()
+        .eigenvalues
+        .iter()
+        .copied()
+        .collect();
+    ev.sort_by(f64::total_cmp);
+    let top = ev[ev.len() - 1];
+    assert!(
+        ev[..3].iter().all(|v| v.abs() < 1e-11 * top),
+        "{:?}",
+        &ev[..4]
+    );
+    assert!(ev[3] > 1e-8 * top, "fourth eigenvalue {} vs {top}", ev[3]);
+    let fem = FemEngine::with_space(
+        blob(),
+        material(),
+        ContactModel::Clamped,
+        16,
+        SweepSpace::Spline,
+    )
+    .unwrap();
     let k = fem.uniform_stiffness();
     let m = k.n_blocks();
     let dense = DMatrix::from_fn(2 * m, 2 * m, |i, j| k.entry(i, j));
@@ -358,15 +384,20 @@ proptest! {
     }
 }
 
-/// The node table behind `grid_compliance` answers exactly what the continuous path does at
-/// a node (same rows, same window), and any other grid falls back to the continuous path.
+/// The node table behind `grid_compliance` answers what the continuous path does at a node
+/// (the same rows and window in the paper's space; the interpolant's node value in the
+/// default space, whose couple at q comes from moment balance on the user's curve instead of
+/// the mesh's), and any other grid falls back to the continuous path.
 #[test]
 fn grid_compliance_at_nodes_equals_the_continuous_path() {
     let c = Contour::new(Ellipse::new(Vec2::zeros(), 0.012, 0.007).unwrap()).unwrap();
     let l = c.perimeter();
     let n = 40;
-    for model in [ContactModel::Clamped, ContactModel::Point] {
-        let fem = FemEngine::new(c.clone(), material(), model, n).unwrap();
+    for (model, space) in [ContactModel::Clamped, ContactModel::Point]
+        .into_iter()
+        .flat_map(|m| [(m, SweepSpace::Hermite), (m, SweepSpace::Spline)])
+    {
+        let fem = FemEngine::with_space(c.clone(), material(), model, n, space).unwrap();
         let node_q = 7;
         let finger = fem.fixed_finger(node_q as f64 * l / n as f64).unwrap();
         for k in (0..n).filter(|&k| k != node_q) {
@@ -374,7 +405,12 @@ fn grid_compliance_at_nodes_equals_the_continuous_path() {
             let table = finger.grid_compliance(k, n, s).unwrap();
             let direct = finger.compliance(s).unwrap();
             assert!(close(&table.matrix, &direct.matrix, 1e-13), "node {k}");
-            assert!((table.couple_q - direct.couple_q).norm() <= 1e-12 * direct.couple_q.norm());
+            let dq = (table.couple_q - direct.couple_q).norm();
+            match space {
+                SweepSpace::Spline => assert!(dq <= 1e-12 * direct.couple_q.norm()),
+                // Mesh and user curve differ by O(h⁴) at a node.
+                _ => assert!(dq <= 1e-6 * (direct.p - direct.q).norm(), "{dq}"),
+            }
             assert!((table.couple_p - direct.couple_p).norm() <= 1e-12 * direct.couple_p.norm());
             assert!((table.s_p - s).abs() <= 4.0 * f64::EPSILON * l);
             // A grid that is not the mesh's nodes takes the continuous path.

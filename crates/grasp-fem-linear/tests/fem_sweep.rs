@@ -1,6 +1,7 @@
 //! The sweep reads curve data from the engine's node table; it must give exactly what the
-//! fixed finger computes from arc lengths (regression for the node table of the fast sweep).
-use grasp_fem_linear::fem::FemEngine;
+//! fixed finger computes for a node (regression for the node table of the fast sweep): from
+//! arc lengths in the paper's space, and through `grid_compliance` in either space.
+use grasp_fem_linear::fem::{FemEngine, SweepSpace};
 use grasp_fem_linear::{Compliance, ContactModel, FixedFinger, Material};
 use grasp_geom::{Contour, Ellipse, Vec2};
 
@@ -27,9 +28,12 @@ fn fields(c: &Compliance) -> [f64; 14] {
 fn sweep_equals_the_fixed_finger_at_every_node_bit_for_bit() {
     let contour = Contour::new(Ellipse::new(Vec2::zeros(), 0.012, 0.007).unwrap()).unwrap();
     let material = Material::new(1e6, 1e-4, 1e-4).unwrap();
-    for model in [ContactModel::Clamped, ContactModel::Point] {
+    for (model, space) in [ContactModel::Clamped, ContactModel::Point]
+        .into_iter()
+        .flat_map(|m| [(m, SweepSpace::Hermite), (m, SweepSpace::Spline)])
+    {
         for n in [40, 97] {
-            let fem = FemEngine::new(contour.clone(), material, model, n).unwrap();
+            let fem = FemEngine::with_space(contour.clone(), material, model, n, space).unwrap();
             let h = contour.perimeter() / n as f64;
             for node_q in [0, 5, n - 1] {
                 // Twice: the second sweep reads the node table built by the first.
@@ -38,12 +42,18 @@ fn sweep_equals_the_fixed_finger_at_every_node_bit_for_bit() {
                     assert_eq!(row.len(), n - 1);
                     let finger = fem.uniform_finger(node_q as f64 * h).unwrap();
                     for (k, c) in (1..n).zip(&row) {
-                        let want = finger.compliance(((node_q + k) % n) as f64 * h).unwrap();
+                        let node = (node_q + k) % n;
+                        let s = node as f64 * h;
+                        let grid = finger.grid_compliance(node, n, s).unwrap();
                         assert_eq!(
                             fields(c),
-                            fields(&want),
+                            fields(&grid),
                             "{model:?} N = {n} q {node_q} k {k}"
                         );
+                        if space == SweepSpace::Spline {
+                            let want = finger.compliance(s).unwrap();
+                            assert_eq!(fields(c), fields(&want), "{model:?} N = {n} q {node_q}");
+                        }
                     }
                 }
             }

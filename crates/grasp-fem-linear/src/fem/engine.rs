@@ -20,14 +20,32 @@ pub const LINEAR_ROTATION_LIMIT: f64 = 0.1;
 /// Contacts closer than this fraction of the perimeter are coincident.
 pub const MIN_SEPARATION: f64 = 1e-9;
 
+/// The displacement space of the fixed-finger sweep ([`LinearEngine::fixed_finger`],
+/// [`FemEngine::sweep`]), on the N-element mesh of the resampled curve.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash)]
+pub enum SweepSpace {
+    /// C¹ cubics, a double knot at every node (2N dof blocks): the moment may jump at any
+    /// node, so contacts at nodes are represented exactly and B and the (G2) sine converge at
+    /// fourth order in both contact models. Between nodes the fixed finger interpolates the
+    /// node values (cubic Lagrange in s), which keeps that order. The default.
+    #[default]
+    Hermite,
+    /// C² cubic B-splines on the nodes (N dof blocks): the paper's discretisation. A held
+    /// tangent cannot carry its moment jump, so in `Clamped` B and the sine converge like 1/N
+    /// (`docs/mechanics.md` §2.3); in `Point` the sine still converges fast.
+    Spline,
+}
+
 /// The cubic B-spline FEM of one shape, material and contact model on an N-element mesh.
 ///
 /// - [`FemEngine::solve`] and [`LinearEngine::compliance`] solve one finger pair on the mesh
 ///   refined with contact knots (the contact couples are carried, so both models converge at
 ///   fourth order in N);
-/// - [`LinearEngine::fixed_finger`] factorises the uniform mesh once for q and then answers any
-///   p in O(1) (the paper's method made fast; in the `Clamped` model it inherits the uniform
-///   mesh's O(1/N) error at the contacts, see `docs/mechanics.md` §2).
+/// - [`LinearEngine::fixed_finger`] factorises the mesh's fixed-finger space once for q and
+///   then answers any p in O(1) (the paper's method made fast). In the default
+///   [`SweepSpace::Hermite`] it is fourth order for contacts at nodes and, by interpolation,
+///   between them; the paper's [`SweepSpace::Spline`] has an O(1/N) error in `Clamped`
+///   (`docs/mechanics.md` §2.3).
 ///
 /// ```
 /// use grasp_fem_linear::fem::FemEngine;
@@ -50,6 +68,7 @@ pub struct FemEngine {
     user: Contour,
     material: Material,
     model: ContactModel,
+    space: SweepSpace,
     mesh: Mesh,
     uniform: Discretisation,
     uniform_k: PeriodicBandMatrix,
@@ -74,7 +93,8 @@ struct UniformNode {
 }
 
 impl FemEngine {
-    /// The engine with `n_elements` elements.
+    /// The engine with `n_elements` elements and the default fixed-finger space,
+    /// [`SweepSpace::Hermite`].
     ///
     /// # Errors
     /// [`FemError::InvalidMaterial`], [`FemError::TooFewElements`], [`FemError::Geom`].
@@ -84,18 +104,36 @@ impl FemEngine {
         model: ContactModel,
         n_elements: usize,
     ) -> Result<Self, FemError> {
+        Self::with_space(contour, material, model, n_elements, SweepSpace::default())
+    }
+
+    /// The engine with `n_elements` elements whose fixed finger works in `space`.
+    ///
+    /// # Errors
+    /// As [`FemEngine::new`].
+    pub fn with_space(
+        contour: Contour,
+        material: Material,
+        model: ContactModel,
+        n_elements: usize,
+        space: SweepSpace,
+    ) -> Result<Self, FemError> {
         material.validate()?;
         let mesh = Mesh::new(&contour, n_elements)?;
         let length = mesh.contour().perimeter();
         let axial_ratio =
             material.axial_stiffness() * length * length / material.bending_stiffness();
-        let uniform = mesh.discretise(mesh.uniform_basis());
+        let uniform = mesh.discretise(match space {
+            SweepSpace::Hermite => mesh.hermite_basis(),
+            SweepSpace::Spline => mesh.uniform_basis(),
+        });
         let uniform_k = assemble_stiffness(&uniform, axial_ratio, length);
         let uniform_band = uniform_k.lower_band();
         Ok(Self {
             user: contour,
             material,
             model,
+            space,
             mesh,
             uniform,
             uniform_k,
@@ -131,6 +169,11 @@ impl FemEngine {
     /// The mesh.
     pub fn mesh(&self) -> &Mesh {
         &self.mesh
+    }
+
+    /// The space of the fixed-finger sweep.
+    pub fn space(&self) -> SweepSpace {
+        self.space
     }
 
     /// Stiffness of the uniform mesh, dimensionless (lengths over L, stiffness over EI).
@@ -532,16 +575,17 @@ impl LinearEngine for FemEngine {
         "fem"
     }
 
-    /// The bound of the uniform-mesh sweep (the fixed finger), from the convergence study of
-    /// `docs/mechanics.md` §2: O(1/N) in `Clamped`, O(1/N⁴) in `Point`, plus the rounding
+    /// The bound of the fixed finger, from the convergence study of `docs/mechanics.md` §2:
+    /// O(1/N⁴) in [`SweepSpace::Hermite`]; in [`SweepSpace::Spline`] O(1/N) in `Clamped` and
+    /// O(1/N⁴) in `Point`; plus the rounding
     /// floor of the solve, 16 ε times the condition estimate (EA L²/EI) N + N³ (membrane and
     /// bending stiffness of one element against the softest loop mode).
     fn g2_sine_error_bound(&self) -> f64 {
         let n = self.mesh.n_elements() as f64;
         let rounding = 16.0 * f64::EPSILON * (self.axial_ratio * n + n.powi(3));
-        let discretisation = match self.model {
-            ContactModel::Clamped => 10.0 / n,
-            ContactModel::Point => 2e5 / n.powi(4),
+        let discretisation = match (self.space, self.model) {
+            (SweepSpace::Spline, ContactModel::Clamped) => 10.0 / n,
+            _ => 2e5 / n.powi(4),
         };
         (discretisation + rounding).min(1.0)
     }
@@ -567,6 +611,63 @@ pub struct UniformFinger<'a> {
     system: ConstrainedSystem,
 }
 
+impl UniformFinger<'_> {
+    /// The space's own solution at p (any p; between nodes of [`SweepSpace::Hermite`] it lacks
+    /// the moment jump at p).
+    fn direct(&self, s_p: f64) -> Result<Compliance, FemError> {
+        self.engine
+            .window_compliance(self.s_q, s_p, self.q, |f| self.system.window(f))
+    }
+
+    /// Cubic Lagrange interpolation in s of the node compliances around p (nodes k − 1 … k + 2
+    /// for p between nodes k and k + 1): fourth order like the node values themselves. Next to
+    /// q, where a stencil node would be q, the direct solution answers.
+    fn interpolated(&self, s_p: f64) -> Result<Compliance, FemError> {
+        let n = self.engine.mesh.n_elements();
+        let l = self.engine.user.perimeter();
+        let gap = (s_p - self.s_q).rem_euclid(l);
+        if gap.min(l - gap) <= MIN_SEPARATION * l {
+            return Err(FemError::CoincidentContacts { s_q: self.s_q, s_p });
+        }
+        let h = l / n as f64;
+        let x = s_p.rem_euclid(l) / h;
+        let k0 = x.floor();
+        let t = x - k0;
+        let weights = [
+            -t * (t - 1.0) * (t - 2.0) / 6.0,
+            (t + 1.0) * (t - 1.0) * (t - 2.0) / 2.0,
+            -(t + 1.0) * t * (t - 2.0) / 2.0,
+            (t + 1.0) * t * (t - 1.0) / 6.0,
+        ];
+        let mut matrix = Matrix2::zeros();
+        let mut couple_p = Vec2::zeros();
+        for (j, w) in weights.iter().enumerate() {
+            let k = (k0 as usize + n + j - 1) % n;
+            let c = match self.grid_compliance(k, n, k as f64 * h) {
+                Ok(c) => c,
+                Err(FemError::CoincidentContacts { .. }) => return self.direct(s_p),
+                Err(e) => return Err(e),
+            };
+            matrix += c.matrix * *w;
+            couple_p += c.couple_p * *w;
+        }
+        // The couple at q from moment balance about q at p itself, (p − q) × F + M_q + M_p = 0,
+        // which interpolating the node couples would break by the interpolation error of p.
+        let p = self.engine.user.point(s_p);
+        let d = p - self.q;
+        let couple_q = Vec2::new(d.y, -d.x) - couple_p;
+        Ok(Compliance {
+            s_q: self.s_q,
+            s_p,
+            q: self.q,
+            p,
+            matrix,
+            couple_q,
+            couple_p,
+        })
+    }
+}
+
 impl FixedFinger for UniformFinger<'_> {
     fn s_q(&self) -> f64 {
         self.s_q
@@ -579,8 +680,10 @@ impl FixedFinger for UniformFinger<'_> {
                 value: s_p,
             });
         }
-        self.engine
-            .window_compliance(self.s_q, s_p, self.q, |f| self.system.window(f))
+        match self.engine.space {
+            SweepSpace::Hermite => self.interpolated(s_p),
+            SweepSpace::Spline => self.direct(s_p),
+        }
     }
 
     /// From the node table when the grid is the uniform mesh's nodes (no arc-length inversion

@@ -144,6 +144,17 @@ impl Mesh {
         PeriodicBasis::uniform(self.n_elements)
     }
 
+    /// The C¹ cubic space with a double knot at every node (u = 0, 1, …, N − 1): twice the
+    /// dofs of [`Mesh::uniform_basis`], and the bending moment may jump at any node, so a
+    /// contact at a node with a held tangent is represented exactly.
+    pub fn hermite_basis(&self) -> PeriodicBasis {
+        let knots: Vec<f64> = (0..self.n_elements)
+            .flat_map(|k| [k as f64, k as f64])
+            .collect();
+        PeriodicBasis::from_knots(self.n_elements as f64, &knots)
+            .expect("double integer knots form a valid periodic basis")
+    }
+
     /// The displacement space with contact knots: each contact gets a knot of the requested
     /// multiplicity at its parameter, inserted between the integer knots, or replacing the
     /// nearest integer knot when closer than [`KNOT_MERGE_DISTANCE`].

@@ -22,6 +22,6 @@ mod engine;
 pub mod mesh;
 
 pub use engine::{
-    FemEngine, FemSolution, LINEAR_ROTATION_LIMIT, LINEAR_STRAIN_LIMIT, MIN_SEPARATION,
+    FemEngine, FemSolution, LINEAR_ROTATION_LIMIT, LINEAR_STRAIN_LIMIT, MIN_SEPARATION, SweepSpace,
     UniformFinger,
 };
