@@ -11,7 +11,7 @@ use std::hint::black_box;
 use std::time::{Duration, Instant};
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use grasp_fem_linear::fem::{FemEngine, dense::DenseReference};
+use grasp_fem_linear::fem::{FemEngine, SweepSpace, dense::DenseReference};
 use grasp_fem_linear::{ContactModel, LinearEngine, Material};
 use grasp_geom::{Contour, CubicBSpline, G1Solver, Vec2};
 use grasp_synth::{AtlasParams, EngineKind, GraspAtlas};
@@ -84,8 +84,20 @@ fn bench(c: &mut Criterion) {
                 b.iter(|| black_box(GraspAtlas::compute(&contour, &material(), model, p).unwrap()))
             });
         }
+        // The same atlas on the paper's C² space (half the dofs, O(1/N) in `Clamped`).
+        for n in [250usize, 500, 1000, 2000] {
+            let params = AtlasParams::with_fingers(n);
+            let engine =
+                FemEngine::with_space(contour.clone(), material(), model, n, SweepSpace::Spline)
+                    .expect("fem");
+            group.bench_with_input(BenchmarkId::new("fem_spline", n), &params, |b, p| {
+                b.iter(|| black_box(GraspAtlas::from_engine(&engine, p).unwrap()))
+            });
+        }
         for n in [250usize, 500] {
-            let engine = FemEngine::new(contour.clone(), material(), model, n).expect("fem");
+            let engine =
+                FemEngine::with_space(contour.clone(), material(), model, n, SweepSpace::Spline)
+                    .expect("fem");
             let g1 = G1Solver::new(engine.contour(), 1.0).expect("g1");
             group.bench_function(BenchmarkId::new("dense_paper", n), |b| {
                 b.iter_custom(|iters| {

@@ -77,9 +77,11 @@ pub struct SegmentOut {
     /// Number of the pair in pictures (from 1); a pair and its twin with the fingers swapped
     /// share it.
     pub pair: usize,
-    /// Whether the segment is the whole loop.
+    /// Whether the curve of the chart closes on itself.
     pub closed: bool,
-    /// [s_q, s_p] along the segment, in order of s_q.
+    /// Turning points of the curve in s_q (0: s_p is a function of s_q along it).
+    pub folds: usize,
+    /// [s_q, s_p] along the curve (in order of s_q when it has no folds).
     pub samples: Vec<[f64; 2]>,
 }
 
@@ -231,6 +233,7 @@ pub fn report(shape: &Shape, req: &SynthRequest, atlas: &GraspAtlas) -> AtlasRep
                 p_range: range(shape, &s.p_arc),
                 pair: 0,
                 closed: s.closed,
+                folds: s.folds,
                 samples: s
                     .omega
                     .iter()

@@ -553,9 +553,11 @@ fn table1_section(
         "Rows 3–4 measured on this machine ({}), wall-clock seconds for the whole atlas \
          (engine set-up, the sweep over every q on all threads, root refinement and segment \
          tracing). \"pairs\" counts a segment pair and its q ↔ p mirror once, as the paper's \
-         pictures number them; pairs traced through at most 3 roots are fragments that the \
-         tracer left (they inflate the count). The FEM rows use the paper's algorithm as printed: only sign \
-         changes of the (G2) residual on the uniform mesh count as grasps.",
+         pictures number them; a pair is one connected curve of roots (a curve that folds back \
+         in s_q stays one pair), and pairs of at most 3 roots are short curves (clipped by \
+         the friction cones or ended by a rejected root). The FEM rows use the paper's \
+         algorithm as printed: the uniform C² mesh, and only sign changes of the (G2) \
+         residual count as grasps.",
         machine()
     ));
     sec.table(
@@ -617,7 +619,7 @@ fn key_of(e: Engine) -> &'static str {
     }
 }
 
-/// Segment pairs traced through at most this many roots count as fragments.
+/// Segment pairs traced through at most this many roots count as short.
 const SHORT_SEGMENT: usize = 3;
 
 fn short_segments(a: &grasp::synth::GraspAtlas) -> usize {
@@ -702,8 +704,8 @@ fn fig5_section(run: &mut Run<'_>, fx: &Fixture) -> Result<Section, XtaskError> 
             if fem1.segments.len() > ex1_pairs {
                 format!(
                     " The FEM's surplus over the exact count ({} against {ex1_pairs} at \
-                     N = {n1}) is artefacts and fragments (the validation's last table), which \
-                     finer N does not remove.",
+                     N = {n1}) is artefacts of its O(1/N) error in `Clamped` and short curves (the \
+                     validation's last table), which finer N does not remove.",
                     fem1.segments.len()
                 )
             } else {

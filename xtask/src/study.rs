@@ -8,7 +8,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use grasp::fem_linear::exact::ExactEngine;
-use grasp::fem_linear::fem::FemEngine;
+use grasp::fem_linear::fem::{FemEngine, SweepSpace};
 use grasp::fem_linear::{ContactModel, FemError, FixedFinger, LinearEngine, Material};
 use grasp::fem_nonlinear::{GraspCheck, GraspParams, NewtonParams, NonlinearModel, Support};
 use grasp::geom::{Circle, Contour, Vec2};
@@ -110,7 +110,13 @@ pub fn atlas(
     let atlas = match engine {
         Engine::Exact => GraspAtlas::compute(&fx.contour, &fx.material, model, &params)?,
         Engine::FemUniform => {
-            let fem = FemEngine::new(fx.contour.clone(), fx.material, model, n)?;
+            let fem = FemEngine::with_space(
+                fx.contour.clone(),
+                fx.material,
+                model,
+                n,
+                SweepSpace::Spline,
+            )?;
             GraspAtlas::from_engine(&SignChangesOnly(fem), &params)?
         }
     };
@@ -155,7 +161,13 @@ impl LinearEngine for SignChangesOnly {
 /// # Errors
 /// The linear layer's error.
 pub fn dense_seconds_per_q(fx: &Fixture, model: ContactModel, n: usize) -> Result<f64, XtaskError> {
-    let fem = FemEngine::new(fx.contour.clone(), fx.material, model, n)?;
+    let fem = FemEngine::with_space(
+        fx.contour.clone(),
+        fx.material,
+        model,
+        n,
+        SweepSpace::Spline,
+    )?;
     let t = Instant::now();
     let dense = grasp::fem_linear::fem::dense::DenseReference::new(&fem, 0.0)?;
     let seconds = t.elapsed().as_secs_f64();
@@ -645,7 +657,13 @@ pub fn fem_error(
     s_p: f64,
 ) -> Result<(f64, f64), XtaskError> {
     let exact = ExactEngine::new(fx.contour.clone(), fx.material, model)?;
-    let fem = FemEngine::new(fx.contour.clone(), fx.material, model, n)?;
+    let fem = FemEngine::with_space(
+        fx.contour.clone(),
+        fx.material,
+        model,
+        n,
+        SweepSpace::Spline,
+    )?;
     let e = exact.compliance(s_q, s_p)?;
     let knots = fem.compliance(s_q, s_p)?;
     let uniform = fem.fixed_finger(s_q)?.compliance(s_p)?;

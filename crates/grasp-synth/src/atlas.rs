@@ -9,7 +9,9 @@ use grasp_fem_linear::fem::FemEngine;
 use grasp_fem_linear::{Compliance, FemError, FixedFinger};
 use grasp_geom::G1Solver;
 
-use crate::sweep::{Counters, FingerSweep, GridFrames, Probe, SweepContext, sweep_finger};
+use crate::sweep::{
+    Counters, FingerProbe, FingerSweep, GridFrames, Probe, SweepContext, sweep_finger,
+};
 use crate::{AtlasParams, EngineKind, SynthError};
 
 /// An arc of the boundary: arc lengths from `start` (in `[0, L)`) to `start + length`, going
@@ -106,21 +108,40 @@ pub struct ChartPoint {
     pub s_p: f64,
 }
 
-/// A maximal pair of graspable segments (Section IV-B): wherever the still finger is placed on
-/// `q_arc`, the squeezing finger at ω(s_q) on `p_arc` forms a grasp.
+/// A maximal pair of graspable segments (Section IV-B): one connected curve of the zero set of
+/// the (G2) residual in the (s_q, s_p) chart. Wherever the still finger is placed on `q_arc`,
+/// some squeezing finger on `p_arc` forms a grasp with it, and every p on `p_arc` has a partner
+/// q on `q_arc` (the curve is continuous).
+///
+/// The paper's ω(t) is a function of the still finger's position; a curve with `folds` > 0
+/// turns back in s_q (two grasps of the same still finger on one curve), so ω is single-valued
+/// only between consecutive folds: split `omega` where consecutive points have the same s_q
+/// (a fold between two fingers shows as two consecutive points of one finger) to get the
+/// single-valued pieces. See `docs/mechanics.md`, section 5.4.
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct SegmentPair {
-    /// The still finger's segment [t_a, t_b] (grid resolution L / N).
+    /// The still finger's segment [t_a, t_b]: the arc the curve covers in s_q (grid resolution
+    /// L / N); the whole loop if the curve winds around it.
     pub q_arc: ArcSpan,
-    /// The squeezing finger's segment, the hull of ω over `q_arc`.
+    /// The squeezing finger's segment: the arc the curve covers in s_p (unwrapped along the
+    /// curve); the whole loop if it winds around it.
     pub p_arc: ArcSpan,
-    /// ω sampled at every placement of `q_arc`, in order of increasing s_q.
+    /// The grasps of the curve (one per crossing of a still finger's grid row), in order along
+    /// the curve. A curve without folds runs in order of increasing s_q; otherwise its first
+    /// step between fingers increases s_q.
     pub omega: Vec<ChartPoint>,
-    /// Indices into [`GraspAtlas::grasps`], in the same order as `omega`.
+    /// Indices into [`GraspAtlas::grasps`], in the same order as `omega`. Each grasp belongs to
+    /// exactly one segment pair.
     pub grasps: Vec<usize>,
-    /// Whether the segment is the whole loop (ω defined for every q).
+    /// Whether the curve returns to its start (a closed curve of the chart; with `q_arc` the
+    /// whole loop, ω is defined for every q).
     pub closed: bool,
+    /// Turning points of the curve in s_q (each where it re-crosses the same still finger's
+    /// row), counted along the whole curve including the closing link; 0 means ω is a
+    /// function of s_q, a closed oval has 2.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub folds: usize,
 }
 
 /// Counters of a synthesis.
@@ -162,7 +183,8 @@ pub struct GraspAtlas {
     pub grasps: Vec<Grasp>,
     /// Degenerate regions, in order of their first row.
     pub regions: Vec<GraspRegion>,
-    /// Maximal graspable segment pairs, in order of their first grasp.
+    /// Maximal graspable segment pairs, one per connected zero curve, in order of their lowest
+    /// grasp index.
     pub segments: Vec<SegmentPair>,
     /// Counters.
     pub info: SynthInfo,
@@ -272,22 +294,8 @@ impl GraspAtlas {
             model: engine.contact_model(),
         };
         let m = n * params.samples_per_cell;
-        let frames = match grid {
-            Some(grid) => {
-                let o = contour.orientation().sign();
-                GridFrames {
-                    positions: (0..m).map(|k| grid.position(k)).collect(),
-                    normals: (0..m)
-                        .map(|k| {
-                            let t = grid.tangent(k);
-                            o * Vec2::new(-t.y, t.x)
-                        })
-                        .collect(),
-                    cos_alpha: 1.0 / params.friction.hypot(1.0),
-                }
-            }
-            None => GridFrames::from_contour(contour, m, params.friction),
-        };
+        // Frames from the contour (the screen of the (G1) runs needs κ and κ' too).
+        let frames = GridFrames::from_contour(contour, m, params.friction);
         // The certified (G1) arcs are needed only to bound degenerate regions exactly.
         let g1 = G1Solver::new(contour, params.friction)?;
         let sweeps: Vec<Result<(bool, FingerSweep), SynthError>> = (0..n)
@@ -309,7 +317,7 @@ impl GraspAtlas {
                             row,
                         })
                     }
-                    None => Box::new(finger),
+                    None => Box::new(FingerProbe { finger, m }),
                 };
                 let exact = || g1_arcs(&g1, s_q);
                 Ok((
@@ -332,8 +340,9 @@ impl GraspAtlas {
         let mut info = SynthInfo::default();
         let mut grasps = Vec::new();
         let mut rows = Vec::new();
+        let mut finger_samples = Vec::with_capacity(sweeps.len());
         for sweep in sweeps {
-            let (had_arcs, sweep) = sweep?;
+            let (had_arcs, mut sweep) = sweep?;
             info.fingers_with_arcs += usize::from(had_arcs);
             let Counters {
                 samples,
@@ -347,11 +356,18 @@ impl GraspAtlas {
             info.refinement_evaluations += evaluations;
             info.rejected_displacement += rejected_displacement;
             info.rejected_friction += rejected_friction;
+            // Crossings refer to the finger's grasps; make them indices into the atlas's.
+            let offset = grasps.len();
+            for c in &mut sweep.samples.crossings {
+                c.grasp = c.grasp.map(|g| g + offset);
+            }
             grasps.extend(sweep.grasps);
             rows.extend(sweep.rows);
+            finger_samples.push(sweep.samples);
         }
-        let window = params.trace_window * l / params.fingers as f64;
-        let segments = crate::trace::trace_segments(&grasps, params.fingers, l, window);
+        let m = params.fingers * params.samples_per_cell;
+        let segments = crate::trace::trace_segments(&grasps, &finger_samples, m, l);
+        drop(finger_samples);
         let regions = crate::trace::merge_regions(&rows, params.fingers, l);
         Ok(Self {
             params: *params,

@@ -9,7 +9,8 @@
 //!   in continuous arc length (Section IV-A);
 //! - reports a degenerate graspable region where the residual vanishes identically (a circle in
 //!   the `Clamped` model), decided with the engine's own error bound;
-//! - traces maximal pairs of graspable segments and the function ω on each (Section IV-B).
+//! - traces maximal pairs of graspable segments and the function ω on each (Section IV-B), by
+//!   following the zero curves of the residual through the grid of samples (folds included).
 //!
 //! It does not solve large deformations (`grasp-fem-nonlinear` verifies a grasp under a given
 //! force), read files or plot. The method is described in `docs/mechanics.md`, section 5.

@@ -49,8 +49,11 @@ pub struct AtlasParams {
     /// Consecutive zero samples needed to report a degenerate graspable region instead of roots
     /// (a whole (G1) arc of zero samples always is one). Default 4.
     pub min_region_samples: usize,
-    /// ϱ / τ of Section IV-B: while tracing a graspable segment with step τ = L / N, the next
-    /// root is searched within ϱ of the last one. Default 4.
+    /// Ignored; kept so that parameter sets written before stay readable and valid. It was ϱ / τ
+    /// of Section IV-B (the next root of a traced segment was searched within ϱ of the last);
+    /// segments now follow the zero curves of the residual through the sample grid, which needs
+    /// no window however steep the curve (`docs/mechanics.md`, section 5.4). Still validated
+    /// (finite, at least 1). Default 4.
     pub trace_window: f64,
 }
 

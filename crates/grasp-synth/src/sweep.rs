@@ -10,6 +10,7 @@ use grasp_geom::{Contour, Vec2};
 use rayon::prelude::*;
 
 use crate::root::{RootFailure, brent};
+use crate::trace::{Crossing, FingerSamples, SampleRun, non_negative};
 use crate::{ArcSpan, Grasp, RegionRow, SynthError};
 
 /// Everything a single still finger needs to know, shared by all of them.
@@ -42,9 +43,20 @@ pub(crate) trait Probe {
     }
 }
 
-impl Probe for Box<dyn FixedFinger + '_> {
+/// A fixed finger on a fine grid of `m` samples (its grid points go through
+/// [`FixedFinger::grid_compliance`]).
+pub(crate) struct FingerProbe<'a> {
+    pub finger: Box<dyn FixedFinger + 'a>,
+    pub m: usize,
+}
+
+impl Probe for FingerProbe<'_> {
     fn compliance(&self, s_p: f64) -> Result<Compliance, FemError> {
-        self.as_ref().compliance(s_p)
+        self.finger.compliance(s_p)
+    }
+
+    fn sample_residual(&self, index: usize, s_p: f64) -> Result<f64, FemError> {
+        Ok(self.finger.grid_compliance(index, self.m, s_p)?.g2_sine())
     }
 }
 
@@ -58,75 +70,149 @@ pub(crate) struct Counters {
     pub rejected_friction: usize,
 }
 
-/// The grasps and region rows of one still finger.
+/// The grasps and region rows of one still finger, and its samples for tracing.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct FingerSweep {
+    /// Grasps, sorted by s_p.
     pub grasps: Vec<Grasp>,
     pub rows: Vec<RegionRow>,
     pub counters: Counters,
+    /// The residual samples and crossing edges (grasp indices into `grasps`); the atlas drops
+    /// them once segments are traced.
+    pub samples: FingerSamples,
 }
 
-/// Positions and inward normals at the sample grid s_k = k L / M, for the (G1) test.
+/// Positions, inward normals and curvature bounds at the sample grid s_k = k L / M, for the
+/// (G1) test.
 #[derive(Debug, Clone)]
 pub(crate) struct GridFrames {
     pub positions: Vec<Vec2>,
     pub normals: Vec<Vec2>,
+    /// For cell k (samples k and k + 1 mod M): a bound on |κ| over the cell.
+    pub curvature_bound: Vec<f64>,
+    /// Sample spacing L / M.
+    pub spacing: f64,
     /// cos atan μ: a direction d is in a cone of axis n iff d · n ≥ |d| cos α.
     pub cos_alpha: f64,
 }
 
+/// Safety factor on the Taylor bound of |κ| over a cell (see [`GridFrames::from_contour`]).
+const CURVATURE_SAFETY: f64 = 2.0;
+
 impl GridFrames {
-    /// Frames at `m` evenly spaced arc lengths of `contour`, friction coefficient `mu`.
+    /// Frames at `m` evenly spaced arc lengths of `contour`, friction coefficient `mu`. The
+    /// curvature bound of a cell is `CURVATURE_SAFETY` × (max |κ| at its two samples + h/2 ×
+    /// max |κ'| there): the first-order Taylor bound from the nearer end, doubled to cover the
+    /// second-order term (κ'' h² / 8).
     pub(crate) fn from_contour(contour: &Contour, m: usize, mu: f64) -> Self {
         let l = contour.perimeter();
+        let h = l / m as f64;
         let points: Vec<_> = (0..m)
             .into_par_iter()
-            .map(|k| contour.at(k as f64 * l / m as f64))
+            .map(|k| contour.at(k as f64 * h))
+            .collect();
+        let curvature_bound = (0..m)
+            .map(|k| {
+                let (a, b) = (&points[k], &points[(k + 1) % m]);
+                let kappa = a.curvature.abs().max(b.curvature.abs());
+                let rate = a.curvature_rate.abs().max(b.curvature_rate.abs());
+                CURVATURE_SAFETY * (kappa + 0.5 * h * rate)
+            })
             .collect();
         Self {
             positions: points.iter().map(|p| p.position).collect(),
             normals: points.iter().map(|p| p.normal).collect(),
+            curvature_bound,
+            spacing: h,
             cos_alpha: 1.0 / mu.hypot(1.0),
         }
     }
 
-    /// The maximal runs of sample indices where (G1) holds with q = sample `iq`, each widened
-    /// by one sample at both ends (so that a root between the last grid point inside an arc and
-    /// the arc's true end is still bracketed). Indices are unwrapped: a run is `(a, b)` with
-    /// `iq < a ≤ b < iq + M`.
+    /// The runs of sample indices that bracket every (G1) arc of p for q = sample `iq`.
+    /// Indices are unwrapped: a run is `(a, b)` with `iq < a ≤ b < iq + M` (q itself is never
+    /// sampled). A run holds
+    /// - every sample where (G1) holds, widened by one sample at both ends (so that a root
+    ///   between the last grid point inside an arc and the arc's true end is bracketed);
+    /// - both samples of every cell where (G1) fails at both ends but an arc shorter than the
+    ///   cell cannot be ruled out: with g_p = d̂ · n_p − cos α and g_q = −d̂ · n_q − cos α
+    ///   (d = q − p; (G1) ⇔ both ≥ 0), |g_p'| ≤ |κ_p| + 1/|d| and |g_q'| ≤ 1/|d|, so on a cell
+    ///   of length h each g stays below (g(k) + g(k + 1) + h · bound) / 2; a cell is ruled out
+    ///   when that is negative for g_p or for g_q.
     pub(crate) fn g1_runs(&self, iq: usize) -> Vec<(usize, usize)> {
         let m = self.positions.len();
-        let (q, nq) = (self.positions[iq], self.normals[iq]);
-        let holds = |k: usize| {
+        if m < 3 {
+            return Vec::new();
+        }
+        let h = self.spacing;
+        let (q, nq) = (self.positions[iq % m], self.normals[iq % m]);
+        // (holds, g_p, g_q, |d|) at unwrapped sample k.
+        let test = |k: usize| {
             let j = k % m;
             let d = q - self.positions[j];
             let len = d.norm();
-            d.dot(&self.normals[j]) >= len * self.cos_alpha && -d.dot(&nq) >= len * self.cos_alpha
+            let (dp, dq) = (d.dot(&self.normals[j]), -d.dot(&nq));
+            let holds = dp >= len * self.cos_alpha && dq >= len * self.cos_alpha;
+            if len > 0.0 {
+                (
+                    holds,
+                    dp / len - self.cos_alpha,
+                    dq / len - self.cos_alpha,
+                    len,
+                )
+            } else {
+                (holds, -1.0, -1.0, len)
+            }
         };
-        let mut runs: Vec<(usize, usize)> = Vec::new();
-        let mut k = iq + 1;
-        while k < iq + m {
-            if !holds(k) {
+        let (lo, hi) = (iq + 1, iq + m - 1);
+        let mut take = vec![false; hi - lo + 1];
+        let mut prev = test(lo);
+        for k in lo..=hi {
+            let cur = if k == lo { prev } else { test(k) };
+            if cur.0 {
+                // The sample and its neighbours (within the runs' range).
+                take[(k - lo).saturating_sub(1)..=(k - lo + 1).min(hi - lo)]
+                    .iter_mut()
+                    .for_each(|t| *t = true);
+            } else if k > lo && !prev.0 {
+                let d_min = prev.3.max(cur.3) - h;
+                let possible = d_min <= 0.0 || {
+                    let bound_p = self.curvature_bound[(k - 1) % m] + 1.0 / d_min;
+                    let bound_q = 1.0 / d_min;
+                    prev.1 + cur.1 + h * bound_p >= 0.0 && prev.2 + cur.2 + h * bound_q >= 0.0
+                };
+                if possible {
+                    take[k - 1 - lo] = true;
+                    take[k - lo] = true;
+                }
+            }
+            prev = cur;
+        }
+        let mut runs = Vec::new();
+        let mut k = 0;
+        while k < take.len() {
+            if !take[k] {
                 k += 1;
                 continue;
             }
             let a = k;
-            while k < iq + m && holds(k) {
+            while k < take.len() && take[k] {
                 k += 1;
             }
-            let (a, b) = ((a - 1).max(iq + 1), k.min(iq + m - 1));
-            match runs.last_mut() {
-                Some(last) if a <= last.1 + 1 => last.1 = b,
-                _ => runs.push((a, b)),
-            }
+            runs.push((lo + a, lo + k - 1));
         }
         runs
     }
 }
 
-/// Runs Section IV-A for still finger `finger` at `s_q` (sample index `iq`) on the given runs
-/// of samples (from [`GridFrames::g1_runs`]). Every root is checked against (G1) exactly;
-/// region rows are clipped to the exact (G1) arcs given by `exact_arcs`.
+/// Runs Section IV-A for still finger `finger` at `s_q` on the given runs of samples (from
+/// [`GridFrames::g1_runs`]). Every root is checked against (G1) exactly; region rows are
+/// clipped to the exact (G1) arcs given by `exact_arcs` (asked only if a region is found). The
+/// samples and crossing edges are kept for tracing.
+///
+/// Signs follow [`non_negative`] (an exact zero counts as positive): every edge between two
+/// samples outside regions whose signs differ is a crossing and is refined (Brent returns the
+/// zero end point if there is one). An exact zero sample gives one grasp, shared by the (up to
+/// two) crossing edges next to it, or on no edge if both neighbours are positive.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn sweep_finger(
     ctx: &SweepContext<'_>,
@@ -164,19 +250,37 @@ pub(crate) fn sweep_finger(
         }
         out.counters.samples += s.len();
         let in_region = regions_on_run(ctx, probe, finger, s_q, &s, &r, exact_arcs, &mut out)?;
+        // The grasp (if accepted) of the last exact zero sample, so that both its edges share it.
+        let mut zero: Option<(usize, Option<usize>)> = None;
+        let mut zero_grasp = |k: usize,
+                              out: &mut FingerSweep|
+         -> Result<Option<usize>, SynthError> {
+            match zero {
+                Some((j, g)) if j == k => Ok(g),
+                _ => {
+                    out.counters.sign_changes += 1;
+                    let g = push_grasp(ctx, probe, finger, s_q, s[k], slope(&s, &r, k, l), out)?;
+                    zero = Some((k, g));
+                    Ok(g)
+                }
+            }
+        };
         for k in 0..s.len() {
             if in_region[k] {
                 continue;
             }
             if r[k] == 0.0 {
-                out.counters.sign_changes += 1;
-                push_grasp(ctx, probe, finger, s_q, s[k], slope(&s, &r, k, l), &mut out)?;
+                zero_grasp(k, &mut out)?;
+            }
+            if k + 1 == s.len() || in_region[k + 1] || non_negative(r[k]) == non_negative(r[k + 1])
+            {
                 continue;
             }
-            if k + 1 == s.len() || in_region[k + 1] || r[k + 1] == 0.0 {
-                continue;
-            }
-            if r[k].signum() != r[k + 1].signum() {
+            let grasp = if r[k] == 0.0 {
+                zero_grasp(k, &mut out)?
+            } else if r[k + 1] == 0.0 {
+                zero_grasp(k + 1, &mut out)?
+            } else {
                 out.counters.sign_changes += 1;
                 let root = brent(
                     eval,
@@ -202,11 +306,33 @@ pub(crate) fn sweep_finger(
                 })?;
                 out.counters.evaluations += root.iterations;
                 let slope = l * (r[k + 1] - r[k]) / (s[k + 1] - s[k]);
-                push_grasp(ctx, probe, finger, s_q, root.x, slope, &mut out)?;
-            }
+                push_grasp(ctx, probe, finger, s_q, root.x, slope, &mut out)?
+            };
+            out.samples.crossings.push(Crossing {
+                edge: (a + k) % m,
+                grasp,
+            });
         }
+        let values = r
+            .iter()
+            .zip(&in_region)
+            .map(|(&v, &region)| if region { f64::NAN } else { v })
+            .collect();
+        out.samples.runs.push(SampleRun { first: a, values });
     }
-    out.grasps.sort_by(|a, b| a.s_p.total_cmp(&b.s_p));
+    // Grasps by s_p; the crossings follow their grasps to the new positions.
+    let mut order: Vec<usize> = (0..out.grasps.len()).collect();
+    order.sort_by(|&i, &j| out.grasps[i].s_p.total_cmp(&out.grasps[j].s_p));
+    let mut position = vec![0; order.len()];
+    for (new, &old) in order.iter().enumerate() {
+        position[old] = new;
+    }
+    let mut grasps: Vec<Option<Grasp>> = out.grasps.drain(..).map(Some).collect();
+    out.grasps = order.iter().filter_map(|&k| grasps[k].take()).collect();
+    for c in &mut out.samples.crossings {
+        c.grasp = c.grasp.map(|g| position[g]);
+    }
+    out.samples.crossings.sort_by_key(|c| c.edge);
     Ok(out)
 }
 
@@ -336,7 +462,8 @@ fn boundary(
     Ok(inside)
 }
 
-/// Builds the grasp at a root, unless p would pass q (outside the linear range).
+/// Builds the grasp at a root, unless (G1) fails there or p would pass q (outside the linear
+/// range); returns its index in `out.grasps`.
 fn push_grasp(
     ctx: &SweepContext<'_>,
     probe: &dyn Probe,
@@ -345,19 +472,19 @@ fn push_grasp(
     s_p: f64,
     residual_slope: f64,
     out: &mut FingerSweep,
-) -> Result<(), SynthError> {
+) -> Result<Option<usize>, SynthError> {
     let s_p = ctx.contour.wrap(s_p);
     let closure = grasp_geom::force_closure(ctx.contour, s_p, s_q, ctx.friction)?;
     if !closure.holds {
         out.counters.rejected_friction += 1;
-        return Ok(());
+        return Ok(None);
     }
     let c = probe.compliance(s_p)?;
     let u = c.direction();
     let displacement = c.displacement(ctx.force);
     if displacement.norm() >= (c.q - c.p).norm() || displacement.dot(&u) <= 0.0 {
         out.counters.rejected_displacement += 1;
-        return Ok(());
+        return Ok(None);
     }
     let (direction, compliance) = principal_direction(&c, &u);
     out.grasps.push(Grasp {
@@ -375,7 +502,7 @@ fn push_grasp(
         engine: ctx.engine.to_owned(),
         model: ctx.model,
     });
-    Ok(())
+    Ok(Some(out.grasps.len() - 1))
 }
 
 /// The unit eigenvector of the symmetric B closest to `u` (oriented along it) and its
@@ -573,7 +700,7 @@ mod tests {
     }
 
     #[test]
-    fn g1_runs_of_a_circle_are_the_antipodal_quarter_arcs_widened_by_one() {
+    fn g1_runs_of_a_circle_are_the_antipodal_quarter_arcs_widened() {
         let c = unit_circle();
         let frames = GridFrames::from_contour(&c, 100, 1.0);
         for iq in [0, 37, 99] {
@@ -581,12 +708,36 @@ mod tests {
             assert_eq!(runs.len(), 1, "{runs:?}");
             let (a, b) = runs[0];
             // (G1) holds exactly for central angles in [π/2, 3π/2], i.e. k − iq in [25, 75];
-            // the ends are on the cone edges, so rounding decides them.
+            // the ends are on the cone edges, so rounding decides them, and the screen of
+            // the cells in between may add the next cell or two (|κ| h = 0.06 here).
             assert!(
-                (23..=25).contains(&(a - iq)) && (75..=77).contains(&(b - iq)),
+                (21..=25).contains(&(a - iq)) && (75..=79).contains(&(b - iq)),
                 "{runs:?}"
             );
         }
+    }
+
+    #[test]
+    fn a_g1_arc_inside_one_cell_gets_a_bracketing_run() {
+        // An ellipse (a = 2, b = 1) with μ = 0.02 and q at the vertex s = 0: the only (G1) arc
+        // is about 0.023 long around the opposite vertex s = L/2, which lies halfway between
+        // samples 50 and 51 of a grid of 101 (spacing 0.096). No sample satisfies (G1), so the
+        // grid test alone finds no run; the screen must bracket the arc.
+        let c = Contour::new(grasp_geom::Ellipse::new(Vec2::zeros(), 2.0, 1.0).unwrap()).unwrap();
+        let (l, m, mu) = (c.perimeter(), 101, 0.02);
+        let arcs = grasp_geom::g1_arcs(&c, 0.0, mu).unwrap();
+        assert_eq!(arcs.len(), 1, "{arcs:?}");
+        let (start, end) = (arcs[0].start, arcs[0].end());
+        let h = l / m as f64;
+        assert!(start > 50.0 * h && end < 51.0 * h, "{arcs:?}");
+        let frames = GridFrames::from_contour(&c, m, mu);
+        let runs = frames.g1_runs(0);
+        assert!(
+            runs.iter().any(|&(a, b)| a <= 50 && b >= 51),
+            "{runs:?} misses the arc [{start}, {end}]"
+        );
+        // Everything else is ruled out: the runs stay near the arc.
+        assert!(runs.iter().all(|&(a, b)| a >= 45 && b <= 56), "{runs:?}");
     }
 
     #[test]

@@ -202,3 +202,36 @@ fn atlas_round_trips_through_json() {
         assert!((x.s_p - y.s_p).abs() <= 4.0 * f64::EPSILON * a.perimeter);
     }
 }
+
+/// A (G1) arc shorter than one cell, between two samples, still yields its grasp. On an ellipse
+/// with little friction, q at the vertex s = 0 has one arc around the opposite vertex s = L/2,
+/// about 2.3e-4 m long (a quarter of a cell at N = 101), and the major axis is a grasp (it is
+/// perpendicular to the mirror line). With N odd, L/2 lies halfway between two samples, so no
+/// sample satisfies (G1) there: a run taken from the grid samples alone misses the grasp.
+#[test]
+fn a_g1_arc_shorter_than_a_cell_keeps_its_grasp() {
+    let c = ellipse(0.02, 0.01);
+    let l = c.perimeter();
+    let (n, mu) = (101, 0.02);
+    let h = l / n as f64;
+    let arcs = grasp_geom::g1_arcs(&c, 0.0, mu).unwrap();
+    let arc = arcs
+        .iter()
+        .find(|a| a.contains(0.5 * l, l))
+        .expect("an arc around the opposite vertex");
+    assert!(arc.length < 0.5 * h, "{arc:?} against a cell of {h}");
+    assert!(
+        (0..n).all(|k| !arc.contains(k as f64 * h, l)),
+        "a sample lies in {arc:?}"
+    );
+    for model in [ContactModel::Clamped, ContactModel::Point] {
+        let p = grasp_synth::AtlasParams {
+            friction: mu,
+            ..params(n, EngineKind::Exact)
+        };
+        let a = atlas(&c, model, &p);
+        let (g, d) = nearest(&a, 0, 0.5 * l).expect("a grasp of finger 0");
+        assert!(d <= 2e-9 * l, "{model:?}: nearest grasp {g:?} is {d} away");
+        assert!(g.margin_p >= 0.0 && g.margin_q >= 0.0, "{g:?}");
+    }
+}

@@ -37,6 +37,7 @@ fn a_mirror_symmetric_shape_has_a_mirror_symmetric_chart() {
     for (engine, model) in [
         (EngineKind::Exact, ContactModel::Clamped),
         (EngineKind::Exact, ContactModel::Point),
+        (EngineKind::Fem { elements: None }, ContactModel::Clamped),
         (EngineKind::Fem { elements: None }, ContactModel::Point),
     ] {
         let a = atlas(&c, model, &params(n, engine));
@@ -99,7 +100,8 @@ fn fem_and_exact_atlases_agree_to_the_fem_error_bound() {
     let l = c.perimeter();
     let n = 200;
     let h = l / n as f64;
-    for (model, min_checked) in [(ContactModel::Point, 100), (ContactModel::Clamped, 20)] {
+    // Both models are fourth order in the default FEM space, so most roots are checked.
+    for (model, min_checked) in [(ContactModel::Point, 100), (ContactModel::Clamped, 200)] {
         let exact = atlas(&c, model, &params(n, EngineKind::Exact));
         let fem = atlas(&c, model, &params(n, EngineKind::Fem { elements: None }));
         let bound = fem.zero_threshold / fem.params.region_factor;
@@ -131,6 +133,7 @@ fn fem_and_exact_atlases_agree_to_the_fem_error_bound() {
             );
             checked += 1;
         }
+        eprintln!("{model:?}: {checked} roots checked");
         assert!(
             checked >= min_checked,
             "{model:?}: only {checked} roots checked"
@@ -178,5 +181,52 @@ fn finer_sampling_of_p_keeps_every_root() {
         let n = assert_mapped(&base, &fine, |i| i, |s| s, 2e-9 * l).unwrap();
         assert!(n > 20, "{model:?}: {n}");
         assert!(fine.grasps.len() >= base.grasps.len());
+    }
+}
+
+/// Segment pairs are the connected zero curves: every grasp lies on exactly one, consecutive
+/// points of a curve are one still finger apart or on the same finger (a fold), and `folds`
+/// counts those turns.
+#[test]
+fn segments_partition_the_grasps_into_curves() {
+    let c = peanut();
+    let l = c.perimeter();
+    for model in [ContactModel::Clamped, ContactModel::Point] {
+        for n in [100, 250] {
+            let a = atlas(&c, model, &params(n, EngineKind::Exact));
+            let mut owner = vec![0usize; a.grasps.len()];
+            for seg in &a.segments {
+                assert_eq!(seg.grasps.len(), seg.omega.len());
+                for &g in &seg.grasps {
+                    owner[g] += 1;
+                }
+                let turns = seg
+                    .grasps
+                    .windows(2)
+                    .filter(|w| {
+                        let (f0, f1) = (a.grasps[w[0]].finger, a.grasps[w[1]].finger);
+                        let step = (f1 + n - f0) % n;
+                        assert!(step <= 1 || step == n - 1, "{model:?} {n}: {seg:?}");
+                        step == 0
+                    })
+                    .count();
+                // A closed curve may also turn on its closing link.
+                assert!(
+                    turns == seg.folds || (seg.closed && turns + 1 == seg.folds),
+                    "{model:?} {n}: {turns} turns, {seg:?}"
+                );
+                // On the arcs, to rounding of their end points.
+                let on = |arc: &grasp_synth::ArcSpan, s: f64| {
+                    arc.contains(s, l)
+                        || cyclic(s, arc.start, l).min(cyclic(s, arc.start + arc.length, l))
+                            <= 1e-12 * l
+                };
+                for (w, &g) in seg.omega.iter().zip(&seg.grasps) {
+                    assert!(on(&seg.q_arc, w.s_q) && on(&seg.p_arc, w.s_p), "{seg:?}");
+                    assert_eq!((w.s_q, w.s_p), (a.grasps[g].s_q, a.grasps[g].s_p));
+                }
+            }
+            assert!(owner.iter().all(|&k| k == 1), "{model:?} {n}");
+        }
     }
 }
