@@ -23,9 +23,12 @@ pub const SCALAR_BANDWIDTH: usize = 7;
 /// Banded LDLᵀ factorisation of a symmetric positive definite matrix.
 #[derive(Debug, Clone)]
 pub struct BandLdlt {
-    /// `l[i][d] = L(i, i − d)` for `d = 1..=bw` (`l[i][0]` unused).
+    /// `l[i + 7][d] = L(i, i − d)` for `d = 1..=7` (`[0]` unused), with seven zero rows
+    /// before the first and after the last.
     l: Vec<[f64; SCALAR_BANDWIDTH + 1]>,
     d: Vec<f64>,
+    /// 1 / d, for the solves.
+    inv_d: Vec<f64>,
 }
 
 impl BandLdlt {
@@ -33,45 +36,52 @@ impl BandLdlt {
     ///
     /// Row by row ("up-looking"): with `y_e = L(i, i − e) d_{i−e}` for the entries of row i
     /// already found, `L(i, i − d) = (A(i, i − d) − Σ_{e > d} y_e L(i − d, i − e)) / d_{i−d}`
-    /// for d = 7, …, 1, and `d_i = A(i, i) − Σ_e y_e L(i, i − e)`. All bounds are constants
-    /// away from the first rows, so the inner loops unroll.
+    /// for d = 7, …, 1, and `d_i = A(i, i) − Σ_e y_e L(i, i − e)`. Seven virtual rows before
+    /// the first (L = 0, d = 1) make every row's loops the same constant length, so they
+    /// unroll; one reciprocal per pivot replaces seven divisions.
     ///
     /// # Errors
     /// [`FemError::Singular`] if a pivot is not positive and finite (relative to the diagonal).
     pub fn factor(n: usize, entry: impl Fn(usize, usize) -> f64) -> Result<Self, FemError> {
         const BW: usize = SCALAR_BANDWIDTH;
-        let mut l = vec![[0.0; BW + 1]; n];
+        // Rows 0..BW are virtual; matrix row i is padded row i + BW.
+        let mut l = vec![[0.0; BW + 1]; n + BW];
+        let mut inv_d = vec![1.0; n + BW];
         let mut d = vec![0.0; n];
-        for i in 0..n {
-            let reach = BW.min(i);
+        for (i, d_i) in d.iter_mut().enumerate() {
+            let a: [f64; BW + 1] =
+                std::array::from_fn(|dd| if dd <= i { entry(i, dd) } else { 0.0 });
+            let ip = i + BW;
             let mut y = [0.0; BW + 1];
             let mut row = [0.0; BW + 1];
-            for dd in (1..=reach).rev() {
-                let j = i - dd;
-                let lj = &l[j];
-                let mut v = entry(i, dd);
-                for e in dd + 1..=reach {
+            for dd in (1..=BW).rev() {
+                let lj = &l[ip - dd];
+                let mut v = a[dd];
+                for e in dd + 1..=BW {
                     v -= y[e] * lj[e - dd];
                 }
-                let lij = v / d[j];
-                row[dd] = lij;
-                y[dd] = lij * d[j];
+                y[dd] = v;
+                row[dd] = v * inv_d[ip - dd];
             }
-            let diag = entry(i, 0);
-            let mut di = diag;
-            for e in 1..=reach {
+            let mut di = a[0];
+            for e in 1..=BW {
                 di -= y[e] * row[e];
             }
-            if !(di.is_finite() && di > 1e-14 * diag.abs()) {
+            if !(di.is_finite() && di > 1e-14 * a[0].abs()) {
                 return Err(FemError::Singular {
                     what: "interior stiffness (banded LDLᵀ)",
                 });
             }
             row[0] = 1.0;
-            l[i] = row;
-            d[i] = di;
+            l[ip] = row;
+            *d_i = di;
+            inv_d[ip] = 1.0 / di;
         }
-        Ok(Self { l, d })
+        // Keep the virtual rows (matrix row i is `l[i + BW]`) and pad the end: the selected
+        // inverse reads L below the last row as zero.
+        l.extend(std::iter::repeat_n([0.0; BW + 1], BW));
+        inv_d.drain(..BW);
+        Ok(Self { l, d, inv_d })
     }
 
     /// Dimension.
@@ -85,15 +95,15 @@ impl BandLdlt {
         let bw = SCALAR_BANDWIDTH;
         for i in 0..n {
             let lo = i.saturating_sub(bw);
-            let v: f64 = (lo..i).map(|k| self.l[i][i - k] * x[k]).sum();
+            let v: f64 = (lo..i).map(|k| self.l[i + bw][i - k] * x[k]).sum();
             x[i] -= v;
         }
-        for (xi, di) in x.iter_mut().zip(&self.d) {
-            *xi /= di;
+        for (xi, r) in x.iter_mut().zip(&self.inv_d) {
+            *xi *= r;
         }
         for i in (0..n).rev() {
             let v: f64 = (i + 1..(i + bw + 1).min(n))
-                .map(|k| self.l[k][k - i] * x[k])
+                .map(|k| self.l[k + bw][k - i] * x[k])
                 .sum();
             x[i] -= v;
         }
@@ -108,19 +118,19 @@ impl BandLdlt {
             let lo = i.saturating_sub(bw);
             let mut v = [-0.0; 8];
             for (k, xk) in (lo..i).zip(&x[lo..i]) {
-                let lik = self.l[i][i - k];
+                let lik = self.l[i + bw][i - k];
                 v.iter_mut().zip(xk).for_each(|(a, b)| *a += lik * b);
             }
             x[i].iter_mut().zip(&v).for_each(|(a, b)| *a -= b);
         }
-        for (xi, di) in x.iter_mut().zip(&self.d) {
-            xi.iter_mut().for_each(|a| *a /= di);
+        for (xi, r) in x.iter_mut().zip(&self.inv_d) {
+            xi.iter_mut().for_each(|a| *a *= r);
         }
         for i in (0..n).rev() {
             let mut v = [-0.0; 8];
             let hi = (i + bw + 1).min(n);
             for (k, xk) in (i + 1..hi).zip(&x[i + 1..hi]) {
-                let lki = self.l[k][k - i];
+                let lki = self.l[k + bw][k - i];
                 v.iter_mut().zip(xk).for_each(|(a, b)| *a += lki * b);
             }
             x[i].iter_mut().zip(&v).for_each(|(a, b)| *a -= b);
@@ -132,35 +142,34 @@ impl BandLdlt {
     /// From the last row up: `Z(i, i + u) = −Σ_t L(i + t, i) Z(i + t, i + u)` for u ≥ 1 and
     /// `Z(i, i) = 1/d_i − Σ_t L(i + t, i) Z(i, i + t)`, t = 1..=7, reading the rows below i,
     /// which are final. Each stored `Z(i + t, i + t + e)` is read once for both of its places
-    /// in the symmetric sum, so the loops have no branches.
+    /// in the symmetric sum. Rows past the last are zero (in L and in Z), so every loop has
+    /// constant bounds.
     pub fn selected_inverse(&self) -> Vec<[f64; SCALAR_BANDWIDTH + 1]> {
         const BW: usize = SCALAR_BANDWIDTH;
         let n = self.d.len();
-        let mut z = vec![[0.0; BW + 1]; n];
+        let mut z = vec![[0.0; BW + 1]; n + BW];
         for i in (0..n).rev() {
-            let w = BW.min(n - 1 - i);
-            let mut lc = [0.0; BW + 1];
-            for (t, c) in lc.iter_mut().enumerate().take(w + 1).skip(1) {
-                *c = self.l[i + t][t];
-            }
+            let lc: [f64; BW + 1] =
+                std::array::from_fn(|t| if t == 0 { 0.0 } else { self.l[i + BW + t][t] });
             let mut row = [0.0; BW + 1];
-            for t in 1..=w {
+            for t in 1..=BW {
                 let zt = &z[i + t];
                 // Z(i + t, i + t + e) sits at u = t + e (weight L(i + t, i)) and, off the
                 // diagonal, at u = t (weight L(i + t + e, i)).
                 row[t] -= lc[t] * zt[0];
-                for e in 1..=w - t {
+                for e in 1..=BW - t {
                     row[t + e] -= lc[t] * zt[e];
                     row[t] -= lc[t + e] * zt[e];
                 }
             }
             let mut v = 1.0 / self.d[i];
-            for t in 1..=w {
+            for t in 1..=BW {
                 v -= lc[t] * row[t];
             }
             row[0] = v;
             z[i] = row;
         }
+        z.truncate(n);
         z
     }
 }
@@ -292,7 +301,11 @@ impl ConstrainedSystem {
             ws: w
                 .iter()
                 .map(|wa| {
-                    std::array::from_fn(|j| (0..8).map(|k| wa[k] * s_inv_rows[k][j]).sum::<f64>())
+                    let mut r = [0.0; 8];
+                    for (wk, sk) in wa.iter().zip(&s_inv_rows[..8]) {
+                        r.iter_mut().zip(sk).for_each(|(a, b)| *a += wk * b);
+                    }
+                    r
                 })
                 .collect(),
         });
