@@ -485,6 +485,10 @@ fn table1_section(
                 runs.push(study::atlas(fx, engine, model, n)?);
             }
         }
+        // The library's default FEM after the four runs above (runs[4], runs[5]).
+        for model in [ContactModel::Clamped, ContactModel::Point] {
+            runs.push(study::atlas(fx, Engine::FemC1, model, n)?);
+        }
         for r in &runs {
             let key = format!(
                 "table1.{}.{}.{}",
@@ -555,9 +559,11 @@ fn table1_section(
          tracing). \"pairs\" counts a segment pair and its q ↔ p mirror once, as the paper's \
          pictures number them; a pair is one connected curve of roots (a curve that folds back \
          in s_q stays one pair), and pairs of at most 3 roots are short curves (clipped by \
-         the friction cones or ended by a rejected root). The FEM rows use the paper's \
-         algorithm as printed: the uniform C² mesh, and only sign changes of the (G2) \
-         residual count as grasps.",
+         the friction cones or ended by a rejected root). The \"uniform C² mesh\" rows use \
+         the paper's algorithm as printed: that mesh, and only sign changes of the (G2) \
+         residual count as grasps. The \"C¹ cubics\" rows are the library's default FEM (a \
+         double knot at every node, fourth order in both models, regions judged with its \
+         own error bound); they should match the exact rows.",
         machine()
     ));
     sec.table(
@@ -616,6 +622,7 @@ fn key_of(e: Engine) -> &'static str {
     match e {
         Engine::Exact => "exact",
         Engine::FemUniform => "fem_uniform",
+        Engine::FemC1 => "fem_c1",
     }
 }
 

@@ -12,7 +12,7 @@ use grasp::fem_linear::fem::{FemEngine, SweepSpace};
 use grasp::fem_linear::{ContactModel, FemError, FixedFinger, LinearEngine, Material};
 use grasp::fem_nonlinear::{GraspCheck, GraspParams, NewtonParams, NonlinearModel, Support};
 use grasp::geom::{Circle, Contour, Vec2};
-use grasp::synth::{AtlasParams, GraspAtlas};
+use grasp::synth::{AtlasParams, EngineKind, GraspAtlas};
 
 use crate::XtaskError;
 
@@ -67,6 +67,9 @@ pub enum Engine {
     /// The paper's literal discretisation: uniform C² cubic B-spline mesh, N elements, the
     /// fixed finger factorised once per q (`FemEngine::fixed_finger`).
     FemUniform,
+    /// The library's default FEM: C¹ cubics with a double knot at every node
+    /// (`SweepSpace::Hermite`), fourth order in both contact models, its own error bound.
+    FemC1,
 }
 
 impl Engine {
@@ -75,6 +78,7 @@ impl Engine {
         match self {
             Engine::Exact => "exact",
             Engine::FemUniform => "FEM, uniform C² mesh",
+            Engine::FemC1 => "FEM, C¹ cubics (default)",
         }
     }
 }
@@ -109,6 +113,10 @@ pub fn atlas(
     let t = Instant::now();
     let atlas = match engine {
         Engine::Exact => GraspAtlas::compute(&fx.contour, &fx.material, model, &params)?,
+        Engine::FemC1 => {
+            params.engine = EngineKind::Fem { elements: None };
+            GraspAtlas::compute(&fx.contour, &fx.material, model, &params)?
+        }
         Engine::FemUniform => {
             let fem = FemEngine::with_space(
                 fx.contour.clone(),
