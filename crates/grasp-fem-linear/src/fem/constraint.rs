@@ -44,6 +44,12 @@ impl BandLdlt {
     /// [`FemError::Singular`] if a pivot is not positive and finite (relative to the diagonal).
     pub fn factor(n: usize, entry: impl Fn(usize, usize) -> f64) -> Result<Self, FemError> {
         const BW: usize = SCALAR_BANDWIDTH;
+        const {
+            assert!(
+                BW == 7,
+                "the factor's steps below are written out for BW = 7"
+            )
+        };
         // Rows 0..BW are virtual; matrix row i is padded row i + BW.
         let mut l = vec![[0.0; BW + 1]; n + BW];
         let mut inv_d = vec![1.0; n + BW];
@@ -54,15 +60,22 @@ impl BandLdlt {
             let ip = i + BW;
             let mut y = [0.0; BW + 1];
             let mut row = [0.0; BW + 1];
-            for dd in (1..=BW).rev() {
-                let lj = &l[ip - dd];
+            // d = 7, …, 1 with constant bounds each (BW = 7 is checked at compile time below).
+            let mut step = |dd: usize, lj: &[f64; BW + 1], inv: f64| {
                 let mut v = a[dd];
                 for e in dd + 1..=BW {
                     v -= y[e] * lj[e - dd];
                 }
                 y[dd] = v;
-                row[dd] = v * inv_d[ip - dd];
-            }
+                row[dd] = v * inv;
+            };
+            step(7, &l[ip - 7], inv_d[ip - 7]);
+            step(6, &l[ip - 6], inv_d[ip - 6]);
+            step(5, &l[ip - 5], inv_d[ip - 5]);
+            step(4, &l[ip - 4], inv_d[ip - 4]);
+            step(3, &l[ip - 3], inv_d[ip - 3]);
+            step(2, &l[ip - 2], inv_d[ip - 2]);
+            step(1, &l[ip - 1], inv_d[ip - 1]);
             let mut di = a[0];
             for e in 1..=BW {
                 di -= y[e] * row[e];
