@@ -101,4 +101,10 @@ fn the_sweeps_g2_error_stays_within_its_stated_bound_on_the_fixtures() {
     }
     worst.sort_by(|a, b| b.0.total_cmp(&a.0));
     eprintln!("largest error / bound: {:?}", &worst[..4]);
+    let hermite: Vec<_> = worst
+        .iter()
+        .filter(|w| w.3 == SweepSpace::Hermite)
+        .take(3)
+        .collect();
+    eprintln!("largest in the default space: {hermite:?}");
 }

@@ -94,50 +94,70 @@ fn a_finer_grid_keeps_every_segment_pair() {
 
 /// A root of the exact residual moves by at most (FEM residual error) / |slope| in the FEM
 /// atlas, and cannot vanish if no other exact root is nearer than that (nor a (G1) arc end).
-#[test]
-fn fem_and_exact_atlases_agree_to_the_fem_error_bound() {
-    let c = peanut();
+///
+/// Checks every robust, isolated exact root of `c` for a FEM root at the same finger within
+/// the shift its error bound allows (or a FEM region there) and returns how many it checked.
+fn fem_roots_match_exact(c: &grasp_geom::Contour, model: ContactModel, n: usize) -> usize {
     let l = c.perimeter();
-    let n = 200;
     let h = l / n as f64;
-    // Both models are fourth order in the default FEM space, so most roots are checked.
-    for (model, min_checked) in [(ContactModel::Point, 100), (ContactModel::Clamped, 200)] {
-        let exact = atlas(&c, model, &params(n, EngineKind::Exact));
-        let fem = atlas(&c, model, &params(n, EngineKind::Fem { elements: None }));
-        let bound = fem.zero_threshold / fem.params.region_factor;
-        let mut checked = 0;
-        for g in exact
+    let exact = atlas(c, model, &params(n, EngineKind::Exact));
+    let fem = atlas(c, model, &params(n, EngineKind::Fem { elements: None }));
+    let bound = fem.zero_threshold / fem.params.region_factor;
+    let mut checked = 0;
+    for g in exact
+        .grasps
+        .iter()
+        .filter(|g| g.margin_p.min(g.margin_q) > 1e-2)
+    {
+        let shift = 2.0 * bound / g.residual_slope.abs() * l + 1e-8 * l;
+        let gap = exact
             .grasps
             .iter()
-            .filter(|g| g.margin_p.min(g.margin_q) > 1e-2)
-        {
-            let shift = 2.0 * bound / g.residual_slope.abs() * l + 1e-8 * l;
-            let gap = exact
-                .grasps
-                .iter()
-                .filter(|o| o.finger == g.finger && !std::ptr::eq(*o, g))
-                .map(|o| cyclic(o.s_p, g.s_p, l))
-                .fold(l, f64::min);
-            if 2.0 * shift >= gap || shift > 4.0 * h {
-                continue;
-            }
-            let in_region = fem
-                .regions
-                .iter()
-                .flat_map(|r| &r.rows)
-                .any(|r| r.finger == g.finger && r.p_arc.contains(g.s_p, l));
-            let d = nearest(&fem, g.finger, g.s_p).map_or(l, |(_, d)| d);
-            assert!(
-                d <= shift || in_region,
-                "{model:?}: {g:?}: FEM root {d} away, bound {shift}"
-            );
-            checked += 1;
+            .filter(|o| o.finger == g.finger && !std::ptr::eq(*o, g))
+            .map(|o| cyclic(o.s_p, g.s_p, l))
+            .fold(l, f64::min);
+        if 2.0 * shift >= gap || shift > 4.0 * h {
+            continue;
         }
+        let in_region = fem
+            .regions
+            .iter()
+            .flat_map(|r| &r.rows)
+            .any(|r| r.finger == g.finger && r.p_arc.contains(g.s_p, l));
+        let d = nearest(&fem, g.finger, g.s_p).map_or(l, |(_, d)| d);
+        assert!(
+            d <= shift || in_region,
+            "{model:?}: {g:?}: FEM root {d} away, bound {shift}"
+        );
+        checked += 1;
+    }
+    checked
+}
+
+#[test]
+fn fem_and_exact_atlases_agree_to_the_fem_error_bound() {
+    // Both models are fourth order in the default FEM space, so most roots are checked.
+    for (model, min_checked) in [(ContactModel::Point, 100), (ContactModel::Clamped, 200)] {
+        let checked = fem_roots_match_exact(&peanut(), model, 200);
         eprintln!("{model:?}: {checked} roots checked");
         assert!(
             checked >= min_checked,
             "{model:?}: only {checked} roots checked"
         );
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 6, ..ProptestConfig::default() })]
+
+    /// The same on random non-convex loops, both models (the FEM's default space). Its bound
+    /// grows with L max|κ| / N, so on the roughest loops at this N every root may be too
+    /// close to another for the check; the peanut above guards against a vacuous pass.
+    #[test]
+    fn fem_and_exact_atlases_agree_on_random_loops(c in random_blob()) {
+        for model in [ContactModel::Clamped, ContactModel::Point] {
+            fem_roots_match_exact(&c, model, 96);
+        }
     }
 }
 

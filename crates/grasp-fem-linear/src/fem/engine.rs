@@ -17,6 +17,9 @@ use crate::{Compliance, ContactModel, FemError, FixedFinger, LinearEngine, Mater
 pub const LINEAR_STRAIN_LIMIT: f64 = 1e-2;
 /// Largest |φ| (radians) up to which a solution is reported as inside linear theory's range.
 pub const LINEAR_ROTATION_LIMIT: f64 = 0.1;
+/// C in the fourth-order part of the fixed finger's (G2) bound, C (L max|κ| / N)⁴
+/// (`docs/mechanics.md` §2.3).
+const DISCRETISATION_CONSTANT: f64 = 4.0;
 /// Contacts closer than this fraction of the perimeter are coincident.
 pub const MIN_SEPARATION: f64 = 1e-9;
 
@@ -78,6 +81,8 @@ pub struct FemEngine {
     length: f64,
     /// EA L² / EI.
     axial_ratio: f64,
+    /// L max |κ| over the mesh's quadrature points (how finely N elements resolve the shape).
+    curvature_scale: f64,
     /// Curve data at the uniform mesh's nodes, built on the first sweep (see [`UniformNode`]).
     nodes: OnceLock<Vec<UniformNode>>,
 }
@@ -127,6 +132,12 @@ impl FemEngine {
             SweepSpace::Hermite => mesh.hermite_basis(),
             SweepSpace::Spline => mesh.uniform_basis(),
         });
+        let curvature_scale = uniform
+            .points()
+            .iter()
+            .map(|q| q.geometry.curvature.abs())
+            .fold(0.0, f64::max)
+            * length;
         let uniform_k = assemble_stiffness(&uniform, axial_ratio, length);
         let uniform_band = uniform_k.lower_band();
         Ok(Self {
@@ -140,6 +151,7 @@ impl FemEngine {
             uniform_band,
             length,
             axial_ratio,
+            curvature_scale,
             nodes: OnceLock::new(),
         })
     }
@@ -576,8 +588,9 @@ impl LinearEngine for FemEngine {
     }
 
     /// The bound of the fixed finger, from the convergence study of `docs/mechanics.md` §2:
-    /// O(1/N⁴) in [`SweepSpace::Hermite`]; in [`SweepSpace::Spline`] O(1/N) in `Clamped` and
-    /// O(1/N⁴) in `Point`; plus the rounding
+    /// C (L max|κ| / N)⁴ in [`SweepSpace::Hermite`] (the elements per radius of curvature set
+    /// the error); in [`SweepSpace::Spline`] 10/N in `Clamped` and the same fourth-order term
+    /// in `Point`; plus the rounding
     /// floor of the solve, 16 ε times the condition estimate (EA L²/EI) N + N³ (membrane and
     /// bending stiffness of one element against the softest loop mode).
     fn g2_sine_error_bound(&self) -> f64 {
@@ -585,7 +598,7 @@ impl LinearEngine for FemEngine {
         let rounding = 16.0 * f64::EPSILON * (self.axial_ratio * n + n.powi(3));
         let discretisation = match (self.space, self.model) {
             (SweepSpace::Spline, ContactModel::Clamped) => 10.0 / n,
-            _ => 2e5 / n.powi(4),
+            _ => DISCRETISATION_CONSTANT * (self.curvature_scale / n).powi(4),
         };
         (discretisation + rounding).min(1.0)
     }
