@@ -208,6 +208,17 @@ impl FemEngine {
         self.length.powi(3) / self.material.bending_stiffness()
     }
 
+    /// [`FemError::CoincidentContacts`] unless the contacts are more than [`MIN_SEPARATION`]
+    /// of the perimeter apart (cyclically).
+    fn check_separation(&self, s_q: f64, s_p: f64) -> Result<(), FemError> {
+        let l = self.user.perimeter();
+        let gap = (s_p - s_q).rem_euclid(l);
+        if gap.min(l - gap) <= MIN_SEPARATION * l {
+            return Err(FemError::CoincidentContacts { s_q, s_p });
+        }
+        Ok(())
+    }
+
     /// Checks a pair and locates it on the mesh: (u_q, u_p, q, p).
     fn locate_pair(&self, s_q: f64, s_p: f64) -> Result<(f64, f64, Vec2, Vec2), FemError> {
         for (name, v) in [("s_q", s_q), ("s_p", s_p)] {
@@ -215,11 +226,7 @@ impl FemEngine {
                 return Err(FemError::NonFinite { name, value: v });
             }
         }
-        let l = self.user.perimeter();
-        let gap = (s_p - s_q).rem_euclid(l);
-        if gap.min(l - gap) <= MIN_SEPARATION * l {
-            return Err(FemError::CoincidentContacts { s_q, s_p });
-        }
+        self.check_separation(s_q, s_p)?;
         let u_q = self.mesh.param_at_user_arc_length(s_q)?;
         let u_p = self.mesh.param_at_user_arc_length(s_p)?;
         Ok((u_q, u_p, self.user.point(s_q), self.user.point(s_p)))
@@ -411,26 +418,10 @@ impl FemEngine {
         }
         let nodes = self.uniform_nodes()?;
         let finger = self.uniform_finger(nodes[node_q].s)?;
-        let l = self.user.perimeter();
         (1..n)
             .map(|k| {
-                let node = &nodes[(node_q + k) % n];
-                let gap = (node.s - finger.s_q).rem_euclid(l);
-                if gap.min(l - gap) <= MIN_SEPARATION * l {
-                    return Err(FemError::CoincidentContacts {
-                        s_q: finger.s_q,
-                        s_p: node.s,
-                    });
-                }
-                Ok(self.rows_compliance(
-                    finger.s_q,
-                    finger.q,
-                    node.s,
-                    node.p,
-                    &node.vp,
-                    &node.cp,
-                    |f| finger.system.window_row(f, 2),
-                ))
+                let node = (node_q + k) % n;
+                finger.grid_compliance(node, n, nodes[node].s)
             })
             .collect()
     }
@@ -467,11 +458,7 @@ impl FemEngine {
     ) -> Result<Compliance, FemError> {
         let u_p = self.mesh.param_at_user_arc_length(s_p)?;
         let p = self.user.point(s_p);
-        let l = self.user.perimeter();
-        let gap = (s_p - s_q).rem_euclid(l);
-        if gap.min(l - gap) <= MIN_SEPARATION * l {
-            return Err(FemError::CoincidentContacts { s_q, s_p });
-        }
+        self.check_separation(s_q, s_p)?;
         let vp = self.uniform.value_row(u_p);
         let cp = self.scaled_rotation_row(&self.uniform, u_p);
         Ok(self.rows_compliance(s_q, q, s_p, p, &vp, &cp, |first| {
@@ -638,10 +625,7 @@ impl UniformFinger<'_> {
     fn interpolated(&self, s_p: f64) -> Result<Compliance, FemError> {
         let n = self.engine.mesh.n_elements();
         let l = self.engine.user.perimeter();
-        let gap = (s_p - self.s_q).rem_euclid(l);
-        if gap.min(l - gap) <= MIN_SEPARATION * l {
-            return Err(FemError::CoincidentContacts { s_q: self.s_q, s_p });
-        }
+        self.engine.check_separation(self.s_q, s_p)?;
         let h = l / n as f64;
         let x = s_p.rem_euclid(l) / h;
         let k0 = x.floor();
@@ -706,14 +690,7 @@ impl FixedFinger for UniformFinger<'_> {
             return self.compliance(s_p);
         }
         let node = &self.engine.uniform_nodes()?[k];
-        let l = self.engine.user.perimeter();
-        let gap = (node.s - self.s_q).rem_euclid(l);
-        if gap.min(l - gap) <= MIN_SEPARATION * l {
-            return Err(FemError::CoincidentContacts {
-                s_q: self.s_q,
-                s_p: node.s,
-            });
-        }
+        self.engine.check_separation(self.s_q, node.s)?;
         Ok(self
             .engine
             .rows_compliance(self.s_q, self.q, node.s, node.p, &node.vp, &node.cp, |f| {
