@@ -147,18 +147,28 @@ fn fem_and_exact_atlases_agree_to_the_fem_error_bound() {
     }
 }
 
-proptest! {
-    #![proptest_config(ProptestConfig { cases: 6, ..ProptestConfig::default() })]
-
-    /// The same on random non-convex loops, both models (the FEM's default space). Its bound
-    /// grows with L max|κ| / N, so on the roughest loops at this N every root may be too
-    /// close to another for the check; the peanut above guards against a vacuous pass.
-    #[test]
-    fn fem_and_exact_atlases_agree_on_random_loops(c in random_blob()) {
-        for model in [ContactModel::Clamped, ContactModel::Point] {
-            fem_roots_match_exact(&c, model, 96);
-        }
-    }
+/// The same on random non-convex loops, both models (the FEM's default space). Its bound
+/// grows with L max|κ| / N, so on the roughest loops at this N every root may be too close to
+/// another for the check; the cases are therefore run by hand and the roots checked over all
+/// of them are counted, so that the property cannot pass on nothing.
+#[test]
+fn fem_and_exact_atlases_agree_on_random_loops() {
+    use proptest::test_runner::{Config, TestRunner};
+    let mut runner = TestRunner::new(Config {
+        cases: 6,
+        ..Config::default()
+    });
+    let checked = std::cell::Cell::new(0usize);
+    runner
+        .run(&random_blob(), |c| {
+            for model in [ContactModel::Clamped, ContactModel::Point] {
+                checked.set(checked.get() + fem_roots_match_exact(&c, model, 96));
+            }
+            Ok(())
+        })
+        .unwrap();
+    eprintln!("{} roots checked on random loops", checked.get());
+    assert!(checked.get() >= 12, "only {} roots checked", checked.get());
 }
 
 proptest! {
@@ -173,8 +183,10 @@ proptest! {
         for model in [ContactModel::Clamped, ContactModel::Point] {
             let a = atlas(&c, model, &params(n, EngineKind::Exact));
             let b = atlas(&moved, model, &params(n, EngineKind::Exact));
-            assert_mapped(&a, &b, |i| i, |s| s, 1e-8 * l).map_err(TestCaseError::fail)?;
-            assert_mapped(&b, &a, |i| i, |s| s, 1e-8 * l).map_err(TestCaseError::fail)?;
+            let there = assert_mapped(&a, &b, |i| i, |s| s, 1e-8 * l).map_err(TestCaseError::fail)?;
+            let back = assert_mapped(&b, &a, |i| i, |s| s, 1e-8 * l).map_err(TestCaseError::fail)?;
+            // Two empty atlases would map onto each other trivially.
+            prop_assert!(there > 0 && back > 0, "{:?}: {} and {} robust grasps", model, there, back);
             for g in robust(&a, 1e-6) {
                 let (h, _) = nearest(&b, g.finger, g.s_p).unwrap();
                 prop_assert!((h.q - m.apply_point(&g.q)).norm() <= 1e-10 * l);

@@ -43,6 +43,12 @@ proptest! {
             let p1 = AtlasParams { load: f1, ..params(N, engine) };
             let p2 = AtlasParams { load: f2, ..p1 };
             let (a1, a2) = (atlas(&c, model, &p1), atlas(&c, model, &p2));
+            // Equal empty atlases would prove nothing: every closed loop has grasps, isolated
+            // or (near a circle, in `Clamped`) in a region.
+            prop_assert!(
+                !(a1.grasps.is_empty() && a1.regions.is_empty()),
+                "{:?} {:?}: no grasp", engine, model
+            );
             prop_assert_eq!(key(&a1), key(&a2), "{:?} {:?}", engine, model);
             prop_assert_eq!(a1.regions.len(), a2.regions.len());
             prop_assert_eq!(a1.segments.len(), a2.segments.len());
