@@ -127,6 +127,15 @@ fn closure_of(p: &CurvePoint, q: &CurvePoint, alpha: f64, perimeter: f64) -> For
 
 /// An arc of a closed curve: from `start` (in `[0, L)`) over `length` (in `(0, L]`) in the
 /// direction of increasing arc length, wrapping past L.
+///
+/// ```
+/// use grasp_geom::ArcInterval;
+/// // On a loop of length 10, the arc from 9 over 2 passes s = 0.
+/// let arc = ArcInterval { start: 9.0, length: 2.0 };
+/// assert!(arc.contains(0.5, 10.0) && !arc.contains(8.5, 10.0));
+/// assert_eq!(arc.end(), 11.0);
+/// assert!((arc.midpoint(10.0) - 0.0).abs() < 1e-15);
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct ArcInterval {
@@ -211,6 +220,20 @@ pub fn g1_arcs(contour: &Contour, s_q: f64, mu: f64) -> Result<Vec<ArcInterval>,
 
 /// The (G1) arc finder of [`g1_arcs`] with the q-independent work (inflections, scan grid,
 /// frames at the grid points) done once per curve and friction coefficient.
+///
+/// ```
+/// use grasp_geom::{Circle, Contour, G1Solver, Vec2};
+/// let c = Contour::new(Circle::new(Vec2::zeros(), 1.0)?)?;
+/// let solver = G1Solver::new(&c, 0.5)?;
+/// // The same arcs for every q on a circle, centred on the antipode.
+/// for s_q in [0.0, 1.0, 4.0] {
+///     let arcs = solver.arcs(s_q)?;
+///     assert_eq!(arcs.len(), 1);
+///     let antipode = c.wrap(s_q + std::f64::consts::PI);
+///     assert!(arcs[0].contains(antipode, c.perimeter()));
+/// }
+/// # Ok::<(), grasp_geom::GeomError>(())
+/// ```
 #[derive(Debug, Clone)]
 pub struct G1Solver<'a> {
     contour: &'a Contour,

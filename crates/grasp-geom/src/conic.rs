@@ -7,6 +7,18 @@ use crate::{CurveJet, GeomError, ParametricCurve, Vec2};
 
 /// A circle of radius `radius` about `center`; u ∈ [0, 2π) is the polar angle, so the
 /// arc-length origin is `center + (radius, 0)` and the curve runs counter-clockwise.
+///
+/// ```
+/// use grasp_geom::{Circle, Contour, Vec2};
+/// let c = Contour::new(Circle::new(Vec2::new(1.0, 2.0), 0.5)?)?;
+/// assert!((c.perimeter() - std::f64::consts::PI).abs() < 1e-14);
+/// // s = 0 at centre + (r, 0); a quarter turn later the top of the circle, κ = 1/r there.
+/// let top = c.at(c.perimeter() / 4.0);
+/// assert!((top.position - Vec2::new(1.0, 2.5)).norm() < 1e-14);
+/// assert!((top.curvature - 2.0).abs() < 1e-12);
+/// assert!(Circle::new(Vec2::zeros(), -1.0).is_err());
+/// # Ok::<(), grasp_geom::GeomError>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Circle {

@@ -118,6 +118,14 @@ impl From<Ellipse> for Curve {
 
 /// A rigid motion of the plane: rotation by `angle` (radians, counter-clockwise) about the
 /// origin, then translation.
+///
+/// ```
+/// use grasp_geom::{RigidMotion, Vec2};
+/// let m = RigidMotion { angle: std::f64::consts::FRAC_PI_2, translation: Vec2::new(1.0, 0.0) };
+/// assert!((m.apply_point(&Vec2::new(1.0, 0.0)) - Vec2::new(1.0, 1.0)).norm() < 1e-15);
+/// // Vectors only turn.
+/// assert!((m.apply_vector(&Vec2::new(1.0, 0.0)) - Vec2::new(0.0, 1.0)).norm() < 1e-15);
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RigidMotion {
     /// Rotation angle in radians.
