@@ -438,7 +438,7 @@ fn fig4_section(run: &mut Run<'_>, fx: &Fixture) -> Result<(Section, (f64, f64))
     sec.text(format!(
         "**Displacement scale.** With the paper's SI numbers (EI = {} N m²) linear theory moves p \
          by |δ_p| = {} m under 0.3 N, {} times |pq|, with a largest fibre strain of {}: far \
-         outside linear theory (design.md). Linear displacements are proportional to the force, \
+         outside linear theory (docs/mechanics.md, section 7). Linear displacements are proportional to the force, \
          so the picture draws δ scaled by {} (|p̃ − p| = {} |pq|), which is the linear answer \
          for a force of {} N. The direction of p → p̃ does not depend on the scale (Theorem 2).",
         num(fx.material.bending_stiffness(), 3),
@@ -1121,7 +1121,7 @@ fn ring_checks(run: &mut Run<'_>, sec: &mut Section, fig4: &Fixture) -> Result<(
     Ok(())
 }
 
-/// The symmetries of design.md: circle and ellipse atlases.
+/// The symmetries of docs/mechanics.md, section 6: circle and ellipse atlases.
 fn symmetry_checks(run: &mut Run<'_>, sec: &mut Section, fig4: &Fixture) -> Result<(), XtaskError> {
     use grasp::geom::{Contour, Ellipse, Vec2};
     let n = run.sizes.table[0];
@@ -1171,7 +1171,7 @@ fn symmetry_checks(run: &mut Run<'_>, sec: &mut Section, fig4: &Fixture) -> Resu
         }
     }
     sec.text(format!(
-        "**Symmetries** (design.md), exact engine, N = {n}. On a circle in the `Clamped` model \
+        "**Symmetries** (docs/mechanics.md, section 6), exact engine, N = {n}. On a circle in the `Clamped` model \
          every force-closure chord is a grasp: the residual vanishes identically and the atlas \
          must report a graspable region, not roots; in the `Point` model the only grasp is the \
          antipode (largest |s_p − s_q − L/2| / L over the roots). On an ellipse the `Clamped` \
@@ -1239,7 +1239,7 @@ fn convergence_checks(
         "**Convergence in N** at the Fig. 4 placement, against the exact engine: the relative \
          error of B from the FEM with contact knots (designed fourth order in both models), and \
          the error of the (G2) residual sin∠(Bu, u) from the paper's uniform C² mesh with its \
-         fixed-finger sweep (design.md expects first order in `Clamped`, where the bending \
+         fixed-finger sweep (first order is expected in `Clamped`, where the bending \
          moment jumps at the contacts). \"order\" is log(e_prev/e)/log(N/N_prev), measured.",
     );
     sec.table(
@@ -1301,7 +1301,7 @@ fn theorem2_checks(
         "**Theorem 2 on the fixtures.** Every grasp of the exact atlases, solved at 0.3 N and \
          0.6 N: p̃ stays on the line pq (largest sin∠(δ_p, pq)), the displacement doubles \
          exactly, and, in the `Clamped` model, swapping the fingers gives a grasp again \
-         (design.md); in the `Point` model the swap is not a grasp in general.",
+         (docs/mechanics.md, section 6); in the `Point` model the swap is not a grasp in general.",
     );
     sec.table(
         &[
