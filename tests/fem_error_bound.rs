@@ -108,3 +108,141 @@ fn the_sweeps_g2_error_stays_within_its_stated_bound_on_the_fixtures() {
         .collect();
     eprintln!("largest in the default space: {hermite:?}");
 }
+
+/// Cyclic distance between two arc lengths on a loop of perimeter `l`.
+fn cyclic(a: f64, b: f64, l: f64) -> f64 {
+    let d = (a - b).rem_euclid(l);
+    d.min(l - d)
+}
+
+/// The FEM atlas against the exact one at N fingers: the FEM declares no region (the exact
+/// residual vanishes identically nowhere on these shapes), and every exact root whose position
+/// the FEM's error bound determines (its shift, twice the bound over the residual's slope, is
+/// below a quarter of the gap to the next root and four cells) has a FEM root within that
+/// shift. Returns how many roots were checked.
+fn fem_atlas_has_every_exact_root(
+    c: &Contour,
+    material: &Material,
+    model: ContactModel,
+    n: usize,
+) -> usize {
+    use grasp_synth::{AtlasParams, EngineKind, GraspAtlas};
+    let l = c.perimeter();
+    let h = l / n as f64;
+    let exact = GraspAtlas::compute(c, material, model, &AtlasParams::with_fingers(n))
+        .expect("exact atlas");
+    let fem_params = AtlasParams {
+        engine: EngineKind::Fem { elements: None },
+        ..AtlasParams::with_fingers(n)
+    };
+    let fem = GraspAtlas::compute(c, material, model, &fem_params).expect("fem atlas");
+    assert!(exact.regions.is_empty(), "{model:?} N = {n}: exact regions");
+    assert!(
+        fem.regions.is_empty(),
+        "{model:?} N = {n}: {} false FEM regions, first {:?}",
+        fem.regions.len(),
+        fem.regions[0].rows.first()
+    );
+    let bound = fem.zero_threshold / fem.params.region_factor;
+    let mut checked = 0;
+    for g in exact
+        .grasps
+        .iter()
+        .filter(|g| g.margin_p.min(g.margin_q) > 1e-2)
+    {
+        let shift = 2.0 * bound / g.residual_slope.abs() * l + 1e-8 * l;
+        let gap = exact
+            .grasps
+            .iter()
+            .filter(|o| o.finger == g.finger && !std::ptr::eq(*o, g))
+            .map(|o| cyclic(o.s_p, g.s_p, l))
+            .fold(l, f64::min);
+        if 4.0 * shift >= gap || shift > 4.0 * h {
+            continue;
+        }
+        let d = fem
+            .grasps
+            .iter()
+            .filter(|o| o.finger == g.finger)
+            .map(|o| cyclic(o.s_p, g.s_p, l))
+            .fold(l, f64::min);
+        assert!(
+            d <= shift,
+            "{model:?} N = {n}: exact root s_q = {}, s_p = {} has no FEM root within {shift:.3e} \
+             (nearest {d:.3e})",
+            g.s_q,
+            g.s_p
+        );
+        checked += 1;
+    }
+    checked
+}
+
+fn data_shape(name: &str) -> grasp::Shape {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests")
+        .join("data")
+        .join(format!("{name}.json"));
+    grasp::Shape::load(&path).expect("test shape loads")
+}
+
+#[test]
+fn the_fem_atlas_finds_every_exact_root_and_no_false_region() {
+    let material = Material::new(1e6, 1e-4, 1e-4).expect("paper's material");
+    let mut cases: Vec<(String, Contour, Material, usize)> = Vec::new();
+    for name in ["fig4", "table1-a", "table1-b", "table1-c"] {
+        cases.push((name.to_string(), fixture(name), material, 200));
+    }
+    for name in ["bean_mm", "blob_interp_mm", "drop_svg_mm"] {
+        let s = data_shape(name);
+        cases.push((name.to_string(), s.contour, s.material, 200));
+    }
+    // Larger N where the old test declared regions (the bean at 480, a fixture at 1000).
+    cases.push((
+        "bean_mm".into(),
+        data_shape("bean_mm").contour,
+        material,
+        480,
+    ));
+    cases.push(("table1-c".into(), fixture("table1-c"), material, 1000));
+    for (name, c, m, n) in &cases {
+        for model in [ContactModel::Clamped, ContactModel::Point] {
+            let checked = fem_atlas_has_every_exact_root(c, m, model, *n);
+            eprintln!("{name} {model:?} N = {n}: {checked} roots checked");
+            assert!(
+                checked >= 10,
+                "{name} {model:?} N = {n}: only {checked} checked"
+            );
+        }
+    }
+}
+
+#[test]
+fn the_fem_atlas_of_a_clamped_circle_is_still_a_region() {
+    use grasp_synth::{AtlasParams, EngineKind, GraspAtlas};
+    let s = data_shape("circle_mm");
+    let params = AtlasParams {
+        engine: EngineKind::Fem { elements: None },
+        ..AtlasParams::with_fingers(200)
+    };
+    let atlas = GraspAtlas::compute(&s.contour, &s.material, ContactModel::Clamped, &params)
+        .expect("fem atlas");
+    assert_eq!(atlas.regions.len(), 1, "{:?}", atlas.regions.len());
+    assert!(atlas.grasps.is_empty(), "{} grasps", atlas.grasps.len());
+    // Every finger has its row.
+    assert_eq!(atlas.regions[0].rows.len(), 200);
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig { cases: 4, ..Default::default() })]
+
+    /// The same on random non-convex loops (both models): no FEM region, every exact root the
+    /// FEM's bound resolves is there.
+    #[test]
+    fn random_loops_have_no_false_fem_region(c in grasp_geom::strategies::random_blob()) {
+        let material = Material::new(1e6, 1e-4, 1e-4).expect("paper's material");
+        for model in [ContactModel::Clamped, ContactModel::Point] {
+            fem_atlas_has_every_exact_root(&c, &material, model, 200);
+        }
+    }
+}

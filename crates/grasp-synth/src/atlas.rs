@@ -237,12 +237,13 @@ impl GraspAtlas {
                 } else {
                     None
                 };
-                Self::sweep(&engine, grid.as_ref(), params)
+                Self::sweep(&engine, grid.as_ref(), &engine, params)
             }
             EngineKind::Fem { elements } => {
                 let n = elements.unwrap_or(params.fingers);
                 let engine = FemEngine::new(contour.clone(), *material, model, n)?;
-                Self::sweep(&engine, None, params)
+                let oracle = ExactEngine::new(contour.clone(), *material, model)?;
+                Self::sweep(&engine, None, &oracle, params)
             }
         }
     }
@@ -258,13 +259,20 @@ impl GraspAtlas {
         params: &AtlasParams,
     ) -> Result<Self, SynthError> {
         params.validate()?;
-        Self::sweep(engine, None, params)
+        let oracle = ExactEngine::new(
+            engine.contour().clone(),
+            *engine.material(),
+            engine.contact_model(),
+        )?;
+        Self::sweep(engine, None, &oracle, params)
     }
 
-    /// Section IV-A for every still finger in parallel, then Section IV-B.
+    /// Section IV-A for every still finger in parallel, then Section IV-B. Candidate regions
+    /// are confirmed with `oracle`, the exact engine of the same shape, material and model.
     fn sweep(
         engine: &dyn LinearEngine,
         grid: Option<&ExactGrid>,
+        oracle: &ExactEngine,
         params: &AtlasParams,
     ) -> Result<Self, SynthError> {
         let contour = engine.contour();
@@ -289,6 +297,7 @@ impl GraspAtlas {
             max_iterations: params.max_root_iterations,
             samples_per_cell: params.samples_per_cell,
             zero_threshold: params.region_factor * bound,
+            confirm_threshold: params.region_factor * oracle.g2_sine_error_bound(),
             min_region_samples: params.min_region_samples,
             engine: engine.name(),
             model: engine.contact_model(),
@@ -317,7 +326,11 @@ impl GraspAtlas {
                             row,
                         })
                     }
-                    None => Box::new(FingerProbe { finger, m }),
+                    None => Box::new(FingerProbe {
+                        finger,
+                        m,
+                        oracle: oracle.fixed_finger(s_q)?,
+                    }),
                 };
                 let exact = || g1_arcs(&g1, s_q);
                 Ok((

@@ -27,6 +27,9 @@ pub(crate) struct SweepContext<'a> {
     pub samples_per_cell: usize,
     /// |g2_sine| at or below this counts as zero.
     pub zero_threshold: f64,
+    /// |residual of the confirming engine| at or below this counts as zero: a candidate region
+    /// is declared only where the confirming (exact) engine's residual stays below it.
+    pub confirm_threshold: f64,
     pub min_region_samples: usize,
     pub engine: &'static str,
     pub model: ContactModel,
@@ -41,6 +44,11 @@ pub(crate) trait Probe {
     fn sample_residual(&self, _index: usize, s_p: f64) -> Result<f64, FemError> {
         Ok(self.compliance(s_p)?.g2_sine())
     }
+    /// The (G2) residual at `s_p` of the engine that confirms degenerate regions (the exact
+    /// engine, whose error is rounding only); by default the probe's own.
+    fn confirm_residual(&self, s_p: f64) -> Result<f64, FemError> {
+        Ok(self.compliance(s_p)?.g2_sine())
+    }
 }
 
 /// A fixed finger on a fine grid of `m` samples (its grid points go through
@@ -48,6 +56,8 @@ pub(crate) trait Probe {
 pub(crate) struct FingerProbe<'a> {
     pub finger: Box<dyn FixedFinger + 'a>,
     pub m: usize,
+    /// The exact engine's finger at the same q, which confirms candidate regions.
+    pub oracle: Box<dyn FixedFinger + 'a>,
 }
 
 impl Probe for FingerProbe<'_> {
@@ -57,6 +67,10 @@ impl Probe for FingerProbe<'_> {
 
     fn sample_residual(&self, index: usize, s_p: f64) -> Result<f64, FemError> {
         Ok(self.finger.grid_compliance(index, self.m, s_p)?.g2_sine())
+    }
+
+    fn confirm_residual(&self, s_p: f64) -> Result<f64, FemError> {
+        Ok(self.oracle.compliance(s_p)?.g2_sine())
     }
 }
 
@@ -272,8 +286,29 @@ pub(crate) fn sweep_finger(
             if r[k] == 0.0 {
                 zero_grasp(k, &mut out)?;
             }
-            if k + 1 == s.len() || in_region[k + 1] || non_negative(r[k]) == non_negative(r[k + 1])
-            {
+            if k + 1 == s.len() || in_region[k + 1] {
+                continue;
+            }
+            if non_negative(r[k]) == non_negative(r[k + 1]) {
+                if r[k] != 0.0 && r[k + 1] != 0.0 {
+                    let curvature = cell_curvature(&r, &in_region, k);
+                    let mut brackets = Vec::new();
+                    out.counters.evaluations += hidden_brackets(
+                        &eval,
+                        (s[k], r[k]),
+                        (s[k + 1], r[k + 1]),
+                        curvature,
+                        ctx.tolerance,
+                        &mut brackets,
+                    )?;
+                    for (lo, hi) in brackets {
+                        out.counters.sign_changes += 1;
+                        let root = refine(ctx, &eval, s_q, lo, hi)?;
+                        out.counters.evaluations += root.iterations;
+                        let slope = l * (hi.1 - lo.1) / (hi.0 - lo.0);
+                        push_grasp(ctx, probe, finger, s_q, root.x, slope, &mut out)?;
+                    }
+                }
                 continue;
             }
             let grasp = if r[k] == 0.0 {
@@ -282,28 +317,7 @@ pub(crate) fn sweep_finger(
                 zero_grasp(k + 1, &mut out)?
             } else {
                 out.counters.sign_changes += 1;
-                let root = brent(
-                    eval,
-                    (s[k], r[k]),
-                    (s[k + 1], r[k + 1]),
-                    ctx.tolerance,
-                    ctx.max_iterations,
-                )
-                .map_err(|e| match e {
-                    RootFailure::Function(e) => e,
-                    RootFailure::NotConverged {
-                        lower,
-                        upper,
-                        iterations,
-                        residual,
-                    } => SynthError::RootNotConverged {
-                        s_q,
-                        lower,
-                        upper,
-                        iterations,
-                        residual,
-                    },
-                })?;
+                let root = refine(ctx, &eval, s_q, (s[k], r[k]), (s[k + 1], r[k + 1]))?;
                 out.counters.evaluations += root.iterations;
                 let slope = l * (r[k + 1] - r[k]) / (s[k + 1] - s[k]);
                 push_grasp(ctx, probe, finger, s_q, root.x, slope, &mut out)?
@@ -334,6 +348,110 @@ pub(crate) fn sweep_finger(
     }
     out.samples.crossings.sort_by_key(|c| c.edge);
     Ok(out)
+}
+
+/// Brent's method on a sign-changing bracket, its failures as [`SynthError`].
+fn refine(
+    ctx: &SweepContext<'_>,
+    eval: &dyn Fn(f64) -> Result<f64, SynthError>,
+    s_q: f64,
+    lo: (f64, f64),
+    hi: (f64, f64),
+) -> Result<crate::root::Root, SynthError> {
+    brent(eval, lo, hi, ctx.tolerance, ctx.max_iterations).map_err(|e| match e {
+        RootFailure::Function(e) => e,
+        RootFailure::NotConverged {
+            lower,
+            upper,
+            iterations,
+            residual,
+        } => SynthError::RootNotConverged {
+            s_q,
+            lower,
+            upper,
+            iterations,
+            residual,
+        },
+    })
+}
+
+/// Two (arc length, residual) points whose residuals have opposite signs.
+type Bracket = ((f64, f64), (f64, f64));
+
+/// Safety factor on the curvature of the residual over a cell, estimated from second
+/// differences of the samples (see [`hidden_brackets`]).
+const HIDDEN_ROOT_SAFETY: f64 = 4.0;
+/// A cell is quartered at most this many times in the search for a hidden pair of roots.
+const HIDDEN_ROOT_LEVELS: usize = 12;
+/// Residual evaluations allowed per grid cell in that search.
+const HIDDEN_ROOT_BUDGET: usize = 384;
+
+/// |second difference| of the samples around cell (k, k + 1): the larger of those centred at
+/// k and at k + 1 that lie on the run outside regions (0 if neither does).
+fn cell_curvature(r: &[f64], in_region: &[bool], k: usize) -> f64 {
+    let usable = |j: usize| j < r.len() && !in_region[j];
+    let mut d = 0.0f64;
+    for c in [k, k + 1] {
+        if c >= 1 && usable(c - 1) && usable(c) && usable(c + 1) {
+            d = d.max((r[c - 1] - 2.0 * r[c] + r[c + 1]).abs());
+        }
+    }
+    d
+}
+
+/// Brackets of the sign changes hidden inside a cell whose ends `a`, `b` have residuals of
+/// the same sign (so an even number of roots, usually none, lie inside).
+///
+/// A function with |r''| ≤ M on a cell of length h stays within M h² / 8 of its chord, so it
+/// cannot reach zero if min(|r(a)|, |r(b)|) exceeds that. M h² is taken as
+/// `HIDDEN_ROOT_SAFETY` × `curvature` (the samples' second difference at the cell's scale).
+/// Where the test cannot rule a root out, the cell is quartered, the second differences of
+/// the five points give the sub-cells' own estimate (never below a sixteenth of the
+/// parent's, which is what a smooth residual's would be), and each sub-cell is settled the
+/// same way, down to the root tolerance or `HIDDEN_ROOT_LEVELS` levels. Returns the
+/// evaluations spent.
+fn hidden_brackets(
+    eval: &dyn Fn(f64) -> Result<f64, SynthError>,
+    a: (f64, f64),
+    b: (f64, f64),
+    curvature: f64,
+    tolerance: f64,
+    brackets: &mut Vec<Bracket>,
+) -> Result<usize, SynthError> {
+    let mut stack = vec![(a, b, curvature, 0usize)];
+    let mut spent = 0;
+    while let Some((a, b, curvature, level)) = stack.pop() {
+        if a.1.abs().min(b.1.abs()) > HIDDEN_ROOT_SAFETY * curvature / 8.0
+            || level == HIDDEN_ROOT_LEVELS
+            || b.0 - a.0 <= 4.0 * tolerance
+            || spent + 3 > HIDDEN_ROOT_BUDGET
+        {
+            continue;
+        }
+        let h = 0.25 * (b.0 - a.0);
+        let mut pts = [a; 5];
+        pts[4] = b;
+        for (j, p) in pts.iter_mut().enumerate().take(4).skip(1) {
+            let x = a.0 + j as f64 * h;
+            *p = (x, eval(x)?);
+        }
+        spent += 3;
+        let mut local = curvature / 16.0;
+        for j in 1..4 {
+            local = local.max((pts[j - 1].1 - 2.0 * pts[j].1 + pts[j + 1].1).abs());
+        }
+        // Sub-cells in reverse order on the stack, so brackets come out by increasing s.
+        for j in (0..4).rev() {
+            let (lo, hi) = (pts[j], pts[j + 1]);
+            if non_negative(lo.1) != non_negative(hi.1) {
+                brackets.push((lo, hi));
+            } else if lo.1 != 0.0 && hi.1 != 0.0 {
+                stack.push((lo, hi, local, level + 1));
+            }
+        }
+    }
+    brackets.sort_by(|x, y| x.0.0.total_cmp(&y.0.0));
+    Ok(spent)
 }
 
 /// Dimensionless slope d(g2_sine)/d(s/L) at sample k from its neighbours.
@@ -385,38 +503,59 @@ fn regions_on_run(
         if trend(&s[first..=last], &r[first..=last]) > 0.5 * ctx.zero_threshold {
             continue;
         }
-        in_region[first..=last].iter_mut().for_each(|f| *f = true);
-        let is_small = |x: f64| -> Result<bool, SynthError> {
-            let c = probe.compliance(ctx.contour.wrap(x))?;
-            Ok(c.g2_sine().abs() <= ctx.zero_threshold)
+        // Small is not zero: an engine's error bound can exceed a residual that changes sign
+        // many times. A region is declared only on the samples where the confirming engine
+        // (exact up to rounding) vanishes too, at every sample and at every midpoint between
+        // them, so a residual that changes sign between samples fails the test.
+        let zero = |x: f64| -> Result<bool, SynthError> {
+            Ok(probe.confirm_residual(ctx.contour.wrap(x))?.abs() <= ctx.confirm_threshold)
         };
-        let lo = if first == 0 {
-            s[0]
-        } else {
-            boundary(is_small, s[first - 1], s[first], ctx)?
-        };
-        let hi = if last == s.len() - 1 {
-            s[last]
-        } else {
-            boundary(is_small, s[last + 1], s[last], ctx)?
-        };
-        if arcs.is_none() {
-            arcs = Some(exact_arcs()?);
-        }
-        for arc in arcs.iter().flatten() {
-            let base = (lo / l).floor() * l;
-            for shift in [-l, 0.0, l] {
-                let a = arc.start + base + shift;
-                let (x, y) = (lo.max(a), hi.min(a + arc.length));
-                if y > x {
-                    out.rows.push(RegionRow {
-                        finger,
-                        s_q,
-                        p_arc: ArcSpan {
-                            start: ctx.contour.wrap(x),
-                            length: y - x,
-                        },
-                    });
+        let mut j = first;
+        while j <= last {
+            if !zero(s[j])? {
+                j += 1;
+                continue;
+            }
+            let start = j;
+            while j < last && zero(0.5 * (s[j] + s[j + 1]))? && zero(s[j + 1])? {
+                j += 1;
+            }
+            let end = j;
+            j += 1;
+            let count = end - start + 1;
+            let whole = start == 0 && end == s.len() - 1;
+            if count < ctx.min_region_samples && !(whole && count >= 2) {
+                continue;
+            }
+            in_region[start..=end].iter_mut().for_each(|f| *f = true);
+            let lo = if start == 0 {
+                s[0]
+            } else {
+                boundary(zero, s[start - 1], s[start], ctx)?
+            };
+            let hi = if end == s.len() - 1 {
+                s[end]
+            } else {
+                boundary(zero, s[end + 1], s[end], ctx)?
+            };
+            if arcs.is_none() {
+                arcs = Some(exact_arcs()?);
+            }
+            for arc in arcs.iter().flatten() {
+                let base = (lo / l).floor() * l;
+                for shift in [-l, 0.0, l] {
+                    let a = arc.start + base + shift;
+                    let (x, y) = (lo.max(a), hi.min(a + arc.length));
+                    if y > x {
+                        out.rows.push(RegionRow {
+                            finger,
+                            s_q,
+                            p_arc: ArcSpan {
+                                start: ctx.contour.wrap(x),
+                                length: y - x,
+                            },
+                        });
+                    }
                 }
             }
         }
@@ -571,6 +710,7 @@ mod tests {
             max_iterations: 100,
             samples_per_cell: 1,
             zero_threshold: 8e-13,
+            confirm_threshold: 8e-13,
             min_region_samples: 4,
             engine: "mock",
             model: ContactModel::Point,
