@@ -246,3 +246,42 @@ proptest::proptest! {
         }
     }
 }
+
+/// A mesh past its accurate range is stated in the atlas: with a section so thin that the
+/// membrane term of the rounding estimate dominates, N = 200 is too fine and says so; the
+/// paper's section at the same N is not.
+#[test]
+fn a_fem_atlas_past_its_accurate_range_says_so() {
+    use grasp_fem_linear::fem::FemEngine;
+    use grasp_synth::{AtlasParams, AtlasWarning, EngineKind, GraspAtlas};
+    let c = fixture("fig4");
+    let params = AtlasParams {
+        engine: EngineKind::Fem { elements: None },
+        ..AtlasParams::with_fingers(200)
+    };
+    let paper = Material::new(1e6, 1e-4, 1e-4).expect("paper's material");
+    let atlas = GraspAtlas::compute(&c, &paper, ContactModel::Point, &params).expect("atlas");
+    assert!(atlas.warnings.is_empty(), "{:?}", atlas.warnings);
+    let thin = Material::new(1e6, 1e-4, 1e-7).expect("thin section");
+    let atlas = GraspAtlas::compute(&c, &thin, ContactModel::Point, &params).expect("atlas");
+    let fem = FemEngine::new(c.clone(), thin, ContactModel::Point, 200).expect("engine");
+    let accurate = fem.accurate_elements();
+    assert!(accurate < 200, "{accurate}");
+    // The crossing: rounding at most discretisation there, above it one element further.
+    assert!(fem.rounding_bound(accurate) <= fem.discretisation_bound(accurate));
+    assert!(fem.rounding_bound(accurate + 1) > fem.discretisation_bound(accurate + 1));
+    match atlas.warnings.as_slice() {
+        [
+            AtlasWarning::FemRoundingDominates {
+                elements: 200,
+                accurate_elements,
+                rounding,
+                discretisation,
+            },
+        ] => {
+            assert_eq!(*accurate_elements, accurate);
+            assert!(rounding > discretisation);
+        }
+        other => panic!("{other:?}"),
+    }
+}

@@ -125,6 +125,9 @@ pub struct AtlasReport {
     pub segments: Vec<SegmentOut>,
     /// Counters.
     pub info: InfoOut,
+    /// Limits on the accuracy of this atlas (e.g. a FEM mesh past its accurate range), each
+    /// stated in words; empty when there are none.
+    pub warnings: Vec<String>,
 }
 
 fn synth_error(e: SynthError) -> Error {
@@ -247,6 +250,7 @@ pub fn report(shape: &Shape, req: &SynthRequest, atlas: &GraspAtlas) -> AtlasRep
             sign_changes: atlas.info.sign_changes,
             rejected_displacement: atlas.info.rejected_displacement,
         },
+        warnings: atlas.warnings.iter().map(ToString::to_string).collect(),
     };
     let groups = pair_groups(&r.segments, r.perimeter, r.nodes);
     for (seg, g) in r.segments.iter_mut().zip(groups) {
@@ -388,6 +392,9 @@ pub fn atlas_text(r: &AtlasReport) -> String {
         r.regions.len(),
         r.segments.len()
     );
+    for w in &r.warnings {
+        s.push_str(&format!("  warning: {w}\n"));
+    }
     for (i, seg) in r.segments.iter().enumerate() {
         s.push_str(&format!(
             "  segment {} (pair {}): q in [{:.4}, {:.4}] {un}, p in [{:.4}, {:.4}] {un}, {} samples\n",

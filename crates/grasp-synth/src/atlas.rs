@@ -188,6 +188,46 @@ pub struct GraspAtlas {
     pub segments: Vec<SegmentPair>,
     /// Counters.
     pub info: SynthInfo,
+    /// What limits the accuracy of this atlas, if anything (empty when nothing does).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub warnings: Vec<AtlasWarning>,
+}
+
+/// A limit on the accuracy of an atlas that the caller should know about.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(tag = "kind", rename_all = "snake_case"))]
+pub enum AtlasWarning {
+    /// The FEM mesh is finer than its accurate range: the estimated rounding error of its
+    /// solve exceeds the discretisation error, so more elements make the residual worse.
+    FemRoundingDominates {
+        /// Elements of the mesh.
+        elements: usize,
+        /// Largest element count at which rounding stays below discretisation.
+        accurate_elements: usize,
+        /// Estimated rounding error of the (G2) sine at `elements`.
+        rounding: f64,
+        /// Estimated discretisation error of the (G2) sine at `elements`.
+        discretisation: f64,
+    },
+}
+
+impl std::fmt::Display for AtlasWarning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::FemRoundingDominates {
+                elements,
+                accurate_elements,
+                rounding,
+                discretisation,
+            } => write!(
+                f,
+                "FEM mesh of {elements} elements is past its accurate range: estimated \
+                 rounding {rounding:.1e} exceeds discretisation {discretisation:.1e} (use at \
+                 most {accurate_elements} elements, or the exact engine)"
+            ),
+        }
+    }
 }
 
 impl GraspAtlas {
@@ -243,7 +283,16 @@ impl GraspAtlas {
                 let n = elements.unwrap_or(params.fingers);
                 let engine = FemEngine::new(contour.clone(), *material, model, n)?;
                 let oracle = ExactEngine::new(contour.clone(), *material, model)?;
-                Self::sweep(&engine, None, &oracle, params)
+                let mut atlas = Self::sweep(&engine, None, &oracle, params)?;
+                if engine.rounding_dominates() {
+                    atlas.warnings.push(AtlasWarning::FemRoundingDominates {
+                        elements: n,
+                        accurate_elements: engine.accurate_elements(),
+                        rounding: engine.rounding_bound(n),
+                        discretisation: engine.discretisation_bound(n),
+                    });
+                }
+                Ok(atlas)
             }
         }
     }
@@ -393,6 +442,7 @@ impl GraspAtlas {
             regions,
             segments,
             info,
+            warnings: Vec::new(),
         })
     }
 

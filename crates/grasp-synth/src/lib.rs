@@ -23,7 +23,8 @@ mod sweep;
 mod trace;
 
 pub use atlas::{
-    ArcSpan, ChartPoint, Grasp, GraspAtlas, GraspRegion, RegionRow, SegmentPair, SynthInfo,
+    ArcSpan, AtlasWarning, ChartPoint, Grasp, GraspAtlas, GraspRegion, RegionRow, SegmentPair,
+    SynthInfo,
 };
 pub use error::SynthError;
 pub use params::{AtlasParams, EngineKind, MIN_FINGERS};

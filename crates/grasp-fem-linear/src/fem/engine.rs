@@ -20,6 +20,8 @@ pub const LINEAR_ROTATION_LIMIT: f64 = 0.1;
 /// C in the fourth-order part of the fixed finger's (G2) bound, C (L max|κ| / N)⁴
 /// (`docs/mechanics.md` §2.3).
 const DISCRETISATION_CONSTANT: f64 = 4.0;
+/// Smallest element count [`FemEngine::accurate_elements`] reports.
+const MIN_ACCURATE_SEARCH: usize = 8;
 /// Contacts closer than this fraction of the perimeter are coincident.
 pub const MIN_SEPARATION: f64 = 1e-9;
 
@@ -154,6 +156,59 @@ impl FemEngine {
             curvature_scale,
             nodes: OnceLock::new(),
         })
+    }
+
+    /// The discretisation part of [`LinearEngine::g2_sine_error_bound`] for a mesh of `n`
+    /// elements of this shape: C (L max|κ| / n)⁴, or 10 / n for [`SweepSpace::Spline`] in
+    /// `Clamped`.
+    pub fn discretisation_bound(&self, n: usize) -> f64 {
+        let n = n.max(1) as f64;
+        match (self.space, self.model) {
+            (SweepSpace::Spline, ContactModel::Clamped) => 10.0 / n,
+            _ => DISCRETISATION_CONSTANT * (self.curvature_scale / n).powi(4),
+        }
+    }
+
+    /// The rounding part of [`LinearEngine::g2_sine_error_bound`] for `n` elements:
+    /// 16 ε ((EA L² / EI) n + n³), the condition estimate of the solve times the unit roundoff.
+    pub fn rounding_bound(&self, n: usize) -> f64 {
+        let n = n as f64;
+        16.0 * f64::EPSILON * (self.axial_ratio * n + n.powi(3))
+    }
+
+    /// The largest element count at which the estimated rounding error does not exceed the
+    /// discretisation error (beyond it a finer mesh makes the (G2) residual worse, not better).
+    /// The rounding part grows with N and the discretisation part falls, so this is where
+    /// they cross.
+    pub fn accurate_elements(&self) -> usize {
+        let ok = |n: usize| self.rounding_bound(n) <= self.discretisation_bound(n);
+        if !ok(MIN_ACCURATE_SEARCH) {
+            return MIN_ACCURATE_SEARCH;
+        }
+        let (mut lo, mut hi) = (MIN_ACCURATE_SEARCH, 2 * MIN_ACCURATE_SEARCH);
+        while ok(hi) {
+            lo = hi;
+            if hi > usize::MAX / 4 {
+                return hi;
+            }
+            hi *= 2;
+        }
+        while hi - lo > 1 {
+            let mid = lo + (hi - lo) / 2;
+            if ok(mid) {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        lo
+    }
+
+    /// Whether this mesh is finer than [`FemEngine::accurate_elements`]: its stated error is
+    /// then mostly rounding.
+    pub fn rounding_dominates(&self) -> bool {
+        let n = self.mesh.n_elements();
+        self.rounding_bound(n) > self.discretisation_bound(n)
     }
 
     /// The node table of the uniform mesh, built once.
@@ -581,13 +636,8 @@ impl LinearEngine for FemEngine {
     /// floor of the solve, 16 ε times the condition estimate (EA L²/EI) N + N³ (membrane and
     /// bending stiffness of one element against the softest loop mode).
     fn g2_sine_error_bound(&self) -> f64 {
-        let n = self.mesh.n_elements() as f64;
-        let rounding = 16.0 * f64::EPSILON * (self.axial_ratio * n + n.powi(3));
-        let discretisation = match (self.space, self.model) {
-            (SweepSpace::Spline, ContactModel::Clamped) => 10.0 / n,
-            _ => DISCRETISATION_CONSTANT * (self.curvature_scale / n).powi(4),
-        };
-        (discretisation + rounding).min(1.0)
+        let n = self.mesh.n_elements();
+        (self.discretisation_bound(n) + self.rounding_bound(n)).min(1.0)
     }
 
     fn fixed_finger(&self, s_q: f64) -> Result<Box<dyn FixedFinger + '_>, FemError> {
