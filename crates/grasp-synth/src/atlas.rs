@@ -12,6 +12,7 @@ use grasp_geom::G1Solver;
 use crate::sweep::{
     Counters, FingerProbe, FingerSweep, GridFrames, Probe, SweepContext, sweep_finger,
 };
+use crate::trace::{FingerSamples, StripLinks, strip_links};
 use crate::{AtlasParams, EngineKind, SynthError};
 
 /// An arc of the boundary: arc lengths from `start` (in `[0, L)`) to `start + length`, going
@@ -356,81 +357,73 @@ impl GraspAtlas {
         let frames = GridFrames::from_contour(contour, m, params.friction);
         // The certified (G1) arcs are needed only to bound degenerate regions exactly.
         let g1 = G1Solver::new(contour, params.friction)?;
-        let sweeps: Vec<Result<(bool, FingerSweep), SynthError>> = (0..n)
-            .into_par_iter()
-            .map(|i| {
-                let s_q = i as f64 * l / n as f64;
-                let runs = frames.g1_runs(i * params.samples_per_cell);
-                if runs.is_empty() {
-                    return Ok((false, FingerSweep::default()));
-                }
-                let finger = engine.fixed_finger(s_q)?;
-                let probe: Box<dyn Probe + '_> = match grid {
-                    Some(grid) => {
-                        let row = grid.g2_sine_row(i);
-                        Box::new(GridProbe {
-                            finger,
-                            grid,
-                            i_q: i,
-                            row,
-                        })
-                    }
-                    None => Box::new(FingerProbe {
-                        finger,
-                        m,
-                        oracle: oracle.fixed_finger(s_q)?,
-                    }),
-                };
-                let exact = || g1_arcs(&g1, s_q);
-                Ok((
-                    true,
-                    sweep_finger(&ctx, probe.as_ref(), i, s_q, &runs, &exact)?,
-                ))
-            })
-            .collect();
-        Self::assemble(params, &ctx, l, sweeps)
-    }
-
-    /// Gathers the per-finger sweeps in finger order (the first error wins, whatever the
-    /// scheduling), then traces segments and merges regions.
-    fn assemble(
-        params: &AtlasParams,
-        ctx: &SweepContext<'_>,
-        l: f64,
-        sweeps: Vec<Result<(bool, FingerSweep), SynthError>>,
-    ) -> Result<Self, SynthError> {
-        let mut info = SynthInfo::default();
-        let mut grasps = Vec::new();
-        let mut rows = Vec::new();
-        let mut finger_samples = Vec::with_capacity(sweeps.len());
-        for sweep in sweeps {
-            let (had_arcs, mut sweep) = sweep?;
-            info.fingers_with_arcs += usize::from(had_arcs);
-            let Counters {
-                samples,
-                sign_changes,
-                evaluations,
-                rejected_displacement,
-                rejected_friction,
-            } = sweep.counters;
-            info.samples += samples;
-            info.sign_changes += sign_changes;
-            info.refinement_evaluations += evaluations;
-            info.rejected_displacement += rejected_displacement;
-            info.rejected_friction += rejected_friction;
-            // Crossings refer to the finger's grasps; make them indices into the atlas's.
-            let offset = grasps.len();
-            for c in &mut sweep.samples.crossings {
-                c.grasp = c.grasp.map(|g| g + offset);
+        let sweep_one = |i: usize| -> Result<(bool, FingerSweep), SynthError> {
+            let s_q = i as f64 * l / n as f64;
+            let runs = frames.g1_runs(i * params.samples_per_cell);
+            if runs.is_empty() {
+                return Ok((false, FingerSweep::default()));
             }
-            grasps.extend(sweep.grasps);
-            rows.extend(sweep.rows);
-            finger_samples.push(sweep.samples);
+            let finger = engine.fixed_finger(s_q)?;
+            let probe: Box<dyn Probe + '_> = match grid {
+                Some(grid) => {
+                    let row = grid.g2_sine_row(i);
+                    Box::new(GridProbe {
+                        finger,
+                        grid,
+                        i_q: i,
+                        row,
+                    })
+                }
+                None => Box::new(FingerProbe {
+                    finger,
+                    m,
+                    oracle: oracle.fixed_finger(s_q)?,
+                }),
+            };
+            let exact = || g1_arcs(&g1, s_q);
+            Ok((
+                true,
+                sweep_finger(&ctx, probe.as_ref(), i, s_q, &runs, &exact)?,
+            ))
+        };
+        // Fingers go in bands: each band is swept in parallel, then the strips it closes are
+        // followed and the samples no strip needs any more are dropped, so a band of rows (and
+        // finger 0's, for the last strip) is all the sample memory in use.
+        let band = (BAND_PER_THREAD * rayon::current_num_threads()).max(1);
+        let mut acc = Accumulator::default();
+        let mut strips = Vec::with_capacity(n);
+        let mut start = 0;
+        while start < n {
+            let end = (start + band).min(n);
+            let sweeps: Vec<Result<(bool, FingerSweep), SynthError>> =
+                (start..end).into_par_iter().map(sweep_one).collect();
+            for sweep in sweeps {
+                acc.push(sweep?);
+            }
+            // Strips (i, i + 1) for i from start − 1 (the previous band's last finger) on.
+            let first = start.saturating_sub(1);
+            let band_strips: Vec<StripLinks> = (first..end - 1)
+                .into_par_iter()
+                .map(|i| strip_links((i, &acc.samples[i]), (i + 1, &acc.samples[i + 1]), m))
+                .collect();
+            strips.extend(band_strips);
+            for i in first..end - 1 {
+                if i > 0 {
+                    acc.samples[i].runs = Vec::new();
+                }
+            }
+            start = end;
         }
-        let m = params.fingers * params.samples_per_cell;
-        let segments = crate::trace::trace_segments(&grasps, &finger_samples, m, l);
-        drop(finger_samples);
-        let regions = crate::trace::merge_regions(&rows, params.fingers, l);
+        strips.push(strip_links(
+            (n - 1, &acc.samples[n - 1]),
+            (0, &acc.samples[0]),
+            m,
+        ));
+        for f in &mut acc.samples {
+            f.runs = Vec::new();
+        }
+        let segments = crate::trace::trace_with_strips(&acc.grasps, &acc.samples, strips, m, l);
+        let regions = crate::trace::merge_regions(&acc.rows, params.fingers, l);
         Ok(Self {
             params: *params,
             engine: ctx.engine.to_owned(),
@@ -438,10 +431,10 @@ impl GraspAtlas {
             perimeter: l,
             force: ctx.force,
             zero_threshold: ctx.zero_threshold,
-            grasps,
+            grasps: acc.grasps,
             regions,
             segments,
-            info,
+            info: acc.info,
             warnings: Vec::new(),
         })
     }
@@ -489,5 +482,44 @@ impl Probe for GridProbe<'_> {
             return Ok(self.grid.compliance(self.i_q, index)?.g2_sine());
         }
         Ok(r)
+    }
+}
+
+/// Still fingers swept per rayon thread in one band of the atlas.
+const BAND_PER_THREAD: usize = 64;
+
+/// The per-finger sweeps gathered in finger order.
+#[derive(Default)]
+struct Accumulator {
+    info: SynthInfo,
+    grasps: Vec<Grasp>,
+    rows: Vec<RegionRow>,
+    samples: Vec<FingerSamples>,
+}
+
+impl Accumulator {
+    fn push(&mut self, (had_arcs, mut sweep): (bool, FingerSweep)) {
+        let info = &mut self.info;
+        info.fingers_with_arcs += usize::from(had_arcs);
+        let Counters {
+            samples,
+            sign_changes,
+            evaluations,
+            rejected_displacement,
+            rejected_friction,
+        } = sweep.counters;
+        info.samples += samples;
+        info.sign_changes += sign_changes;
+        info.refinement_evaluations += evaluations;
+        info.rejected_displacement += rejected_displacement;
+        info.rejected_friction += rejected_friction;
+        // Crossings refer to the finger's grasps; make them indices into the atlas's.
+        let offset = self.grasps.len();
+        for c in &mut sweep.samples.crossings {
+            c.grasp = c.grasp.map(|g| g + offset);
+        }
+        self.grasps.extend(sweep.grasps);
+        self.rows.extend(sweep.rows);
+        self.samples.push(sweep.samples);
     }
 }

@@ -9,8 +9,6 @@
 //! in s_p on the way) or back through another crossing of finger i (a fold). Connected curves
 //! become segment pairs. See `docs/mechanics.md`, section 5.4.
 
-use rayon::prelude::*;
-
 use crate::{ArcSpan, ChartPoint, Grasp, GraspRegion, RegionRow, SegmentPair};
 
 /// `s` wrapped into `[0, L)` (rem_euclid may round up to L itself).
@@ -187,9 +185,58 @@ impl Link {
     }
 }
 
+/// A link found in one strip, naming the crossing reached by finger and position in that
+/// finger's crossings (the global node numbering needs every finger's count).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct LocalLink {
+    finger: usize,
+    crossing: usize,
+    step: i64,
+    shift: i64,
+}
+
 /// The links found in one strip: up from each crossing of its lower finger, down from each of
 /// its upper finger.
-type StripLinks = (Vec<Option<Link>>, Vec<Option<Link>>);
+pub(crate) type StripLinks = (Vec<Option<LocalLink>>, Vec<Option<LocalLink>>);
+
+/// Follows every crossing of fingers `i` (`lower`) and `j` (`upper`, the next finger mod n)
+/// through the strip of cells between them. Needs only those two fingers' samples, so a sweep
+/// can compute strips as it goes and keep O(N) samples per finger in flight.
+pub(crate) fn strip_links(
+    (i, lower): (usize, &FingerSamples),
+    (j, upper): (usize, &FingerSamples),
+    m: usize,
+) -> StripLinks {
+    let (mut lo, mut hi) = (vec![f64::NAN; m], vec![f64::NAN; m]);
+    lower.fill(&mut lo);
+    upper.fill(&mut hi);
+    let resolve = |exit: StripExit, from_top: bool| -> Option<LocalLink> {
+        let (finger, samples) = if exit.top { (j, upper) } else { (i, lower) };
+        let crossing = samples.crossing_at(exit.edge)?;
+        let step = match (from_top, exit.top) {
+            (false, true) => 1,
+            (true, false) => -1,
+            _ => 0,
+        };
+        Some(LocalLink {
+            finger,
+            crossing,
+            step,
+            shift: exit.shift,
+        })
+    };
+    let up = lower
+        .crossings
+        .iter()
+        .map(|c| follow_strip(&lo, &hi, c.edge, false).and_then(|e| resolve(e, false)))
+        .collect();
+    let down = upper
+        .crossings
+        .iter()
+        .map(|c| follow_strip(&lo, &hi, c.edge, true).and_then(|e| resolve(e, true)))
+        .collect();
+    (up, down)
+}
 
 /// One connected zero curve: its crossings in order and the links between them (one more link,
 /// back to the first, when closed).
@@ -239,76 +286,36 @@ struct CrossingGraph<'a> {
 }
 
 impl<'a> CrossingGraph<'a> {
-    fn new(samples: &'a [FingerSamples], m: usize) -> Self {
+    /// The graph from every finger's crossings and the links of every strip (`strips[i]` is
+    /// the strip between fingers i and i + 1 mod n); the samples' runs are not read.
+    fn new(samples: &'a [FingerSamples], m: usize, strips: Vec<StripLinks>) -> Self {
         let n = samples.len();
         let mut base = Vec::with_capacity(n + 1);
         base.push(0);
         for f in samples {
             base.push(base[base.len() - 1] + f.crossings.len());
         }
-        let mut graph = Self {
-            samples,
-            m,
-            base,
-            links: Vec::new(),
+        let global = |l: LocalLink| Link {
+            node: base[l.finger] + l.crossing,
+            step: l.step,
+            shift: l.shift,
         };
-        // Each strip is independent: follow every crossing of both rows through it.
-        let strips: Vec<StripLinks> = (0..n)
-            .into_par_iter()
-            .map(|i| {
-                let j = (i + 1) % n;
-                let (mut lower, mut upper) = (vec![f64::NAN; m], vec![f64::NAN; m]);
-                samples[i].fill(&mut lower);
-                samples[j].fill(&mut upper);
-                let resolve = |exit: StripExit, from_top: bool| -> Option<Link> {
-                    let finger = if exit.top { j } else { i };
-                    let node = graph.node(finger, exit.edge)?;
-                    let step = match (from_top, exit.top) {
-                        (false, true) => 1,
-                        (true, false) => -1,
-                        _ => 0,
-                    };
-                    Some(Link {
-                        node,
-                        step,
-                        shift: exit.shift,
-                    })
-                };
-                let up = samples[i]
-                    .crossings
-                    .iter()
-                    .map(|c| {
-                        follow_strip(&lower, &upper, c.edge, false).and_then(|e| resolve(e, false))
-                    })
-                    .collect();
-                let down = samples[j]
-                    .crossings
-                    .iter()
-                    .map(|c| {
-                        follow_strip(&lower, &upper, c.edge, true).and_then(|e| resolve(e, true))
-                    })
-                    .collect();
-                (up, down)
-            })
-            .collect();
-        let mut links = vec![[None, None]; graph.base[n]];
+        let mut links = vec![[None, None]; base[n]];
         for (i, (up, down)) in strips.into_iter().enumerate() {
             let j = (i + 1) % n;
             for (c, link) in up.into_iter().enumerate() {
-                links[graph.base[i] + c][1] = link;
+                links[base[i] + c][1] = link.map(global);
             }
             for (c, link) in down.into_iter().enumerate() {
-                links[graph.base[j] + c][0] = link;
+                links[base[j] + c][0] = link.map(global);
             }
         }
-        graph.links = links;
-        graph
-    }
-
-    fn node(&self, finger: usize, edge: usize) -> Option<usize> {
-        self.samples[finger]
-            .crossing_at(edge)
-            .map(|j| self.base[finger] + j)
+        Self {
+            samples,
+            m,
+            base,
+            links,
+        }
     }
 
     fn finger_of(&self, node: usize) -> usize {
@@ -404,9 +411,31 @@ impl<'a> CrossingGraph<'a> {
 /// connected zero curve of the residual. `samples[i]` holds finger i's samples on the fine grid
 /// of `m` points; crossing grasp indices refer to `grasps`. A grasp on no crossing edge (an
 /// exact zero whose neighbours are both positive) is a segment of its own.
+#[cfg(test)]
 pub(crate) fn trace_segments(
     grasps: &[Grasp],
     samples: &[FingerSamples],
+    m: usize,
+    l: f64,
+) -> Vec<SegmentPair> {
+    use rayon::prelude::*;
+    let n = samples.len();
+    let strips = (0..n)
+        .into_par_iter()
+        .map(|i| {
+            let j = (i + 1) % n;
+            strip_links((i, &samples[i]), (j, &samples[j]), m)
+        })
+        .collect();
+    trace_with_strips(grasps, samples, strips, m, l)
+}
+
+/// As [`trace_segments`], with the strips' links already computed ([`strip_links`]); the
+/// samples' runs may have been dropped.
+pub(crate) fn trace_with_strips(
+    grasps: &[Grasp],
+    samples: &[FingerSamples],
+    strips: Vec<StripLinks>,
     m: usize,
     l: f64,
 ) -> Vec<SegmentPair> {
@@ -414,7 +443,7 @@ pub(crate) fn trace_segments(
     let mut assigned = vec![false; grasps.len()];
     let mut segments = Vec::new();
     if n > 0 && m > 0 {
-        let graph = CrossingGraph::new(samples, m);
+        let graph = CrossingGraph::new(samples, m, strips);
         let mut seen = vec![false; graph.links.len()];
         // Start each curve at its crossing with the lowest grasp index (first in finger order),
         // so the result does not depend on where a walk began.
