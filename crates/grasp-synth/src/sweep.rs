@@ -451,6 +451,9 @@ fn hidden_brackets(
         }
     }
     brackets.sort_by(|x, y| x.0.0.total_cmp(&y.0.0));
+    // A sub-sample that is exactly zero ends two brackets; Brent returns it for both, so keep
+    // one.
+    brackets.dedup_by(|next, prev| prev.1 == next.0 && prev.1.1 == 0.0);
     Ok(spent)
 }
 
@@ -878,6 +881,47 @@ mod tests {
         );
         // Everything else is ruled out: the runs stay near the arc.
         assert!(runs.iter().all(|&(a, b)| a >= 45 && b <= 56), "{runs:?}");
+    }
+
+    #[test]
+    fn a_pair_of_roots_inside_one_cell_is_bracketed() {
+        // r = (x − a)(x − b) on the cell [0, 1]: both ends positive, r'' = 2 (the second
+        // difference at the cell's scale).
+        let (a, b) = (0.61, 0.6137);
+        let eval = move |x: f64| -> Result<f64, SynthError> { Ok((x - a) * (x - b)) };
+        let mut brackets = Vec::new();
+        let spent = hidden_brackets(
+            &eval,
+            (0.0, a * b),
+            (1.0, (1.0 - a) * (1.0 - b)),
+            2.0,
+            1e-12,
+            &mut brackets,
+        )
+        .unwrap();
+        assert_eq!(brackets.len(), 2, "{brackets:?}");
+        assert!(brackets[0].0.0 <= a && a <= brackets[0].1.0, "{brackets:?}");
+        assert!(brackets[1].0.0 <= b && b <= brackets[1].1.0, "{brackets:?}");
+        assert!(spent > 0 && spent <= HIDDEN_ROOT_BUDGET);
+        // Far from zero against its curvature: ruled out with no evaluation.
+        let far = |x: f64| -> Result<f64, SynthError> { Ok(x * x + 3.0) };
+        let mut none = Vec::new();
+        assert_eq!(
+            hidden_brackets(&far, (0.0, 3.0), (1.0, 4.0), 2.0, 1e-12, &mut none).unwrap(),
+            0
+        );
+        assert!(none.is_empty());
+    }
+
+    #[test]
+    fn a_sub_sample_exactly_at_a_root_gives_one_bracket() {
+        // −(x − 1/2)²: the middle sub-sample is exactly zero and ends two sign-changing
+        // sub-cells.
+        let eval = |x: f64| -> Result<f64, SynthError> { Ok(-(x - 0.5) * (x - 0.5)) };
+        let mut brackets = Vec::new();
+        hidden_brackets(&eval, (0.0, -0.25), (1.0, -0.25), 2.0, 1e-12, &mut brackets).unwrap();
+        assert_eq!(brackets.len(), 1, "{brackets:?}");
+        assert_eq!(brackets[0].1, (0.5, 0.0));
     }
 
     #[test]
