@@ -178,3 +178,39 @@ fn atlas_file_and_pictures_are_written() {
         text_run.stdout
     );
 }
+
+/// A FEM mesh past its accurate range is stated in both outputs, and only then.
+#[test]
+fn a_fem_mesh_past_its_accurate_range_is_stated() {
+    let dir = scratch("accurate-range");
+    // A 10 nm section on an 8 mm ellipse: EA L²/EI = 12 L²/h² ≈ 5e13, so the rounding
+    // estimate dominates already at N = 64.
+    let thin = cli_common::write_shape(
+        &dir,
+        "thin.json",
+        r#"{ "name": "thin", "units": "mm",
+             "curve": {"type": "ellipse", "center": [0, 0], "a": 4.0, "b": 2.5},
+             "material": {"youngs_modulus": 1e6, "width": 0.1, "height": 1e-5},
+             "friction": 1.0 }"#,
+    );
+    let v = synth_json(&[&thin, "--nodes", "64", "--engine", "fem"]);
+    let warnings = v["warnings"].as_array().expect("warnings array");
+    assert_eq!(warnings.len(), 1, "{v}");
+    assert!(
+        warnings[0]
+            .as_str()
+            .unwrap()
+            .contains("past its accurate range"),
+        "{warnings:?}"
+    );
+    let text = grasp(&["synth", &thin, "--nodes", "64", "--engine", "fem"])
+        .ok()
+        .stdout
+        .clone();
+    assert!(text.contains("warning: FEM mesh of 64 elements"), "{text}");
+    // The paper's section at the same N, and the exact engine, state nothing.
+    let v = synth_json(&[&data("ellipse_mm.json"), "--nodes", "64", "--engine", "fem"]);
+    assert!(v["warnings"].as_array().unwrap().is_empty(), "{v}");
+    let v = synth_json(&[&thin, "--nodes", "64"]);
+    assert!(v["warnings"].as_array().unwrap().is_empty(), "{v}");
+}
