@@ -1,169 +1,311 @@
-//! LU factorisation with partial pivoting of a band matrix (LAPACK `gbtrf` layout, unblocked).
+//! Symmetric band LDLᵀ (no pivoting) with a small dense border, and the inertia it reveals.
 //!
 //! The KKT matrix of a squeeze is banded once the cyclic unknowns are interleaved
-//! (0, 1, n−1, 2, n−2, …), so one factorisation costs O(n · kl · (kl + ku)).
+//! (0, 1, n−1, 2, n−2, …) and each multiplier is placed after the last unknown of its row; a
+//! dense constraint row (the mean rotation) and the few unknowns that close it off form a border
+//! of size k. The band part is factored as L D Lᵀ with D diagonal, the border's Schur complement
+//! S densely. By Sylvester's law of inertia and Haynsworth's formula, the number of negative
+//! eigenvalues of the whole matrix is the number of negative pivots in D plus the number of
+//! negative eigenvalues of S. One factorisation costs O(n · bw²) for the band plus O(n · bw · k).
 
 // Index loops mirror the textbook elimination; iterator chains would hide the band offsets.
 #![allow(clippy::needless_range_loop)]
 
-/// A square band matrix with `kl` sub- and `ku` super-diagonals, stored with room for the fill
-/// of partial pivoting (`kl` more super-diagonals).
+use nalgebra::{DMatrix, DVector};
+
+/// A symmetric matrix of order `n` whose band part (the first `n − k` unknowns, bandwidth `bw`)
+/// is stored as its lower triangle, bordered by `k` dense rows and columns.
 #[derive(Debug, Clone, PartialEq)]
-pub struct BandMatrix {
+pub struct BorderedBand {
     n: usize,
-    kl: usize,
-    ku: usize,
-    width: usize,
-    data: Vec<f64>,
+    bw: usize,
+    /// Lower band, row-major: entry (i, j), i − bw ≤ j ≤ i, at `i (bw + 1) + bw + j − i`.
+    band: Vec<f64>,
+    /// Border columns: entry (i, c) of the band rows, at `i k + c`.
+    border: Vec<f64>,
+    /// Dense corner, k × k, row-major.
+    corner: Vec<f64>,
+    k: usize,
 }
 
-impl BandMatrix {
-    /// The zero matrix of order `n` and bandwidths `kl`, `ku`.
-    pub fn zeros(n: usize, kl: usize, ku: usize) -> Self {
-        let width = 2 * kl + ku + 1;
+impl BorderedBand {
+    /// The zero matrix with `n` band unknowns of bandwidth `bw` and `k` border unknowns
+    /// (numbered `n..n + k`).
+    pub fn zeros(n: usize, bw: usize, k: usize) -> Self {
         Self {
             n,
-            kl,
-            ku,
-            width,
-            data: vec![0.0; n * width],
+            bw,
+            band: vec![0.0; n * (bw + 1)],
+            border: vec![0.0; n * k],
+            corner: vec![0.0; k * k],
+            k,
+        }
+    }
+
+    /// Order of the whole matrix.
+    #[cfg(test)]
+    pub fn order(&self) -> usize {
+        self.n + self.k
+    }
+
+    /// Adds `v` to entry (i, j) of the symmetric matrix, given as one of the two triangles:
+    /// callers add every entry of a symmetric contribution, and only the stored half is kept
+    /// (band entries with j ≤ i, border entries with i in the band and j in the border, every
+    /// corner entry).
+    #[inline]
+    pub fn add(&mut self, i: usize, j: usize, v: f64) {
+        let (n, k) = (self.n, self.k);
+        match (i < n, j < n) {
+            (true, true) => {
+                if j <= i {
+                    debug_assert!(i - j <= self.bw, "({i}, {j}) outside band");
+                    self.band[i * (self.bw + 1) + self.bw + j - i] += v;
+                }
+            }
+            (true, false) => self.border[i * k + (j - n)] += v,
+            (false, false) => self.corner[(i - n) * k + (j - n)] += v,
+            (false, true) => {}
         }
     }
 
     #[inline]
-    fn index(&self, i: usize, j: usize) -> usize {
-        debug_assert!(
-            j + self.kl >= i && j <= i + self.kl + self.ku,
-            "({i}, {j}) outside band"
-        );
-        i * self.width + (j + self.kl - i)
+    fn band_at(&self, i: usize, j: usize) -> f64 {
+        // j ≤ i, i − j ≤ bw
+        self.band[i * (self.bw + 1) + self.bw + j - i]
     }
 
-    /// Adds `v` to entry (i, j), which must lie inside the band.
-    #[inline]
-    pub fn add(&mut self, i: usize, j: usize, v: f64) {
-        let k = self.index(i, j);
-        self.data[k] += v;
-    }
-
-    /// y = A x (before factorisation).
+    /// y = A x.
     pub fn mul(&self, x: &[f64]) -> Vec<f64> {
-        let mut y = vec![0.0; self.n];
-        for (i, yi) in y.iter_mut().enumerate() {
-            let lo = i.saturating_sub(self.kl);
-            let hi = (i + self.ku).min(self.n - 1);
-            let row = self.index(i, lo);
-            *yi = (lo..=hi).map(|j| self.data[row + (j - lo)] * x[j]).sum();
+        let (n, k, bw) = (self.n, self.k, self.bw);
+        let mut y = vec![0.0; n + k];
+        for i in 0..n {
+            let lo = i.saturating_sub(bw);
+            for j in lo..i {
+                let a = self.band_at(i, j);
+                y[i] += a * x[j];
+                y[j] += a * x[i];
+            }
+            y[i] += self.band_at(i, i) * x[i];
+            for c in 0..k {
+                let a = self.border[i * k + c];
+                y[i] += a * x[n + c];
+                y[n + c] += a * x[i];
+            }
+        }
+        for r in 0..k {
+            for c in 0..k {
+                y[n + r] += self.corner[r * k + c] * x[n + c];
+            }
         }
         y
     }
 
-    /// Largest absolute entry.
-    pub fn max_abs(&self) -> f64 {
-        self.data.iter().fold(0.0, |m, v| m.max(v.abs()))
-    }
-
-    /// Factorises in place. Returns `None` when a pivot is zero or below `n ε` times the largest
-    /// entry (singular to working precision).
-    pub fn factor(mut self) -> Option<BandLu> {
-        let (n, kl, ku) = (self.n, self.kl, self.ku);
-        let scale = self.max_abs();
-        let tiny = (n as f64) * f64::EPSILON * scale;
-        let mut pivots = vec![0usize; n];
-        let mut lower = vec![0.0; n * kl.max(1)];
-        let mut swaps = 0usize;
+    /// Factorises. Returns `None` when a pivot of the band part is zero or not finite, or when
+    /// the border's Schur complement is singular to working precision.
+    pub fn factor(&self) -> Option<BandLdlt> {
+        let (n, k, bw) = (self.n, self.k, self.bw);
+        let w = bw + 1;
+        let mut l = self.band.clone();
+        let mut d = vec![0.0; n];
+        let mut scratch = vec![0.0; w];
         let mut negative = 0usize;
-        for k in 0..n {
-            let last_row = (k + kl).min(n - 1);
-            let last_col = (k + kl + ku).min(n - 1);
-            let mut p = k;
-            let mut best = self.data[self.index(k, k)].abs();
-            for i in k + 1..=last_row {
-                let v = self.data[self.index(i, k)].abs();
-                if v > best {
-                    best = v;
-                    p = i;
+        for i in 0..n {
+            let lo = i.saturating_sub(bw);
+            // Row i of L: l_ij = (a_ij − Σ_m l_im d_m l_jm) / d_j for lo ≤ j < i.
+            for j in lo..i {
+                let mut s = l[i * w + bw + j - i];
+                let mlo = lo.max(j.saturating_sub(bw));
+                for m in mlo..j {
+                    s -= scratch[m - lo] * l[j * w + bw + m - j];
                 }
+                // scratch holds l_im d_m for the finished entries of row i.
+                scratch[j - lo] = s;
+                l[i * w + bw + j - i] = s / d[j];
             }
-            if !best.is_finite() || best <= tiny {
+            let mut di = l[i * w + bw];
+            for j in lo..i {
+                di -= scratch[j - lo] * l[i * w + bw + j - i];
+            }
+            if !di.is_finite() || di == 0.0 {
                 return None;
             }
-            pivots[k] = p;
-            if p != k {
-                swaps += 1;
-                for j in k..=last_col {
-                    let a = self.index(k, j);
-                    let b = self.index(p, j);
-                    self.data.swap(a, b);
-                }
-            }
-            let pivot = self.data[self.index(k, k)];
-            if pivot < 0.0 {
+            if di < 0.0 {
                 negative += 1;
             }
-            for i in k + 1..=last_row {
-                let ik = self.index(i, k);
-                let l = self.data[ik] / pivot;
-                self.data[ik] = 0.0;
-                lower[k * kl.max(1) + (i - k - 1)] = l;
-                if l != 0.0 {
-                    let row_k = self.index(k, k);
-                    let row_i = self.index(i, k);
-                    for off in 1..=(last_col - k) {
-                        self.data[row_i + off] -= l * self.data[row_k + off];
+            d[i] = di;
+            l[i * w + bw] = 1.0;
+        }
+        let mut fac = BandLdlt {
+            n,
+            bw,
+            k,
+            l,
+            d,
+            band_negative: negative,
+            coupling: Vec::new(),
+            schur: None,
+            schur_negative: 0,
+        };
+        if k > 0 {
+            // W = A11⁻¹ A12 (k band solves), S = A22 − A12ᵀ W.
+            let mut coupling = vec![0.0; n * k];
+            for c in 0..k {
+                let mut col: Vec<f64> = (0..n).map(|i| self.border[i * k + c]).collect();
+                fac.band_solve(&mut col);
+                for i in 0..n {
+                    coupling[i * k + c] = col[i];
+                }
+            }
+            let mut s = DMatrix::from_row_slice(k, k, &self.corner);
+            for r in 0..k {
+                for c in 0..k {
+                    let mut acc = 0.0;
+                    for i in 0..n {
+                        acc += self.border[i * k + r] * coupling[i * k + c];
                     }
+                    s[(r, c)] -= acc;
+                }
+            }
+            let s = 0.5 * (&s + s.transpose());
+            // The corner mixes scales (multiplier rows against stiffness), so its inertia
+            // comes from a pivoted elimination, not from eigenvalues with absolute errors.
+            fac.schur_negative = small_negative_count(s.clone())?;
+            fac.schur = Some(s.lu());
+            fac.coupling = coupling;
+        }
+        Some(fac)
+    }
+}
+
+/// Number of negative eigenvalues of a small symmetric matrix by Bunch–Parlett elimination:
+/// a 1 × 1 pivot on the largest diagonal entry when it is not small against the largest
+/// off-diagonal one, a 2 × 2 pivot otherwise (its inertia from its determinant). `None` when a
+/// pivot is zero or not finite.
+fn small_negative_count(mut a: DMatrix<f64>) -> Option<usize> {
+    // Bunch–Parlett's constant (1 + √17) / 8 bounds the element growth.
+    const ALPHA: f64 = 0.640_388_203_202_208;
+    let mut negative = 0;
+    while a.nrows() > 0 {
+        let n = a.nrows();
+        let (mut id, mut dmax) = (0, 0.0f64);
+        let (mut oi, mut oj, mut omax) = (0, 0, 0.0f64);
+        for i in 0..n {
+            if a[(i, i)].abs() > dmax {
+                dmax = a[(i, i)].abs();
+                id = i;
+            }
+            for j in 0..i {
+                if a[(i, j)].abs() > omax {
+                    omax = a[(i, j)].abs();
+                    (oi, oj) = (i, j);
                 }
             }
         }
-        let det_negative = (swaps + negative) % 2 == 1;
-        Some(BandLu {
-            band: self,
-            pivots,
-            lower,
-            det_negative,
-        })
+        if !(dmax.is_finite() && omax.is_finite()) {
+            return None;
+        }
+        let pivots: Vec<usize> = if dmax >= ALPHA * omax && dmax > 0.0 {
+            vec![id]
+        } else {
+            vec![oj, oi]
+        };
+        let p = DMatrix::from_fn(pivots.len(), pivots.len(), |r, c| a[(pivots[r], pivots[c])]);
+        if pivots.len() == 1 {
+            if p[(0, 0)] < 0.0 {
+                negative += 1;
+            }
+        } else {
+            let det = p[(0, 0)] * p[(1, 1)] - p[(0, 1)] * p[(1, 0)];
+            if det == 0.0 || !det.is_finite() {
+                return None;
+            }
+            negative += if det < 0.0 {
+                1
+            } else if p[(0, 0)] + p[(1, 1)] < 0.0 {
+                2
+            } else {
+                0
+            };
+        }
+        let rest: Vec<usize> = (0..n).filter(|i| !pivots.contains(i)).collect();
+        let inv = p.try_inverse()?;
+        let b = DMatrix::from_fn(rest.len(), pivots.len(), |r, c| a[(rest[r], pivots[c])]);
+        let c = DMatrix::from_fn(rest.len(), rest.len(), |r, c| a[(rest[r], rest[c])]);
+        a = &c - &b * inv * b.transpose();
     }
+    Some(negative)
 }
 
-/// The factors of a [`BandMatrix`].
-#[derive(Debug, Clone, PartialEq)]
-pub struct BandLu {
-    band: BandMatrix,
-    pivots: Vec<usize>,
-    lower: Vec<f64>,
-    det_negative: bool,
+/// The factors of a [`BorderedBand`].
+#[derive(Debug, Clone)]
+pub struct BandLdlt {
+    n: usize,
+    bw: usize,
+    k: usize,
+    /// Unit lower band factor, same layout as the matrix (diagonal stored as 1).
+    l: Vec<f64>,
+    d: Vec<f64>,
+    band_negative: usize,
+    /// A11⁻¹ A12, n × k row-major.
+    coupling: Vec<f64>,
+    schur: Option<nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>>,
+    schur_negative: usize,
 }
 
-impl BandLu {
-    /// Whether the determinant of the factorised matrix is negative.
-    pub fn determinant_is_negative(&self) -> bool {
-        self.det_negative
+impl BandLdlt {
+    /// Number of negative eigenvalues of the factorised matrix (Sylvester's law of inertia).
+    pub fn negative_eigenvalues(&self) -> usize {
+        self.band_negative + self.schur_negative
     }
 
-    /// Solves A x = b in place.
+    fn band_solve(&self, b: &mut [f64]) {
+        let (n, bw) = (self.n, self.bw);
+        let w = bw + 1;
+        for i in 0..n {
+            let lo = i.saturating_sub(bw);
+            let mut s = b[i];
+            for j in lo..i {
+                s -= self.l[i * w + bw + j - i] * b[j];
+            }
+            b[i] = s;
+        }
+        for i in 0..n {
+            b[i] /= self.d[i];
+        }
+        for i in (0..n).rev() {
+            let bi = b[i];
+            let lo = i.saturating_sub(bw);
+            for j in lo..i {
+                b[j] -= self.l[i * w + bw + j - i] * bi;
+            }
+        }
+    }
+
+    /// Solves A x = b in place (b has the order of the whole matrix).
     pub fn solve_in_place(&self, b: &mut [f64]) {
-        let BandMatrix { n, kl, ku, .. } = self.band;
-        let stride = kl.max(1);
-        for k in 0..n {
-            let p = self.pivots[k];
-            if p != k {
-                b.swap(k, p);
+        let (n, k) = (self.n, self.k);
+        // With W = A11⁻¹ A12: x2 = S⁻¹ (b2 − Wᵀ b1), x1 = A11⁻¹ b1 − W x2.
+        let mut rhs2 = DVector::zeros(k);
+        for c in 0..k {
+            let mut acc = b[n + c];
+            for i in 0..n {
+                acc -= self.coupling[i * k + c] * b[i];
             }
-            let bk = b[k];
-            if bk != 0.0 {
-                for i in k + 1..=(k + kl).min(n - 1) {
-                    b[i] -= self.lower[k * stride + (i - k - 1)] * bk;
-                }
-            }
+            rhs2[c] = acc;
         }
-        for k in (0..n).rev() {
-            let last = (k + kl + ku).min(n - 1);
-            let row = self.band.index(k, k);
-            let mut s = b[k];
-            for (off, bj) in b[k + 1..=last].iter().enumerate() {
-                s -= self.band.data[row + off + 1] * bj;
+        self.band_solve(&mut b[..n]);
+        if let Some(s) = &self.schur {
+            let x2 = s.solve(&rhs2).unwrap_or_else(|| DVector::zeros(k));
+            for i in 0..n {
+                let mut acc = 0.0;
+                for c in 0..k {
+                    acc += self.coupling[i * k + c] * x2[c];
+                }
+                b[i] -= acc;
             }
-            b[k] = s / self.band.data[row];
+            for c in 0..k {
+                b[n + c] = x2[c];
+            }
         }
     }
 }
@@ -172,47 +314,97 @@ impl BandLu {
 mod tests {
     use super::*;
 
-    #[test]
-    fn solves_an_indefinite_band_system_needing_pivots() {
-        let n = 40;
-        let (kl, ku) = (3, 2);
-        let mut a = BandMatrix::zeros(n, kl, ku);
-        let mut dense = vec![vec![0.0; n]; n];
+    /// A fixed pseudo-random symmetric band-plus-border matrix with the diagonal shifted by
+    /// `shift` (a larger shift means fewer negative eigenvalues), and its dense copy.
+    fn sample(n: usize, bw: usize, k: usize, shift: f64) -> (BorderedBand, DMatrix<f64>) {
+        let mut a = BorderedBand::zeros(n, bw, k);
+        let mut dense = DMatrix::zeros(n + k, n + k);
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed % 10_000) as f64 / 5_000.0 - 1.0
+        };
+        let put = |a: &mut BorderedBand, dense: &mut DMatrix<f64>, i: usize, j: usize, v| {
+            a.add(i, j, v);
+            if i != j {
+                a.add(j, i, v);
+            }
+            dense[(i, j)] += v;
+            if i != j {
+                dense[(j, i)] += v;
+            }
+        };
         for i in 0..n {
-            for j in i.saturating_sub(kl)..=(i + ku).min(n - 1) {
-                // Small diagonal forces pivoting; values are a fixed pseudo-random pattern.
-                let v = if i == j {
-                    1e-3 * ((i % 3) as f64 - 1.0)
-                } else {
-                    ((i * 7 + j * 3) % 11) as f64 - 5.0
-                };
-                a.add(i, j, v);
-                dense[i][j] = v;
+            for j in i.saturating_sub(bw)..i {
+                let v = next();
+                put(&mut a, &mut dense, i, j, v);
+            }
+            let v = shift + next();
+            put(&mut a, &mut dense, i, i, v);
+            for c in 0..k {
+                if i % 3 == c % 3 {
+                    let v = next();
+                    put(&mut a, &mut dense, i, n + c, v);
+                }
             }
         }
-        let x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin()).collect();
-        let mut b: Vec<f64> = (0..n)
-            .map(|i| (0..n).map(|j| dense[i][j] * x[j]).sum())
-            .collect();
-        let lu = a.factor().expect("non-singular");
-        lu.solve_in_place(&mut b);
-        for i in 0..n {
-            assert!((b[i] - x[i]).abs() < 1e-9, "{i}: {} vs {}", b[i], x[i]);
+        for r in 0..k {
+            for c in 0..=r {
+                let v = next();
+                put(&mut a, &mut dense, n + r, n + c, v);
+            }
         }
+        (a, dense)
     }
 
     #[test]
-    fn determinant_sign_and_singularity() {
-        // diag(2, −3, 4): negative determinant; a zero row: singular.
-        let mut a = BandMatrix::zeros(3, 1, 1);
-        a.add(0, 0, 2.0);
-        a.add(1, 1, -3.0);
-        a.add(2, 2, 4.0);
-        assert!(a.factor().unwrap().determinant_is_negative());
-        let mut s = BandMatrix::zeros(3, 1, 1);
-        s.add(0, 0, 1.0);
-        s.add(0, 1, 1.0);
-        s.add(2, 2, 1.0);
-        assert!(s.factor().is_none());
+    fn inertia_and_solve_match_a_dense_eigen_decomposition() {
+        let mut seen = std::collections::BTreeSet::new();
+        for (k, shift) in [(0, 9.0), (0, 3.0), (2, 2.5), (3, 1.0), (1, 0.0), (3, -2.0)] {
+            let (a, dense) = sample(60, 4, k, shift);
+            let eig = dense.clone().symmetric_eigen();
+            let want = eig.eigenvalues.iter().filter(|v| **v < 0.0).count();
+            let fac = a.factor().expect("non-singular");
+            assert_eq!(fac.negative_eigenvalues(), want, "k = {k}, shift = {shift}");
+            seen.insert(want);
+            let x: Vec<f64> = (0..a.order()).map(|i| (i as f64 * 0.37).sin()).collect();
+            let mut b = a.mul(&x);
+            let db = &dense * DVector::from_column_slice(&x);
+            for i in 0..b.len() {
+                assert!(
+                    (b[i] - db[i]).abs() <= 1e-12 * (1.0 + db[i].abs()),
+                    "mul {i}"
+                );
+            }
+            fac.solve_in_place(&mut b);
+            let cond = eig.eigenvalues.amax()
+                / eig.eigenvalues.iter().fold(f64::MAX, |m, v| m.min(v.abs()));
+            for i in 0..x.len() {
+                assert!(
+                    (b[i] - x[i]).abs() <= 1e3 * cond * f64::EPSILON,
+                    "solve {i}: {} vs {} (cond {cond:e})",
+                    b[i],
+                    x[i]
+                );
+            }
+        }
+        // The cases cover definite, one-negative and several-negative matrices.
+        assert!(
+            seen.contains(&0) && seen.iter().any(|&c| c >= 2),
+            "{seen:?}"
+        );
+    }
+
+    #[test]
+    fn a_zero_pivot_is_reported() {
+        let mut a = BorderedBand::zeros(3, 1, 0);
+        a.add(0, 0, 1.0);
+        a.add(1, 0, 1.0);
+        a.add(0, 1, 1.0);
+        a.add(1, 1, 1.0);
+        a.add(2, 2, 1.0);
+        assert!(a.factor().is_none());
     }
 }

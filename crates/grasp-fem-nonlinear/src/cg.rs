@@ -53,7 +53,7 @@ impl Squeeze {
         let fh = force / self.force_unit;
         let n = self.dof_count();
         let mut x = vec![0.0; n];
-        let zero_c = vec![0.0; self.rows.len()];
+        let zero_c = vec![0.0; self.constraint_count()];
         // The linear stiffness K0 measures the residual (in its energy norm, like Newton's) and
         // optionally preconditions.
         let Some(k0) = self.factor_kkt(&x, 0.0) else {
@@ -196,6 +196,7 @@ impl Squeeze {
             energy_step_starts: vec![0],
             energy: self.energy(&x, fh) * self.energy_unit,
             converged,
+            events: Vec::new(),
         };
         self.make_solution(x, fh * self.force_unit, None, info)
     }

@@ -83,4 +83,22 @@ pub enum NonlinearError {
         /// The last stable equilibrium.
         last: Box<Solution>,
     },
+    /// No stable equilibrium exists past a critical point of the path: neither branch
+    /// switching nor an energy descent from the last stable state found one.
+    #[error("no stable equilibrium past force {force:e} N (the path's last stable state)")]
+    NoStableEquilibrium {
+        /// Largest force (N) at which a stable equilibrium was found.
+        force: f64,
+        /// The last stable equilibrium.
+        last: Box<Solution>,
+    },
+    /// The force is so large that the membrane strain f / EA would exceed 1: no elastic rod
+    /// model applies (the solver is not attempted).
+    #[error("force {force:e} N exceeds the axial stiffness EA = {limit:e} N: strains beyond 1")]
+    ForceBeyondModel {
+        /// The force given (N).
+        force: f64,
+        /// EA (N).
+        limit: f64,
+    },
 }

@@ -7,6 +7,32 @@ use crate::newton::NewtonParams;
 use crate::solution::Solution;
 use crate::squeeze::{Squeeze, deformed_jet};
 
+/// The (G2) offset of a displaced contact, one definition for every model:
+/// cross(u, p̃ − p) / |pq| with u = (q − p)/|q − p| at rest. It has the sign of the sine of the
+/// angle from u to the displacement δ_p = p̃ − p (positive when p moves to the left of u), and
+/// 0 when p̃ is on the line pq. Points may be in any units (the ratio is dimensionless); 0 when
+/// p = q.
+///
+/// ```
+/// use grasp_fem_nonlinear::g2_offset;
+/// use grasp_geom::Vec2;
+/// // p at the origin, q at (0, 2): u points up; p̃ moved left by 0.1 → offset +0.05.
+/// let off = g2_offset(Vec2::zeros(), Vec2::new(0.0, 2.0), Vec2::new(-0.1, 0.3));
+/// assert!((off - 0.05).abs() < 1e-15);
+/// ```
+pub fn g2_offset(p: Vec2, q: Vec2, p_tilde: Vec2) -> f64 {
+    let pq = (q - p).norm();
+    if !(pq > 0.0 && pq.is_finite()) {
+        return 0.0;
+    }
+    g2_offset_raw((q - p) / pq, p_tilde - p) / pq
+}
+
+/// cross(u, d) for a unit u.
+pub(crate) fn g2_offset_raw(u: Vec2, d: Vec2) -> f64 {
+    cross(&u, &d)
+}
+
 /// Parameters of the grasp check.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GraspParams {
@@ -39,7 +65,8 @@ pub struct GraspCheck {
     pub g1_margin_p: f64,
     /// (G1) margin at q on the undeformed shape.
     pub g1_margin_q: f64,
-    /// Signed distance of p̃ from the line through q along u, over |pq| ((G2) needs ≈ 0).
+    /// The (G2) offset [`g2_offset`]: signed distance of p̃ from the line pq over |pq|
+    /// ((G2) needs ≈ 0).
     pub g2_offset: f64,
     /// (p̃ − p)·u / |pq|: where p̃ sits along the segment ((G2) needs it in [0, 1)).
     pub g2_along: f64,
@@ -116,7 +143,7 @@ impl Squeeze {
         let (p_def, rp) = deformed_jet(self, &sol.dofs, self.u_p);
         let (q_def, rq) = deformed_jet(self, &sol.dofs, self.u_q);
         let pq = (self.q_hat - self.p_hat).norm();
-        let g2_offset = cross(&(p_def - self.q_hat), &u) / pq;
+        let g2_offset = g2_offset(self.p_hat, self.q_hat, p_def);
         let g2_along = (p_def - self.p_hat).dot(&u) / pq;
         let seg = q_def - p_def;
         let deformed_margin_p = cone_margin(mu, inward(rp), seg);

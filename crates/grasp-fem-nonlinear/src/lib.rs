@@ -15,8 +15,10 @@
 
 mod banded;
 mod cg;
+mod energy;
 mod error;
 mod grasp;
+mod kkt;
 pub mod mesh;
 mod newton;
 mod solution;
@@ -25,8 +27,8 @@ pub mod strain;
 
 pub use cg::CgParams;
 pub use error::NonlinearError;
-pub use grasp::{ForceLimit, GraspCheck, GraspLimit, GraspParams};
+pub use grasp::{ForceLimit, GraspCheck, GraspLimit, GraspParams, g2_offset};
 pub use newton::NewtonParams;
-pub use solution::{Method, Solution, SolveInfo};
+pub use solution::{Method, PathEvent, PathEventKind, Solution, SolveInfo};
 pub use squeeze::{NonlinearModel, Squeeze, Support};
 pub use strain::Bending;

@@ -2,8 +2,9 @@
 //! load stepping from the linear solution.
 
 use crate::error::NonlinearError;
-use crate::solution::{Method, Solution, SolveInfo};
-use crate::squeeze::{Kkt, Squeeze, Support, deformed_jet, dot};
+use crate::kkt::Kkt;
+use crate::solution::{Method, PathEvent, PathEventKind, Solution, SolveInfo};
+use crate::squeeze::{Squeeze, Support, deformed_jet, dot};
 
 /// Parameters of [`Squeeze::solve`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -28,6 +29,16 @@ pub struct NewtonParams {
     /// Check after each load step that the equilibrium is a stable minimum (the reduced tangent
     /// is positive definite), and report a limit point otherwise. Default true.
     pub check_stability: bool,
+    /// Past a critical point (the reduced Hessian's negative-eigenvalue count becomes
+    /// non-zero), locate it and continue on the stable branch the loop reaches: along the
+    /// critical mode at a bifurcation, by energy descent past a fold. When false, the solve
+    /// stops there with [`NonlinearError::LimitPoint`]. Default true.
+    pub switch_branches: bool,
+    /// Relative width to which a critical force is located by bisection. Default 1e-6.
+    pub critical_tolerance: f64,
+    /// Largest |u · φ(p)| / |φ(p)| of the critical mode φ for which a critical point counts as
+    /// a bifurcation (a sway, orthogonal to the load) rather than a fold. Default 1e-3.
+    pub bifurcation_alignment: f64,
 }
 
 impl Default for NewtonParams {
@@ -41,6 +52,9 @@ impl Default for NewtonParams {
             armijo: 1e-4,
             max_rotation_step: 0.25,
             check_stability: true,
+            switch_branches: true,
+            critical_tolerance: 1e-6,
+            bifurcation_alignment: 1e-3,
         }
     }
 }
@@ -70,9 +84,18 @@ impl NewtonParams {
         if !(self.max_rotation_step > 0.0 && self.max_rotation_step.is_finite()) {
             return bad("max_rotation_step", self.max_rotation_step);
         }
+        if !(self.critical_tolerance > 0.0 && self.critical_tolerance < 0.1) {
+            return bad("critical_tolerance", self.critical_tolerance);
+        }
+        if !(self.bifurcation_alignment > 0.0 && self.bifurcation_alignment < 1.0) {
+            return bad("bifurcation_alignment", self.bifurcation_alignment);
+        }
         Ok(())
     }
 }
+
+/// How far past a critical force (relative) the path switches branch.
+const SWITCH_MARGIN: f64 = 0.01;
 
 /// Why one load step failed.
 enum StepFailure {
@@ -89,6 +112,7 @@ struct Record {
     load_steps: usize,
     residuals: Vec<f64>,
     energies: Vec<f64>,
+    events: Vec<PathEvent>,
 }
 
 impl Squeeze {
@@ -120,6 +144,7 @@ impl Squeeze {
             relative_residual: 0.0,
             energy: 0.0,
             converged: true,
+            events: Vec::new(),
         };
         self.make_solution(x, 0.0, None, info)
     }
@@ -138,6 +163,13 @@ impl Squeeze {
         if !(force.is_finite() && force >= 0.0) {
             return Err(NonlinearError::InvalidForce { value: force });
         }
+        let axial = self.ea * self.force_unit;
+        if force > axial {
+            return Err(NonlinearError::ForceBeyondModel {
+                force,
+                limit: axial,
+            });
+        }
         if start.dofs.len() != self.dof_count() {
             return Err(NonlinearError::InvalidParameter {
                 name: "start.dofs.len",
@@ -154,6 +186,7 @@ impl Squeeze {
             load_steps: 0,
             residuals: vec![],
             energies: vec![],
+            events: vec![],
         };
         let mut x = start.dofs.clone();
         let mut lam = 0.0f64; // fraction of the way from f0 to f1
@@ -200,8 +233,18 @@ impl Squeeze {
                         .map(|(a, b)| (a - b).powi(2))
                         .sum::<f64>();
                     let far = jump.sqrt() > pred_norm.max(1e-300);
-                    let stable = !params.check_stability
-                        || kkt.determinant_is_negative() == self.stable_det_negative();
+                    let stable = !params.check_stability || kkt.negative_eigenvalues() == 0;
+                    if (far || !stable) && params.switch_branches {
+                        let (x_new, f_new, kkt) =
+                            self.cross_critical(&x, f_now, &tan, f_next, params, &mut rec)?;
+                        x = x_new;
+                        lam = ((f_new - f0) / (f1 - f0)).min(1.0);
+                        rec.load_steps += 1;
+                        last_multipliers = None;
+                        tangent = (lam < 1.0).then(|| self.load_tangent(&kkt)).flatten();
+                        step = params.initial_load_step.min(0.05).max(params.min_load_step);
+                        continue;
+                    }
                     if far || !stable {
                         if step <= params.min_load_step {
                             let sol = self.record_solution(x, f_now, last_multipliers, &rec, true);
@@ -225,6 +268,20 @@ impl Squeeze {
                     step = (2.0 * step).min(params.initial_load_step.max(step));
                 }
                 Err(fail) => {
+                    if params.switch_branches
+                        && step <= params.min_load_step
+                        && rec.iterations < params.max_total_iterations
+                    {
+                        let (x_new, f_new, kkt) =
+                            self.cross_critical(&x, f_now, &tan, f_next, params, &mut rec)?;
+                        x = x_new;
+                        lam = ((f_new - f0) / (f1 - f0)).min(1.0);
+                        rec.load_steps += 1;
+                        last_multipliers = None;
+                        tangent = (lam < 1.0).then(|| self.load_tangent(&kkt)).flatten();
+                        step = params.initial_load_step.min(0.05).max(params.min_load_step);
+                        continue;
+                    }
                     if rec.iterations >= params.max_total_iterations || step <= params.min_load_step
                     {
                         let residual = rec.residuals.last().copied().unwrap_or(f64::NAN);
@@ -274,7 +331,7 @@ impl Squeeze {
         rec.step_starts.push(rec.energies.len());
         rec.energies.push(energy * self.energy_unit);
         let unit_load = self.unit_load();
-        let zeros = vec![0.0; self.rows.len()];
+        let zeros = vec![0.0; self.constraint_count()];
         for _ in 0..=params.max_iterations {
             let g = self.gradient(&x, force_hat);
             let (lambda, r) = self.project(&g);
@@ -358,6 +415,185 @@ impl Squeeze {
         Err(StepFailure::NoConvergence)
     }
 
+    /// From the stable state `x` at `f_lo` (dimensionless, with load tangent `tan`), something
+    /// went wrong on the way to `f_hi`: the state there is unstable, far from the predictor, or
+    /// not found. Bisects on the stability of the path (plain Newton, which follows the branch
+    /// whether stable or not) to locate the critical force; if the path is regular all the way,
+    /// returns the state at `f_hi`. Otherwise classifies the critical mode, switches onto the
+    /// stable branch just past the critical force, records the event and returns that state.
+    fn cross_critical(
+        &self,
+        x: &[f64],
+        f_lo: f64,
+        tan: &[f64],
+        f_hi: f64,
+        params: &NewtonParams,
+        rec: &mut Record,
+    ) -> Result<(Vec<f64>, f64, Kkt), NonlinearError> {
+        let stable_near = |xs: &[f64], f: f64, x0: &[f64], t: &[f64], f0: f64, rec: &mut Record| {
+            let pred: Vec<f64> = x0.iter().zip(t).map(|(a, b)| a + (f - f0) * b).collect();
+            let (xn, kkt) = self.newton_plain(pred.clone(), f, params, rec)?;
+            let jump = xn
+                .iter()
+                .zip(&pred)
+                .map(|(a, b)| (a - b).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            let step = xs
+                .iter()
+                .zip(&pred)
+                .map(|(a, b)| (a - b).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            (kkt.negative_eigenvalues() == 0 && jump <= step.max(1e-300)).then_some((xn, kkt))
+        };
+        let mut lo = (x.to_vec(), f_lo, tan.to_vec());
+        if let Some((xn, kkt)) = stable_near(x, f_hi, x, tan, f_lo, rec) {
+            return Ok((xn, f_hi, kkt));
+        }
+        let mut hi = f_hi;
+        let mut lo_kkt = None;
+        for _ in 0..200 {
+            if hi - lo.1 <= params.critical_tolerance * hi.abs() {
+                break;
+            }
+            let mid = 0.5 * (lo.1 + hi);
+            match stable_near(&lo.0, mid, &lo.0, &lo.2, lo.1, rec) {
+                Some((xn, kkt)) => {
+                    let t = self.load_tangent(&kkt).unwrap_or_else(|| lo.2.clone());
+                    lo = (xn, mid, t);
+                    lo_kkt = Some(kkt);
+                }
+                None => hi = mid,
+            }
+        }
+        let (x_c, f_c, _) = lo;
+        let kkt = match lo_kkt {
+            Some(k) => k,
+            None => self
+                .factor_kkt(&x_c, 0.0)
+                .ok_or_else(|| NonlinearError::SingularTangent {
+                    force: f_c * self.force_unit,
+                    last: Box::new(self.record_solution(x_c.clone(), f_c, None, rec, true)),
+                })?,
+        };
+        let last = |rec: &Record| self.record_solution(x_c.clone(), f_c, None, rec, true);
+        // The critical mode: inverse iteration on the reduced Hessian (the KKT solve keeps
+        // iterates in the null space of the constraints) from a fixed generic vector.
+        let zeros = vec![0.0; self.constraint_count()];
+        let mut phi: Vec<f64> = (0..x_c.len())
+            .map(|i| (1.7 * i as f64 + 0.3).sin())
+            .collect();
+        for _ in 0..12 {
+            let (v, _) = kkt.solve(&phi, &zeros);
+            let norm = dot(&v, &v).sqrt();
+            if !(norm.is_finite() && norm > 0.0) {
+                break;
+            }
+            phi = v.iter().map(|a| a / norm).collect();
+        }
+        let (dp, _) = self.mesh.displacement(&phi, self.u_p);
+        let (dir, normal) = (
+            self.direction,
+            grasp_geom::Vec2::new(-self.direction.y, self.direction.x),
+        );
+        let alignment = if dp.norm() > 0.0 {
+            dir.dot(&dp).abs() / dp.norm()
+        } else {
+            1.0
+        };
+        let kind = if alignment < params.bifurcation_alignment {
+            PathEventKind::Bifurcation
+        } else {
+            PathEventKind::Fold
+        };
+        // One sign convention for the mode: p moves to the left of u.
+        if normal.dot(&dp) < 0.0 {
+            phi.iter_mut().for_each(|v| *v = -*v);
+        }
+        // Start the descent a small rotation along the mode, on both sides; keep the stable
+        // end state of lower energy (the first on a tie, so the choice is deterministic).
+        let rate = self.max_rotation_rate(&phi);
+        let amp = if rate > 0.0 { 0.05 / rate } else { 0.0 };
+        // Switch a little past the critical force: right at it the Hessian is singular along
+        // the mode and Newton would converge only linearly.
+        let f_s = f_hi.min(f_c + SWITCH_MARGIN * f_c.abs()).max(hi);
+        let mut descent = *params;
+        descent.max_iterations = params.max_iterations.max(200);
+        let mut best: Option<(Vec<f64>, Kkt, f64)> = None;
+        for sign in [1.0, -1.0] {
+            descent.max_total_iterations = rec.iterations + 400;
+            let start: Vec<f64> = x_c
+                .iter()
+                .zip(&phi)
+                .map(|(a, b)| a + sign * amp * b)
+                .collect();
+            let r = self.newton_at(start, f_s, &descent, rec);
+            if let Ok((xs, _, k)) = r {
+                if k.negative_eigenvalues() == 0 {
+                    let e = self.energy(&xs, f_s);
+                    let better = best
+                        .as_ref()
+                        .is_none_or(|b| e < b.2 - 1e-9 * b.2.abs().max(1e-300));
+                    if better {
+                        best = Some((xs, k, e));
+                    }
+                }
+            }
+        }
+        let Some((xs, k, _)) = best else {
+            return Err(NonlinearError::NoStableEquilibrium {
+                force: f_c * self.force_unit,
+                last: Box::new(last(rec)),
+            });
+        };
+        let (p_c, _) = deformed_jet(self, &x_c, self.u_p);
+        let (p_s, _) = deformed_jet(self, &xs, self.u_p);
+        let l = self.mesh.perimeter();
+        rec.events.push(PathEvent {
+            kind,
+            force: f_c * self.force_unit,
+            load_alignment: alignment,
+            jump: (p_s - p_c).norm() * l,
+            sway: crate::grasp::g2_offset_raw(self.direction, p_s - self.p_hat) * l,
+        });
+        Ok((xs, f_s, k))
+    }
+
+    /// Plain Newton (no line search, no shift) at one dimensionless force from `x`: follows the
+    /// branch through the start whatever its stability. `None` when it does not converge.
+    fn newton_plain(
+        &self,
+        mut x: Vec<f64>,
+        force_hat: f64,
+        params: &NewtonParams,
+        rec: &mut Record,
+    ) -> Option<(Vec<f64>, Kkt)> {
+        let unit_load = self.unit_load();
+        let zeros = vec![0.0; self.constraint_count()];
+        for _ in 0..=params.max_iterations.min(25) {
+            let g = self.gradient(&x, force_hat);
+            let kkt = self.factor_kkt(&x, 0.0)?;
+            let neg_g: Vec<f64> = g.iter().map(|v| -v).collect();
+            let (dx, _) = kkt.solve(&neg_g, &zeros);
+            let (t, _) = kkt.solve(&unit_load, &zeros);
+            let num = dot(&g, &dx).abs().sqrt();
+            let den = force_hat.abs() * dot(&unit_load, &t).abs().sqrt();
+            let res = if den > 0.0 { num / den } else { num };
+            if !res.is_finite() {
+                return None;
+            }
+            if res <= params.tolerance {
+                return Some((x, kkt));
+            }
+            rec.iterations += 1;
+            for (xi, di) in x.iter_mut().zip(&dx) {
+                *xi += di;
+            }
+        }
+        None
+    }
+
     /// The generalised unit load F (W = −f̂ F·x).
     fn unit_load(&self) -> Vec<f64> {
         let mut f = vec![0.0; self.dof_count()];
@@ -386,7 +622,7 @@ impl Squeeze {
 
     /// dx/df̂ from a factorised tangent: the solution of the KKT system with the unit load.
     fn load_tangent(&self, kkt: &Kkt) -> Option<Vec<f64>> {
-        let zeros = vec![0.0; self.rows.len()];
+        let zeros = vec![0.0; self.constraint_count()];
         let (dx, _) = kkt.solve(&self.unit_load(), &zeros);
         dx.iter().all(|v| v.is_finite()).then_some(dx)
     }
@@ -410,6 +646,7 @@ impl Squeeze {
             relative_residual: rec.residuals.last().copied().unwrap_or(0.0),
             energy: self.energy(&x, force_hat) * self.energy_unit,
             converged,
+            events: rec.events.clone(),
         };
         self.make_solution(x, force_hat * self.force_unit, multipliers, info)
     }

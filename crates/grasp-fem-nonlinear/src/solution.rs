@@ -11,6 +11,40 @@ pub enum Method {
     ConjugateGradient,
 }
 
+/// What the equilibrium path met on its way to the requested force.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum PathEventKind {
+    /// A simple bifurcation: the critical mode moves p across the load (a sway), so the load
+    /// does no work on it; the path switched onto the stable branch along that mode.
+    Bifurcation,
+    /// A limit point (fold): the critical mode moves p along the load; past it the loop jumps
+    /// (snaps) to the stable equilibrium it reaches by descending in energy.
+    Fold,
+}
+
+/// One critical point on the equilibrium path: where the reduced Hessian stopped being
+/// positive definite, and what the path did there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct PathEvent {
+    /// Bifurcation or fold.
+    pub kind: PathEventKind,
+    /// The critical force (N), located by bisection on the stability of the path to a relative
+    /// width of [`crate::NewtonParams::critical_tolerance`].
+    pub force: f64,
+    /// |u · φ(p)| / |φ(p)| of the critical mode φ: 0 for a pure sway, 1 for a mode along the
+    /// load. Below [`crate::NewtonParams::bifurcation_alignment`] the event is a bifurcation.
+    pub load_alignment: f64,
+    /// The jump of p̃ (m) from the last state before the critical point to the state the
+    /// path continued from.
+    pub jump: f64,
+    /// Sideways position cross(u, p̃ − p) (m) on the branch the path continued on (its sign
+    /// says to which side p swayed).
+    pub sway: f64,
+}
+
 /// How a solve went.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SolveInfo {
@@ -41,6 +75,9 @@ pub struct SolveInfo {
     pub energy: f64,
     /// Whether the final state satisfies the tolerance (false only inside an error).
     pub converged: bool,
+    /// Critical points the path passed, in order of force (empty for a path that stayed on
+    /// its first stable branch).
+    pub events: Vec<PathEvent>,
 }
 
 /// A deformed equilibrium of one squeeze at one force, in the user's units.

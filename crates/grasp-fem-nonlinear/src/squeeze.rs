@@ -7,10 +7,10 @@
 use grasp_fem_linear::{ContactModel, Material};
 use grasp_geom::{Contour, Vec2};
 
-use crate::banded::{BandLu, BandMatrix};
 use crate::error::NonlinearError;
+use crate::kkt::Layout;
 use crate::mesh::Mesh;
-use crate::strain::{Bending, density, density_increment_along, strains};
+use crate::strain::Bending;
 
 /// How the fingers hold the loop in the nonlinear model.
 ///
@@ -182,16 +182,12 @@ pub struct Squeeze {
     pub(crate) direction: Vec2,
     /// Generalised unit load: W = −f̂ load · x.
     pub(crate) load: Vec<(usize, f64)>,
-    /// Constraint rows in the band (position of q, then tangents).
+    /// Sparse constraint rows (position of q, then the held tangents).
     pub(crate) rows: Vec<Row>,
-    /// Index into `rows` of q's tangent row (`None` in `Clamped`/`Point` it is a real row; in
-    /// `MeanRotation` it is the auxiliary row replaced by `dense`).
-    pub(crate) tangent_q_row: Option<usize>,
-    /// The mean-rotation row (only in `MeanRotation`).
+    /// The mean-rotation row (only in `MeanRotation`), after the sparse rows.
     pub(crate) dense: Option<Row>,
-    /// Band position of every unknown (dofs first, then multipliers).
-    pub(crate) position: Vec<usize>,
-    pub(crate) bandwidth: usize,
+    /// Where every unknown sits in the KKT matrix.
+    pub(crate) layout: Layout,
     /// Scale of the constraint rows in the KKT matrix (balances them against the Hessian).
     pub(crate) row_scale: f64,
 }
@@ -254,8 +250,9 @@ impl Squeeze {
             }
             Row { entries }
         };
-        rows.push(tangent_row(u_q));
-        let tangent_q_row = Some(2);
+        if model.support != Support::MeanRotation {
+            rows.push(tangent_row(u_q));
+        }
         if model.support == Support::Clamped {
             rows.push(tangent_row(u_p));
         }
@@ -282,57 +279,10 @@ impl Squeeze {
             }
         });
 
-        // Symbolic pass: interleave the cyclic blocks (0, 1, m−1, 2, m−2, …) so that the
-        // periodic coupling becomes a band; each multiplier sits after its last block.
-        let mut block_rank = vec![0usize; m];
-        let (mut lo, mut hi, mut rank) = (1usize, m - 1, 1usize);
-        while lo <= hi {
-            block_rank[lo] = rank;
-            rank += 1;
-            if hi != lo {
-                block_rank[hi] = rank;
-                rank += 1;
-            }
-            lo += 1;
-            hi -= 1;
-        }
+        // Symbolic pass: the band layout of the KKT matrix, once.
+        let far = (bq.first + 1 + m / 2) % m;
+        let layout = Layout::new(&mesh, &rows, dense.is_some(), far);
         let dofs = 2 * m;
-        let total = dofs + rows.len();
-        let mut keys: Vec<(f64, usize)> = Vec::with_capacity(total);
-        for i in 0..dofs {
-            keys.push((block_rank[i / 2] as f64 + 0.1 * (i % 2) as f64, i));
-        }
-        for (k, row) in rows.iter().enumerate() {
-            let last = row
-                .entries
-                .iter()
-                .map(|&(i, _)| block_rank[i / 2])
-                .max()
-                .unwrap_or(0);
-            keys.push((last as f64 + 0.5 + 0.01 * k as f64, dofs + k));
-        }
-        keys.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let mut position = vec![0usize; total];
-        for (pos, &(_, i)) in keys.iter().enumerate() {
-            position[i] = pos;
-        }
-        let mut bandwidth = 0usize;
-        let mut firsts: Vec<usize> = mesh.points().iter().map(|q| q.basis.first).collect();
-        firsts.dedup();
-        for f in firsts {
-            for a in 0..8 {
-                for b in 0..8 {
-                    let i = 2 * ((f + a / 2) % m) + a % 2;
-                    let j = 2 * ((f + b / 2) % m) + b % 2;
-                    bandwidth = bandwidth.max(position[i].abs_diff(position[j]));
-                }
-            }
-        }
-        for (k, row) in rows.iter().enumerate() {
-            for &(i, _) in &row.entries {
-                bandwidth = bandwidth.max(position[i].abs_diff(position[dofs + k]));
-            }
-        }
 
         let material = model.material;
         let ei = material.bending_stiffness();
@@ -353,10 +303,8 @@ impl Squeeze {
             direction,
             load,
             rows,
-            tangent_q_row,
             dense,
-            position,
-            bandwidth,
+            layout,
             row_scale: 1.0,
         };
         // Balance the constraint rows against the largest stiffness entry.
@@ -390,7 +338,7 @@ impl Squeeze {
 
     /// Number of scalar constraints (3, or 4 in `Clamped`).
     pub fn constraint_count(&self) -> usize {
-        self.rows.len()
+        self.rows.len() + usize::from(self.dense.is_some())
     }
 
     /// The mesh (dimensionless).
@@ -459,114 +407,9 @@ impl Squeeze {
         self.mesh.origin() + self.mesh.perimeter() * v
     }
 
-    /// Calls `f(strains, jet index, density, dof indices, basis derivatives, ds)` at every
-    /// quadrature point; `ds` scaling is applied inside the closure's caller.
-    fn for_each_point(
-        &self,
-        x: &[f64],
-        mut f: impl FnMut(
-            f64,
-            &crate::strain::Strains,
-            &crate::strain::Density,
-            &[usize; 8],
-            &[[f64; 4]; 4],
-        ),
-    ) {
-        let m = self.mesh.dim();
-        for qp in self.mesh.points() {
-            let b = &qp.basis;
-            let mut idx = [0usize; 8];
-            let mut du = Vec2::zeros();
-            let mut duu = Vec2::zeros();
-            for r in 0..4 {
-                let j = (b.first + r) % m;
-                idx[2 * r] = 2 * j;
-                idx[2 * r + 1] = 2 * j + 1;
-                let d = Vec2::new(x[2 * j], x[2 * j + 1]);
-                du += b.ders[1][r] * d;
-                duu += b.ders[2][r] * d;
-            }
-            let st = strains(&qp.geometry, self.bending, du, duu);
-            let dens = density(&st, self.ea);
-            let ds = qp.weight * qp.geometry.speed();
-            f(ds, &st, &dens, &idx, &b.ders);
-        }
-    }
-
-    /// Dimensionless total potential energy Π̂ = Û − f̂ u·δ̂(p) at the unknowns `x` and the
-    /// dimensionless force `force_hat` = f L² / EI.
-    pub fn energy(&self, x: &[f64], force_hat: f64) -> f64 {
-        let mut u = 0.0;
-        self.for_each_point(x, |ds, _, dens, _, _| u += ds * dens.value);
-        u - force_hat * self.load.iter().map(|&(i, c)| c * x[i]).sum::<f64>()
-    }
-
-    /// Exact gradient of [`Squeeze::energy`] with respect to `x`.
-    pub fn gradient(&self, x: &[f64], force_hat: f64) -> Vec<f64> {
-        let mut g = vec![0.0; x.len()];
-        self.for_each_point(x, |ds, _, dens, idx, ders| {
-            for (a, &i) in idx.iter().enumerate() {
-                let (r, c) = (a / 2, a % 2);
-                g[i] += ds * (ders[1][r] * dens.gradient[c] + ders[2][r] * dens.gradient[2 + c]);
-            }
-        });
-        for &(i, c) in &self.load {
-            g[i] -= force_hat * c;
-        }
-        g
-    }
-
-    /// Exact Hessian of [`Squeeze::energy`] as (row, column, value) triplets (duplicates are to
-    /// be summed). The force does not enter: the load is dead.
-    pub fn hessian_triplets(&self, x: &[f64]) -> Vec<(usize, usize, f64)> {
-        let mut t = Vec::new();
-        self.for_each_point(x, |ds, _, dens, idx, ders| {
-            let block = element_hessian(dens, ders);
-            for a in 0..8 {
-                for b in 0..8 {
-                    t.push((idx[a], idx[b], ds * block[a][b]));
-                }
-            }
-        });
-        t
-    }
-
-    /// Increment Π̂(x + α d) − Π̂(x) as the coefficients of α, α², α³, α⁴ (exact: Π̂ is a quartic;
-    /// summed term by term so that no large energies cancel).
-    pub fn energy_increment_along(&self, x: &[f64], d: &[f64], force_hat: f64) -> [f64; 4] {
-        let m = self.mesh.dim();
-        let mut c = [0.0; 4];
-        for qp in self.mesh.points() {
-            let b = &qp.basis;
-            let (mut du, mut duu, mut ddu, mut dduu) =
-                (Vec2::zeros(), Vec2::zeros(), Vec2::zeros(), Vec2::zeros());
-            for r in 0..4 {
-                let j = (b.first + r) % m;
-                let xv = Vec2::new(x[2 * j], x[2 * j + 1]);
-                let dv = Vec2::new(d[2 * j], d[2 * j + 1]);
-                du += b.ders[1][r] * xv;
-                duu += b.ders[2][r] * xv;
-                ddu += b.ders[1][r] * dv;
-                dduu += b.ders[2][r] * dv;
-            }
-            let st = strains(&qp.geometry, self.bending, du, duu);
-            let inc = density_increment_along(&st, self.ea, &[ddu.x, ddu.y, dduu.x, dduu.y]);
-            let ds = qp.weight * qp.geometry.speed();
-            for k in 0..4 {
-                c[k] += ds * inc[k];
-            }
-        }
-        c[0] -= force_hat * self.load.iter().map(|&(i, w)| w * d[i]).sum::<f64>();
-        c
-    }
-
-    /// The active rows (with the dense row substituted), unscaled.
+    /// Every constraint row (the sparse ones, then the dense one), unscaled.
     pub(crate) fn active_rows(&self) -> Vec<&Row> {
-        let mut rows: Vec<&Row> = self.rows.iter().collect();
-        if let (Some(d), Some(k)) = (&self.dense, self.tangent_q_row) {
-            rows[k] = d;
-        }
-        rows
+        self.rows.iter().chain(self.dense.as_ref()).collect()
     }
 
     /// Least-squares multipliers λ for g + Cᵀλ ≈ 0 and the projected gradient g + Cᵀλ.
@@ -604,204 +447,6 @@ impl Squeeze {
             v[i] += c;
         }
         dot(&v, &v).sqrt()
-    }
-
-    /// Assembles and factorises the KKT matrix [H + shift I, s Cᵀ; s C, 0] at `x`.
-    pub(crate) fn factor_kkt(&self, x: &[f64], shift: f64) -> Option<Kkt> {
-        let dofs = self.dof_count();
-        let total = dofs + self.rows.len();
-        let bw = self.bandwidth;
-        let mut band = BandMatrix::zeros(total, bw, bw);
-        let pos = &self.position;
-        self.for_each_point(x, |ds, _, dens, idx, ders| {
-            let block = element_hessian(dens, ders);
-            for a in 0..8 {
-                for b in 0..8 {
-                    band.add(pos[idx[a]], pos[idx[b]], ds * block[a][b]);
-                }
-            }
-        });
-        if shift != 0.0 {
-            for i in 0..dofs {
-                band.add(pos[i], pos[i], shift);
-            }
-        }
-        let s = self.row_scale;
-        for (k, row) in self.rows.iter().enumerate() {
-            for &(i, c) in &row.entries {
-                band.add(pos[dofs + k], pos[i], s * c);
-                band.add(pos[i], pos[dofs + k], s * c);
-            }
-        }
-        let original = self.dense.is_some().then(|| band.clone());
-        let lu = band.factor()?;
-        let mut kkt = Kkt {
-            lu,
-            original,
-            woodbury: None,
-            position: self.position.clone(),
-            dofs,
-            scale: s,
-        };
-        if let (Some(d), Some(k)) = (&self.dense, self.tangent_q_row) {
-            // Replace row/column `aux` (q's tangent) by the dense row: a rank-2 update.
-            let aux = dofs + k;
-            let mut dvec = vec![0.0; total];
-            for &(i, c) in &d.entries {
-                dvec[i] += s * c;
-            }
-            for &(i, c) in &self.rows[k].entries {
-                dvec[i] -= s * c;
-            }
-            let mut e = vec![0.0; total];
-            e[aux] = 1.0;
-            let z1 = kkt.solve_plain(&e);
-            let z2 = kkt.solve_plain(&dvec);
-            let cap = [
-                [1.0 + dot(&dvec, &z1), dot(&dvec, &z2)],
-                [z1[aux], 1.0 + z2[aux]],
-            ];
-            let det = cap[0][0] * cap[1][1] - cap[0][1] * cap[1][0];
-            // Cancellation in the 2 × 2 determinant is what would make it singular.
-            let size = (cap[0][0] * cap[1][1]).abs() + (cap[0][1] * cap[1][0]).abs();
-            if !det.is_finite() || det.abs() <= 1e-12 * size {
-                return None;
-            }
-            let inv = [
-                [cap[1][1] / det, -cap[0][1] / det],
-                [-cap[1][0] / det, cap[0][0] / det],
-            ];
-            kkt.woodbury = Some(Woodbury {
-                aux,
-                d: dvec,
-                z1,
-                z2,
-                inv,
-                det_negative: det < 0.0,
-            });
-        }
-        Some(kkt)
-    }
-
-    /// The expected sign of det(KKT) when the reduced Hessian is positive definite: (−1)^m.
-    pub(crate) fn stable_det_negative(&self) -> bool {
-        self.rows.len() % 2 == 1
-    }
-}
-
-/// The 8 × 8 Hessian block of one quadrature point (per unit ds) in the unknowns of its four
-/// basis functions, from the density Hessian in y = (δ_u, δ_uu).
-fn element_hessian(dens: &crate::strain::Density, ders: &[[f64; 4]; 4]) -> [[f64; 8]; 8] {
-    // out = Jᵀ H J with J the 4 × 8 map from the unknowns to y = (δ_u, δ_uu): each column of J
-    // has two non-zeros (B'_r and B''_r), so form G = H J first (64 products, then 128).
-    let h = &dens.hessian;
-    let mut g = [[0.0; 8]; 4];
-    for k in 0..4 {
-        for r in 0..4 {
-            let (b1, b2) = (ders[1][r], ders[2][r]);
-            for c in 0..2 {
-                g[k][2 * r + c] = h[k][c] * b1 + h[k][2 + c] * b2;
-            }
-        }
-    }
-    let mut out = [[0.0; 8]; 8];
-    for ra in 0..4 {
-        let (a1, a2) = (ders[1][ra], ders[2][ra]);
-        for ca in 0..2 {
-            let row = &mut out[2 * ra + ca];
-            for col in 0..8 {
-                row[col] = a1 * g[ca][col] + a2 * g[2 + ca][col];
-            }
-        }
-    }
-    out
-}
-
-#[derive(Debug, Clone)]
-struct Woodbury {
-    aux: usize,
-    d: Vec<f64>,
-    z1: Vec<f64>,
-    z2: Vec<f64>,
-    inv: [[f64; 2]; 2],
-    det_negative: bool,
-}
-
-/// A factorised KKT matrix (unknowns in natural order: dofs, then scaled multipliers).
-#[derive(Debug, Clone)]
-pub(crate) struct Kkt {
-    lu: BandLu,
-    /// The unfactorised band, kept for iterative refinement when a Woodbury update is used.
-    original: Option<BandMatrix>,
-    woodbury: Option<Woodbury>,
-    position: Vec<usize>,
-    dofs: usize,
-    scale: f64,
-}
-
-impl Kkt {
-    fn solve_plain(&self, rhs: &[f64]) -> Vec<f64> {
-        let mut b = vec![0.0; rhs.len()];
-        for (i, &v) in rhs.iter().enumerate() {
-            b[self.position[i]] = v;
-        }
-        self.lu.solve_in_place(&mut b);
-        (0..rhs.len()).map(|i| b[self.position[i]]).collect()
-    }
-
-    /// Solves with the updated matrix (band plus the Woodbury rank-2 term, if any).
-    fn solve_updated(&self, rhs: &[f64]) -> Vec<f64> {
-        let mut y = self.solve_plain(rhs);
-        if let Some(w) = &self.woodbury {
-            let vy = [dot(&w.d, &y), y[w.aux]];
-            let c = [
-                w.inv[0][0] * vy[0] + w.inv[0][1] * vy[1],
-                w.inv[1][0] * vy[0] + w.inv[1][1] * vy[1],
-            ];
-            for i in 0..y.len() {
-                y[i] -= w.z1[i] * c[0] + w.z2[i] * c[1];
-            }
-        }
-        y
-    }
-
-    /// Solves KKT [dx; μ] = [r_x; r_c] for natural-order right-hand sides, where the constraint
-    /// part is in unscaled units; returns dx and the (unscaled) multipliers λ.
-    pub(crate) fn solve(&self, r_x: &[f64], r_c: &[f64]) -> (Vec<f64>, Vec<f64>) {
-        let mut rhs = r_x.to_vec();
-        rhs.extend(r_c.iter().map(|v| v * self.scale));
-        let mut y = self.solve_updated(&rhs);
-        if let (Some(w), Some(a)) = (&self.woodbury, &self.original) {
-            // The rank-2 correction cancels large terms (its capacitance entries reach 1e16
-            // because the rotation mode is soft): two steps of iterative refinement restore
-            // the accuracy of the banded solve.
-            for _ in 0..2 {
-                let mut permuted = vec![0.0; y.len()];
-                for (i, &v) in y.iter().enumerate() {
-                    permuted[self.position[i]] = v;
-                }
-                let ap = a.mul(&permuted);
-                let (dy, ya) = (dot(&w.d, &y), y[w.aux]);
-                let mut r = vec![0.0; y.len()];
-                for i in 0..y.len() {
-                    r[i] = rhs[i] - ap[self.position[i]] - w.d[i] * ya;
-                }
-                r[w.aux] -= dy;
-                let corr = self.solve_updated(&r);
-                for (yi, ci) in y.iter_mut().zip(&corr) {
-                    *yi += ci;
-                }
-            }
-        }
-        let lambda = y[self.dofs..].iter().map(|v| v * self.scale).collect();
-        y.truncate(self.dofs);
-        (y, lambda)
-    }
-
-    /// Whether det(KKT) < 0.
-    pub(crate) fn determinant_is_negative(&self) -> bool {
-        let w = self.woodbury.as_ref().is_some_and(|w| w.det_negative);
-        self.lu.determinant_is_negative() != w
     }
 }
 

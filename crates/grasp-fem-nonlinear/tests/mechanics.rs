@@ -8,7 +8,7 @@ use grasp_fem_linear::exact::ExactEngine;
 use grasp_fem_linear::{ContactModel, LinearEngine, Material};
 use grasp_fem_nonlinear::{
     Bending, CgParams, GraspLimit, GraspParams, NewtonParams, NonlinearError, NonlinearModel,
-    Squeeze, Support,
+    PathEventKind, Squeeze, Support,
 };
 use grasp_geom::{Circle, Contour, CubicBSpline, Ellipse, Vec2, cross};
 use std::f64::consts::PI;
@@ -90,15 +90,34 @@ fn ring_large_deflection_matches_the_elastica() {
 }
 
 #[test]
-fn dead_load_ring_sways_past_a_limit_point() {
-    // With the default stability check the symmetric path ends with a typed error between
-    // P R²/EI = 1 (stable above) and 5, keeping the last stable equilibrium.
+fn dead_load_ring_sways_past_its_bifurcation() {
+    // The symmetric ring loses stability by a sway bifurcation at P R²/EI ≈ 1.946 (p's tangent
+    // free); the path locates it, switches onto the stable swayed branch and returns it.
     let ei = ring_material().bending_stiffness();
     let sq = ring_squeeze(Support::Point, 64);
-    match sq.solve(5.0 * ei / (R * R), &NewtonParams::default()) {
+    let sol = sq
+        .solve(2.5 * ei / (R * R), &NewtonParams::default())
+        .unwrap();
+    assert_eq!(sol.info.events.len(), 1, "{:?}", sol.info.events);
+    let ev = sol.info.events[0];
+    assert_eq!(ev.kind, PathEventKind::Bifurcation);
+    let critical = ev.force * R * R / ei;
+    assert!((critical / 1.946 - 1.0).abs() < 2e-3, "{critical}");
+    assert_eq!(sq.negative_eigenvalues(&sol.dofs, 0.0).unwrap(), 0);
+    // p sways sideways by about R and stays on the near side of q.
+    let sideways = cross(&sol.direction, &(sol.p_tilde - sol.p)).abs();
+    assert!(sideways > 0.3 * R && sideways < 2.0 * R, "{}", sideways / R);
+    assert!((sol.p_tilde - sol.p).dot(&sol.direction) < 2.0 * R);
+    // Without branch switching the same path stops at the critical force, keeping the last
+    // stable equilibrium.
+    let stop = NewtonParams {
+        switch_branches: false,
+        ..Default::default()
+    };
+    match sq.solve(2.5 * ei / (R * R), &stop) {
         Err(NonlinearError::LimitPoint { force, last }) => {
             let load = force * R * R / ei;
-            assert!(load > 1.0 && load < 5.0, "{load}");
+            assert!(load > 1.0 && load <= 1.946 * 1.002, "{load}");
             assert!(last.info.converged);
             assert!((last.force - force).abs() <= 1e-12 * force);
         }

@@ -1,0 +1,252 @@
+//! The KKT system of a Newton step, its layout (the symbolic pass, once per squeeze) and its
+//! symmetric indefinite factorisation (the numeric pass, once per step), which also counts the
+//! negative eigenvalues of the reduced Hessian.
+//!
+//! With H the Hessian of the energy and C the m × n constraint rows (full row rank), the KKT
+//! matrix K = [H, s Cᵀ; s C, 0] has exactly m more negative (and m more positive) eigenvalues
+//! than the reduced Hessian Zᵀ H Z on the null space of C. The band LDLᵀ counts the negative
+//! eigenvalues of K, so the reduced count is that minus m: zero at a stable equilibrium.
+
+// Index loops follow the block formulas of `docs/mechanics.md` §4.
+#![allow(clippy::needless_range_loop)]
+
+use crate::banded::{BandLdlt, BorderedBand};
+use crate::energy::element_hessian;
+use crate::error::NonlinearError;
+use crate::mesh::Mesh;
+use crate::squeeze::{Row, Squeeze, dot};
+
+/// Where every unknown sits in the bordered band matrix.
+#[derive(Debug, Clone)]
+pub(crate) struct Layout {
+    /// Slot of every natural unknown (dofs, then the band rows' multipliers, then the dense
+    /// row's): `< band` is a band position, `≥ band` a border position.
+    pub slot: Vec<usize>,
+    /// Number of band unknowns.
+    pub band: usize,
+    /// Number of border unknowns.
+    pub border: usize,
+    pub bandwidth: usize,
+}
+
+impl Layout {
+    /// Interleaves the cyclic blocks (0, 1, m−1, 2, m−2, …) so that the periodic coupling
+    /// becomes a band, and puts each multiplier after the last block of its row. A dense row
+    /// goes to the border together with the two unknowns of the control point `far` (chosen
+    /// away from the held contact), so that the band part keeps no rigid mode.
+    pub fn new(mesh: &Mesh, rows: &[Row], dense: bool, far: usize) -> Self {
+        let m = mesh.dim();
+        let mut block_rank = vec![0usize; m];
+        let (mut lo, mut hi, mut rank) = (1usize, m - 1, 1usize);
+        while lo <= hi {
+            block_rank[lo] = rank;
+            rank += 1;
+            if hi != lo {
+                block_rank[hi] = rank;
+                rank += 1;
+            }
+            lo += 1;
+            hi -= 1;
+        }
+        let dofs = 2 * m;
+        let total = dofs + rows.len() + usize::from(dense);
+        let in_border = |i: usize| dense && (i >= dofs + rows.len() || (i < dofs && i / 2 == far));
+        let mut keys: Vec<(f64, usize)> = Vec::with_capacity(total);
+        for i in 0..dofs {
+            if !in_border(i) {
+                keys.push((block_rank[i / 2] as f64 + 0.1 * (i % 2) as f64, i));
+            }
+        }
+        for (k, row) in rows.iter().enumerate() {
+            let last = row
+                .entries
+                .iter()
+                .map(|&(i, _)| block_rank[i / 2])
+                .max()
+                .unwrap_or(0);
+            keys.push((last as f64 + 0.5 + 0.01 * k as f64, dofs + k));
+        }
+        keys.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let band = keys.len();
+        let mut slot = vec![usize::MAX; total];
+        for (pos, &(_, i)) in keys.iter().enumerate() {
+            slot[i] = pos;
+        }
+        let mut next = band;
+        for (i, s) in slot.iter_mut().enumerate() {
+            if in_border(i) {
+                *s = next;
+                next += 1;
+            }
+        }
+        let border = total - band;
+        let mut bandwidth = 0usize;
+        let mut widen = |a: usize, b: usize| {
+            if a < band && b < band {
+                bandwidth = bandwidth.max(a.abs_diff(b));
+            }
+        };
+        let mut firsts: Vec<usize> = mesh.points().iter().map(|q| q.basis.first).collect();
+        firsts.dedup();
+        for f in firsts {
+            for a in 0..8 {
+                for b in 0..8 {
+                    let i = 2 * ((f + a / 2) % m) + a % 2;
+                    let j = 2 * ((f + b / 2) % m) + b % 2;
+                    widen(slot[i], slot[j]);
+                }
+            }
+        }
+        for (k, row) in rows.iter().enumerate() {
+            for &(i, _) in &row.entries {
+                widen(slot[i], slot[dofs + k]);
+            }
+        }
+        Self {
+            slot,
+            band,
+            border,
+            bandwidth,
+        }
+    }
+}
+
+/// A factorised KKT matrix [H + shift I, s Cᵀ; s C, 0].
+#[derive(Debug, Clone)]
+pub(crate) struct Kkt {
+    matrix: BorderedBand,
+    factors: BandLdlt,
+    slot: Vec<usize>,
+    dofs: usize,
+    constraints: usize,
+    scale: f64,
+}
+
+impl Squeeze {
+    /// Assembles and factorises the KKT matrix at `x`; `None` when it is singular.
+    pub(crate) fn factor_kkt(&self, x: &[f64], shift: f64) -> Option<Kkt> {
+        let dofs = self.dof_count();
+        let lay = &self.layout;
+        let mut a = BorderedBand::zeros(lay.band, lay.bandwidth, lay.border);
+        let slot = &lay.slot;
+        self.for_each_point(x, |ds, _, dens, idx, ders| {
+            let block = element_hessian(dens, ders);
+            for r in 0..8 {
+                for c in 0..8 {
+                    a.add(slot[idx[r]], slot[idx[c]], ds * block[r][c]);
+                }
+            }
+        });
+        if shift != 0.0 {
+            for i in 0..dofs {
+                a.add(slot[i], slot[i], shift);
+            }
+        }
+        let s = self.row_scale;
+        for (k, row) in self.active_rows().into_iter().enumerate() {
+            for &(i, c) in &row.entries {
+                a.add(slot[dofs + k], slot[i], s * c);
+                a.add(slot[i], slot[dofs + k], s * c);
+            }
+        }
+        let factors = a.factor()?;
+        Some(Kkt {
+            matrix: a,
+            factors,
+            slot: slot.clone(),
+            dofs,
+            constraints: self.constraint_count(),
+            scale: s,
+        })
+    }
+}
+
+impl Squeeze {
+    /// Number of negative eigenvalues of the reduced Hessian Zᵀ (H(x) + shift I) Z of the
+    /// energy at the dimensionless unknowns `x`, with Z any basis of the null space of the
+    /// constraints (the count does not depend on the basis). At an equilibrium with `shift` = 0
+    /// it is the number of independent directions along which the energy decreases: zero
+    /// exactly when the equilibrium is stable. A negative `shift` counts the eigenvalues below
+    /// −shift (spectrum slicing).
+    ///
+    /// # Errors
+    /// [`NonlinearError::InvalidParameter`] when `x` has the wrong length or `shift` is not
+    /// finite; [`NonlinearError::NonFinite`] for non-finite unknowns;
+    /// [`NonlinearError::SingularTangent`] when the matrix is singular (an eigenvalue is zero
+    /// to working precision) at force 0.
+    pub fn negative_eigenvalues(&self, x: &[f64], shift: f64) -> Result<usize, NonlinearError> {
+        if x.len() != self.dof_count() {
+            return Err(NonlinearError::InvalidParameter {
+                name: "x.len",
+                value: x.len() as f64,
+            });
+        }
+        if !shift.is_finite() {
+            return Err(NonlinearError::InvalidParameter {
+                name: "shift",
+                value: shift,
+            });
+        }
+        if let Some(&v) = x.iter().find(|v| !v.is_finite()) {
+            return Err(NonlinearError::NonFinite {
+                name: "x",
+                value: v,
+            });
+        }
+        match self.factor_kkt(x, shift) {
+            Some(k) => Ok(k.negative_eigenvalues()),
+            None => Err(NonlinearError::SingularTangent {
+                force: 0.0,
+                last: Box::new(self.rest_solution()),
+            }),
+        }
+    }
+
+    /// The constraint rows C (unscaled, over the displacement unknowns) as sparse
+    /// (index, coefficient) lists: the position of q, then the held tangents, then the mean
+    /// rotation in the `MeanRotation` model. Equilibria satisfy C x = 0.
+    pub fn constraint_rows(&self) -> Vec<Vec<(usize, f64)>> {
+        self.active_rows()
+            .into_iter()
+            .map(|r| r.entries.clone())
+            .collect()
+    }
+}
+
+impl Kkt {
+    /// Number of negative eigenvalues of the reduced Hessian (zero at a stable equilibrium).
+    pub(crate) fn negative_eigenvalues(&self) -> usize {
+        self.factors
+            .negative_eigenvalues()
+            .saturating_sub(self.constraints)
+    }
+
+    /// Solves K [dx; μ] = [r_x; r_c] for natural-order right-hand sides, where the constraint
+    /// part is in unscaled units; returns dx and the (unscaled) multipliers λ. One step of
+    /// iterative refinement recovers the digits that an unpivoted factorisation loses.
+    pub(crate) fn solve(&self, r_x: &[f64], r_c: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        let n = self.slot.len();
+        let mut b = vec![0.0; n];
+        for (i, &v) in r_x.iter().enumerate() {
+            b[self.slot[i]] = v;
+        }
+        for (k, &v) in r_c.iter().enumerate() {
+            b[self.slot[self.dofs + k]] = v * self.scale;
+        }
+        let mut y = b.clone();
+        self.factors.solve_in_place(&mut y);
+        let ay = self.matrix.mul(&y);
+        let mut r: Vec<f64> = b.iter().zip(&ay).map(|(bi, ai)| bi - ai).collect();
+        if dot(&r, &r).is_finite() {
+            self.factors.solve_in_place(&mut r);
+            for (yi, ri) in y.iter_mut().zip(&r) {
+                *yi += ri;
+            }
+        }
+        let dx = (0..self.dofs).map(|i| y[self.slot[i]]).collect();
+        let lambda = (0..self.constraints)
+            .map(|k| y[self.slot[self.dofs + k]] * self.scale)
+            .collect();
+        (dx, lambda)
+    }
+}
