@@ -1,0 +1,91 @@
+//! Any mesh, any force: fine meshes solve from a tiny force up to the critical one and agree
+//! with coarse ones; absurd forces are typed errors.
+
+use grasp_fem_linear::Material;
+use grasp_fem_nonlinear::{NewtonParams, NonlinearError, NonlinearModel, Support};
+use grasp_geom::{Circle, Contour, Ellipse, Vec2};
+use std::f64::consts::PI;
+
+const R: f64 = 4e-3;
+
+fn material() -> Material {
+    Material::new(1e6, 1e-4, 1e-4).unwrap()
+}
+
+fn ring() -> Contour {
+    Contour::new(Circle::new(Vec2::zeros(), R).unwrap()).unwrap()
+}
+
+fn ellipse() -> Contour {
+    Contour::new(Ellipse::new(Vec2::zeros(), 6e-3, 3.5e-3).unwrap()).unwrap()
+}
+
+/// δp at `n` elements.
+fn delta_p(c: &Contour, support: Support, n: usize, s_q: f64, s_p: f64, force: f64) -> Vec2 {
+    let sq = NonlinearModel::new(c.clone(), material(), n, support)
+        .unwrap()
+        .squeeze(s_q, s_p)
+        .unwrap();
+    let sol = sq.solve(force, &NewtonParams::default()).unwrap();
+    assert!(sol.info.converged);
+    assert!(sol.dofs.iter().all(|v| v.is_finite()));
+    sol.p_tilde - sol.p
+}
+
+#[test]
+fn coarse_and_fine_meshes_agree() {
+    let ei = material().bending_stiffness();
+    let r = ring();
+    let l = r.perimeter();
+    let e = ellipse();
+    // An off-symmetry ellipse placement, both contact models, at a moderate force.
+    let (eq, ep) = (e.arc_length_at(1.4 * PI), e.arc_length_at(0.45 * PI));
+    for support in [Support::Point, Support::Clamped] {
+        for (c, s_q, s_p, f) in [
+            (&r, 0.75 * l, 0.25 * l, 1.5 * ei / (R * R)),
+            (&e, eq, ep, 1.0 * ei / (R * R)),
+        ] {
+            let coarse = delta_p(c, support, 256, s_q, s_p, f);
+            let fine = delta_p(c, support, 4096, s_q, s_p, f);
+            let rel = (coarse - fine).norm() / fine.norm();
+            assert!(rel < 1e-5, "{support:?}: 256 vs 4096 differ by {rel:e}");
+        }
+    }
+}
+
+#[test]
+fn a_fine_mesh_solves_from_a_tiny_force_to_the_critical_one() {
+    let ei = material().bending_stiffness();
+    let l = ring().perimeter();
+    let sq = NonlinearModel::new(ring(), material(), 4096, Support::Point)
+        .unwrap()
+        .squeeze(0.75 * l, 0.25 * l)
+        .unwrap();
+    // 1e-10 N: the linear regime; the shortening is (π/4 − 2/π) P R³/EI to first order.
+    let tiny = 1e-10;
+    let sol = sq.solve(tiny, &NewtonParams::default()).unwrap();
+    let want = (PI / 4.0 - 2.0 / PI) * tiny * R.powi(3) / ei;
+    let got = (sol.p_tilde - sol.p).norm();
+    assert!((got / want - 1.0).abs() < 1e-3, "{got} vs {want}");
+    // Just below the sway bifurcation (P R²/EI ≈ 1.946) the path is still stable and regular.
+    let near = 1.9 * ei / (R * R);
+    let sol = sq.solve(near, &NewtonParams::default()).unwrap();
+    assert!(sol.info.events.is_empty());
+    assert_eq!(sq.negative_eigenvalues(&sol.dofs, 0.0).unwrap(), 0);
+}
+
+#[test]
+fn an_absurd_force_is_a_typed_error() {
+    let l = ring().perimeter();
+    let sq = NonlinearModel::new(ring(), material(), 4096, Support::Clamped)
+        .unwrap()
+        .squeeze(0.75 * l, 0.25 * l)
+        .unwrap();
+    match sq.solve(1e300, &NewtonParams::default()) {
+        Err(NonlinearError::ForceBeyondModel { force, limit }) => {
+            assert_eq!(force, 1e300);
+            assert!((limit / material().axial_stiffness() - 1.0).abs() < 1e-12);
+        }
+        other => panic!("expected ForceBeyondModel, got {other:?}"),
+    }
+}
