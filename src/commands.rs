@@ -12,6 +12,7 @@ use serde::Serialize;
 
 use crate::error::Error;
 use crate::format::Shape;
+use crate::numfmt::{sig, sig_n};
 use crate::plot::{self, Point};
 
 /// Maps a linear-engine error to the CLI error: input problems exit 2, solver failures 3.
@@ -86,6 +87,8 @@ pub struct ShapeReport {
     pub inflections: Vec<CurveLocation>,
     /// Friction coefficient.
     pub friction: f64,
+    /// What the curve construction measured: fit error, SVG subpath and corners.
+    pub notes: Vec<String>,
 }
 
 /// Samples of κ per curve piece used to locate extremes and sign changes.
@@ -151,12 +154,12 @@ pub fn shape_report(shape: &Shape) -> ShapeReport {
         let p = c.at(s);
         CurvatureExtreme {
             s: u.from_si(s),
-            point: u.point_from_si(p.position),
+            point: shape.point_out(p.position),
             curvature: p.curvature * u.metres(),
         }
     };
     let pts = c.sample(arcs.len());
-    let file_pts: Vec<[f64; 2]> = pts.iter().map(|p| u.point_from_si(*p)).collect();
+    let file_pts: Vec<[f64; 2]> = pts.iter().map(|p| shape.point_out(*p)).collect();
     let bounds = plot::Bounds::of(&file_pts);
     ShapeReport {
         name: shape.name.clone(),
@@ -167,7 +170,7 @@ pub fn shape_report(shape: &Shape) -> ShapeReport {
             grasp_geom::Orientation::CounterClockwise => "counter_clockwise",
             grasp_geom::Orientation::Clockwise => "clockwise",
         },
-        origin: u.point_from_si(c.at(0.0).position),
+        origin: shape.point_out(c.at(0.0).position),
         bounding_box: [bounds.min, bounds.max],
         curvature: CurvatureSummary {
             min: extreme(s_min),
@@ -177,10 +180,11 @@ pub fn shape_report(shape: &Shape) -> ShapeReport {
             .into_iter()
             .map(|s| CurveLocation {
                 s: u.from_si(s),
-                point: u.point_from_si(c.at(s).position),
+                point: shape.point_out(c.at(s).position),
             })
             .collect(),
         friction: shape.friction,
+        notes: shape.notes.clone(),
     }
 }
 
@@ -202,8 +206,11 @@ pub fn shape_scene(shape: &Shape, report: &ShapeReport) -> plot::ShapeScene {
     let c = &shape.contour;
     plot::ShapeScene {
         title: format!(
-            "{}: L = {:.4} {}",
-            report.name, report.perimeter, report.units
+            "{}: L = {} {}, {} inflection(s)",
+            report.name,
+            sig(report.perimeter),
+            report.units,
+            report.inflections.len()
         ),
         outline: outline(shape),
         origin: report.origin,
@@ -216,38 +223,56 @@ pub fn shape_scene(shape: &Shape, report: &ShapeReport) -> plot::ShapeScene {
             (shape.point_out(tail), shape.point_out(head))
         },
         inflections: report.inflections.iter().map(|i| i.point).collect(),
+        extremes: [
+            ("min", &report.curvature.min),
+            ("max", &report.curvature.max),
+        ]
+        .iter()
+        .map(|(k, e)| {
+            (
+                e.point,
+                format!("κ {k} {} 1/{}", sig_n(e.curvature, 4), report.units),
+            )
+        })
+        .collect(),
+        notes: report.notes.clone(),
     }
 }
 
-/// A number for a title: plain when moderate, scientific when tiny or huge.
+/// A number for a title, in significant digits.
 pub fn short_number(v: f64) -> String {
-    if v != 0.0 && (v.abs() < 1e-3 || v.abs() >= 1e5) {
-        format!("{v:.3e}")
-    } else {
-        format!("{v}")
-    }
+    sig_n(v, 4)
 }
 
 /// A human-readable summary of a shape report.
 pub fn shape_text(r: &ShapeReport) -> String {
     let u = r.units;
     let mut s = format!(
-        "{}\n  perimeter  {:.6} {u}\n  area       {:.6} {u}^2\n  orientation {}\n",
-        r.name, r.perimeter, r.area, r.orientation
+        "{}\n  perimeter  {} {u}\n  area       {} {u}^2\n  orientation {}\n",
+        r.name,
+        sig(r.perimeter),
+        sig(r.area),
+        r.orientation
     );
     s.push_str(&format!(
-        "  curvature  min {:.6} 1/{u} at s = {:.6}, max {:.6} 1/{u} at s = {:.6}\n",
-        r.curvature.min.curvature, r.curvature.min.s, r.curvature.max.curvature, r.curvature.max.s
+        "  curvature  min {} 1/{u} at s = {}, max {} 1/{u} at s = {}\n",
+        sig(r.curvature.min.curvature),
+        sig(r.curvature.min.s),
+        sig(r.curvature.max.curvature),
+        sig(r.curvature.max.s)
     ));
     if r.inflections.is_empty() {
         s.push_str("  inflections none\n");
     } else {
-        let list: Vec<String> = r
-            .inflections
-            .iter()
-            .map(|i| format!("{:.6}", i.s))
-            .collect();
-        s.push_str(&format!("  inflections at s = {}\n", list.join(", ")));
+        let list: Vec<String> = r.inflections.iter().map(|i| sig(i.s)).collect();
+        s.push_str(&format!(
+            "  inflections {} at s = {}\n",
+            r.inflections.len(),
+            list.join(", ")
+        ));
+    }
+    for note in &r.notes {
+        s.push_str(&format!("  {note}\n"));
     }
     s
 }

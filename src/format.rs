@@ -15,11 +15,13 @@
 use std::path::{Path, PathBuf};
 
 use grasp_fem_linear::Material;
-use grasp_geom::{Circle, Contour, CubicBSpline, Ellipse, GeomError, Vec2};
+use grasp_geom::{
+    CentredFrame, Circle, Contour, CubicBSpline, Ellipse, FitParams, GeomError, Vec2, fit_closed,
+};
 use serde::{Deserialize, Serialize};
 
 use crate::error::Error;
-use crate::svg_path::ClosedPath;
+use crate::svg_path::{ClosedPath, PathOptions, SubpathChoice, YAxis};
 
 /// Length unit of a shape file and of everything printed about it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -27,9 +29,15 @@ pub enum Units {
     /// Metres.
     #[serde(rename = "m")]
     Metre,
+    /// Centimetres.
+    #[serde(rename = "cm")]
+    Centimetre,
     /// Millimetres.
     #[serde(rename = "mm")]
     Millimetre,
+    /// Inches (25.4 mm).
+    #[serde(rename = "in")]
+    Inch,
 }
 
 impl Units {
@@ -37,7 +45,9 @@ impl Units {
     pub fn metres(self) -> f64 {
         match self {
             Units::Metre => 1.0,
+            Units::Centimetre => 1e-2,
             Units::Millimetre => 1e-3,
+            Units::Inch => 0.0254,
         }
     }
 
@@ -51,7 +61,10 @@ impl Units {
         length / self.metres()
     }
 
-    /// A point in metres, converted to these units.
+    /// A vector (a displacement, not a position) in metres, converted to these units.
+    ///
+    /// Positions of a [`Shape`] go through [`Shape::point_out`], which also undoes the
+    /// centring of the shape's frame.
     pub fn point_from_si(self, p: Vec2) -> [f64; 2] {
         [self.from_si(p.x), self.from_si(p.y)]
     }
@@ -60,17 +73,29 @@ impl Units {
     pub fn symbol(self) -> &'static str {
         match self {
             Units::Metre => "m",
+            Units::Centimetre => "cm",
             Units::Millimetre => "mm",
+            Units::Inch => "in",
         }
     }
 }
+
+/// Largest shape file read, in bytes (checked before the file is read into memory).
+pub const MAX_FILE_BYTES: u64 = 16 << 20;
+/// Most points of a `bspline`, `interpolating` or `fitted` curve.
+pub const MAX_POINTS: usize = 20_000;
+/// Largest |coordinate| (after `scale`, in file units) and largest radius or semi-axis.
+pub const MAX_COORDINATE: f64 = 1e12;
+/// Smallest isoperimetric ratio 4πA/L² accepted: below it the loop encloses next to no area
+/// (a sliver, or a curve that runs back over itself), and its curvature is meaningless.
+pub const MIN_ROUNDNESS: f64 = 1e-6;
 
 /// Default number of points at which an `svg_path` curve is sampled and interpolated.
 pub const DEFAULT_SVG_SAMPLES: usize = 256;
 /// Fewest samples allowed for an `svg_path` curve.
 pub const MIN_SVG_SAMPLES: usize = 8;
 /// Most samples allowed for an `svg_path` curve.
-pub const MAX_SVG_SAMPLES: usize = 100_000;
+pub const MAX_SVG_SAMPLES: usize = 20_000;
 
 /// The closed curve, as written in the file (lengths in the file's units).
 ///
@@ -108,19 +133,62 @@ pub enum CurveSpec {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         center: Option<[f64; 2]>,
     },
-    /// One closed SVG subpath (`M L C Q Z`, absolute or relative), sampled evenly in length
-    /// and interpolated; s = 0 at the path's first point, increasing along the path.
+    /// Closed smoothing cubic B-spline fitted to sampled points (a traced or measured
+    /// outline): within `tolerance` of every point and otherwise as round as it can be;
+    /// s = 0 near the first point, increasing in the order of the points. A last point
+    /// repeating the first is dropped.
+    Fitted {
+        /// The sampled points, in order around the outline, at least 8.
+        points: Vec<[f64; 2]>,
+        /// Largest distance allowed from a point to the curve (file units).
+        tolerance: f64,
+        /// Control points of the fit (default 128, at most half the points, at most 512).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        control_points: Option<usize>,
+    },
+    /// A closed subpath of SVG path data (the whole grammar), sampled evenly in length and
+    /// interpolated (or fitted when `tolerance` is given); s = 0 at the subpath's first point.
     SvgPath {
         /// The path data.
         d: String,
-        /// Number of interpolation points (default [`DEFAULT_SVG_SAMPLES`]).
+        /// Number of sample points (default [`DEFAULT_SVG_SAMPLES`]).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         samples: Option<usize>,
+        /// `"largest"` (default) or the 0-based index of a closed subpath.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        subpath: Option<SubpathKey>,
+        /// `"down"` (default, SVG's convention: flipped on reading) or `"up"`.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        y_axis: Option<String>,
+        /// Radius (path units) with which sharp corners are rounded; without it a sharp
+        /// corner is an error.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        corner_radius: Option<f64>,
+        /// Fit the samples within this distance (file units) instead of interpolating them.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        tolerance: Option<f64>,
     },
 }
 
+/// Which subpath of an SVG path: a name (`"largest"`) or an index.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum SubpathKey {
+    /// The index of a closed subpath.
+    Index(usize),
+    /// `"largest"`.
+    Name(String),
+}
+
 /// The curve types, as written in `type`.
-pub const CURVE_TYPES: [&str; 5] = ["bspline", "interpolating", "circle", "ellipse", "svg_path"];
+pub const CURVE_TYPES: [&str; 6] = [
+    "bspline",
+    "interpolating",
+    "fitted",
+    "circle",
+    "ellipse",
+    "svg_path",
+];
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -157,6 +225,23 @@ struct SvgPathKeys {
     d: String,
     #[serde(default)]
     samples: Option<usize>,
+    #[serde(default)]
+    subpath: Option<SubpathKey>,
+    #[serde(default)]
+    y_axis: Option<String>,
+    #[serde(default)]
+    corner_radius: Option<f64>,
+    #[serde(default)]
+    tolerance: Option<f64>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FittedKeys {
+    points: Vec<[f64; 2]>,
+    tolerance: f64,
+    #[serde(default)]
+    control_points: Option<usize>,
 }
 
 /// The keys of one curve type, with the path of the first bad one in the message.
@@ -203,6 +288,15 @@ impl<'de> Deserialize<'de> for CurveSpec {
             "svg_path" => curve_keys::<SvgPathKeys>(v).map(|k| CurveSpec::SvgPath {
                 d: k.d,
                 samples: k.samples,
+                subpath: k.subpath,
+                y_axis: k.y_axis,
+                corner_radius: k.corner_radius,
+                tolerance: k.tolerance,
+            }),
+            "fitted" => curve_keys::<FittedKeys>(v).map(|k| CurveSpec::Fitted {
+                points: k.points,
+                tolerance: k.tolerance,
+                control_points: k.control_points,
             }),
             other => return Err(D::Error::unknown_variant(other, &CURVE_TYPES)),
         };
@@ -237,6 +331,11 @@ pub struct ShapeFile {
     pub material: MaterialSpec,
     /// Coulomb friction coefficient μ ≥ 0 at both contacts.
     pub friction: f64,
+    /// File units per curve coordinate (default 1): a contour traced in pixels gives the
+    /// size of a pixel here. It scales the curve's coordinates, radii and `tolerance` only;
+    /// the material's width and height are always in file units.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scale: Option<f64>,
 }
 
 impl ShapeFile {
@@ -292,15 +391,20 @@ fn strip_position(message: &str) -> String {
 }
 
 /// A validated shape in SI units.
+///
+/// The contour is held in a frame centred on the shape (see [`grasp_geom::CentredFrame`]):
+/// its positions are relative to [`Shape::origin`], so that a shape far from the origin of
+/// its file is computed exactly as the same shape at the origin. [`Shape::point_out`] puts
+/// positions back in the file's frame.
 #[derive(Debug, Clone)]
 pub struct Shape {
-    /// The file it came from.
+    /// The file it came from (`-` for standard input).
     pub path: PathBuf,
     /// Its name (the file stem when the file gives none).
     pub name: String,
     /// Units of the file, used for every output.
     pub units: Units,
-    /// The curve with its arc-length parametrisation, in metres.
+    /// The curve with its arc-length parametrisation, in metres, in the centred frame.
     pub contour: Contour,
     /// Material, SI.
     pub material: Material,
@@ -308,19 +412,72 @@ pub struct Shape {
     pub friction: f64,
     /// The curve as written in the file.
     pub curve: CurveSpec,
+    /// Where the centred frame's origin is, in the file's frame and units.
+    pub origin: [f64; 2],
+    /// What the curve construction measured (fitted curves and SVG paths), in file units.
+    pub notes: Vec<String>,
 }
 
+/// Reads a shape file (or standard input for `-`), refusing more than [`MAX_FILE_BYTES`]
+/// before holding it in memory.
+fn read_limited(path: &Path) -> Result<String, Error> {
+    use std::io::Read;
+    let read_error = |source| Error::Read {
+        path: path.to_path_buf(),
+        source,
+    };
+    let too_big = || Error::Invalid {
+        path: path.to_path_buf(),
+        field: "file".into(),
+        message: format!("is larger than the {MAX_FILE_BYTES} bytes a shape file may have"),
+    };
+    let mut bytes = Vec::new();
+    if path.as_os_str() == "-" {
+        std::io::stdin()
+            .lock()
+            .take(MAX_FILE_BYTES + 1)
+            .read_to_end(&mut bytes)
+            .map_err(read_error)?;
+    } else {
+        let file = std::fs::File::open(path).map_err(read_error)?;
+        if let Ok(meta) = file.metadata() {
+            if meta.is_dir() {
+                return Err(read_error(std::io::Error::other("is a directory")));
+            }
+            if meta.is_file() && meta.len() > MAX_FILE_BYTES {
+                return Err(too_big());
+            }
+        }
+        // Devices and pipes have no length: read at most one byte past the limit.
+        file.take(MAX_FILE_BYTES + 1)
+            .read_to_end(&mut bytes)
+            .map_err(read_error)?;
+    }
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(too_big());
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        read_error(std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to()),
+        ))
+    })
+}
+
+/// Typical magnitudes of the material constants in SI, to tell which one is extreme when the
+/// stiffnesses they make do not fit in a double.
+const TYPICAL_MODULUS: f64 = 1e9;
+const TYPICAL_SECTION: f64 = 1e-3;
+
 impl Shape {
-    /// Reads and validates a shape file.
+    /// Reads and validates a shape file; `-` reads standard input.
     ///
     /// # Errors
-    /// [`Error::Read`] when the file cannot be read, [`Error::Json`] for a malformed document,
-    /// [`Error::Invalid`] for a value that is out of range or a curve that `grasp-geom` rejects.
+    /// [`Error::Read`] when the file cannot be read, [`Error::Invalid`] for a file over
+    /// [`MAX_FILE_BYTES`], [`Error::Json`] for a malformed document, [`Error::Invalid`] for a
+    /// value that is out of range or a curve that `grasp-geom` rejects.
     pub fn load(path: &Path) -> Result<Self, Error> {
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Read {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = read_limited(path)?;
         let file = ShapeFile::from_json(&text, path)?;
         Self::from_file(file, path)
     }
@@ -355,6 +512,7 @@ impl Shape {
             units.to_si(m.height),
         )
         .map_err(|e| invalid("material", e.to_string()))?;
+        check_stiffness(&material).map_err(|(f, msg)| invalid(&f, msg))?;
         if !(file.friction.is_finite() && file.friction >= 0.0) {
             return Err(invalid(
                 "friction",
@@ -364,8 +522,16 @@ impl Shape {
                 ),
             ));
         }
-        let contour = build_contour(&file.curve, units)
+        let scale = file.scale.unwrap_or(1.0);
+        if !(scale.is_finite() && scale > 0.0) {
+            return Err(invalid(
+                "scale",
+                format!("must be finite and positive, got {scale}"),
+            ));
+        }
+        let built = build_contour(&file.curve, units, scale)
             .map_err(|(field, message)| invalid(&field, message))?;
+        check_roundness(&built.contour, units).map_err(|msg| invalid("curve", msg))?;
         let name = file.name.clone().unwrap_or_else(|| {
             path.file_stem()
                 .map_or_else(|| "shape".to_string(), |s| s.to_string_lossy().into_owned())
@@ -374,10 +540,12 @@ impl Shape {
             path: path.to_path_buf(),
             name,
             units,
-            contour,
+            contour: built.contour,
             material,
             friction: file.friction,
             curve: file.curve,
+            origin: [built.origin.x, built.origin.y],
+            notes: built.notes,
         })
     }
 
@@ -386,56 +554,223 @@ impl Shape {
         self.units.from_si(metres)
     }
 
-    /// A point in metres, in the file's units.
+    /// A position of the contour's (centred, SI) frame, in the file's frame and units.
     pub fn point_out(&self, p: Vec2) -> [f64; 2] {
-        self.units.point_from_si(p)
+        let [x, y] = self.units.point_from_si(p);
+        [x + self.origin[0], y + self.origin[1]]
+    }
+
+    /// A position in the file's frame and units, in the contour's frame (SI).
+    pub fn point_in(&self, p: [f64; 2]) -> Vec2 {
+        Vec2::new(
+            self.units.to_si(p[0] - self.origin[0]),
+            self.units.to_si(p[1] - self.origin[1]),
+        )
     }
 }
 
-fn to_points(points: &[[f64; 2]], units: Units) -> Vec<Vec2> {
-    points
+/// Bending and axial stiffness must be normal positive doubles; when they are not, blame the
+/// constant farthest from its usual magnitude and say which way the product went.
+fn check_stiffness(m: &Material) -> Result<(), (String, String)> {
+    let ei = m.bending_stiffness();
+    let ea = m.axial_stiffness();
+    let ok = |v: f64| v.is_finite() && v >= f64::MIN_POSITIVE;
+    if ok(ei) && ok(ea) {
+        return Ok(());
+    }
+    let (product, value) = if ok(ei) {
+        ("axial stiffness E w h", ea)
+    } else {
+        ("bending stiffness E w h^3/12", ei)
+    };
+    let way = if value.is_finite() {
+        "underflows to zero"
+    } else {
+        "overflows"
+    };
+    let candidates = [
+        ("youngs_modulus", m.youngs_modulus, TYPICAL_MODULUS),
+        ("width", m.width, TYPICAL_SECTION),
+        ("height", m.height, TYPICAL_SECTION),
+    ];
+    let (name, v, _) = candidates
         .iter()
-        .map(|&[x, y]| Vec2::new(units.to_si(x), units.to_si(y)))
-        .collect()
+        .copied()
+        .max_by(|a, b| {
+            let da = (a.1 / a.2).log10().abs();
+            let db = (b.1 / b.2).log10().abs();
+            da.total_cmp(&db)
+        })
+        .unwrap_or(candidates[0]);
+    let shown = if name == "youngs_modulus" {
+        format!("{v:e} Pa")
+    } else {
+        format!("{v:e} m")
+    };
+    Err((
+        format!("material.{name}"),
+        format!("{shown} is out of range: the {product} {way}"),
+    ))
 }
 
-fn center_of(center: Option<[f64; 2]>, units: Units) -> Vec2 {
+/// Refuses loops that enclose next to no area (see [`MIN_ROUNDNESS`]).
+fn check_roundness(c: &Contour, units: Units) -> Result<(), String> {
+    let l = c.perimeter();
+    let ratio = 4.0 * std::f64::consts::PI * c.signed_area().abs() / (l * l);
+    if ratio < MIN_ROUNDNESS {
+        return Err(format!(
+            "the curve encloses almost no area ({} {u}^2 for a perimeter of {} {u}; 4 pi A / L^2 \
+             = {} is below {MIN_ROUNDNESS:e}): a sliver or a curve that doubles back is not a loop",
+            crate::numfmt::sig(c.signed_area().abs() / (units.metres() * units.metres())),
+            crate::numfmt::sig(units.from_si(l)),
+            crate::numfmt::sig(ratio),
+            u = units.symbol()
+        ));
+    }
+    Ok(())
+}
+
+/// A contour built from the file, in the centred frame, with the frame's origin (file units).
+struct Built {
+    contour: Contour,
+    origin: Vec2,
+    notes: Vec<String>,
+}
+
+/// Checks a point list's size and coordinates, scales it and centres it: the points in SI
+/// relative to the returned origin (file units).
+fn centred_points(
+    field: &str,
+    points: &[[f64; 2]],
+    units: Units,
+    scale: f64,
+) -> Result<(Vec<Vec2>, Vec2), (String, String)> {
+    if points.len() > MAX_POINTS {
+        return Err((
+            field.to_string(),
+            format!(
+                "{} points given, at most {MAX_POINTS} are supported",
+                points.len()
+            ),
+        ));
+    }
+    let scaled: Vec<Vec2> = points
+        .iter()
+        .map(|&[x, y]| Vec2::new(x * scale, y * scale))
+        .collect();
+    if let Some(i) = scaled
+        .iter()
+        .position(|p| !(p.x.abs() <= MAX_COORDINATE && p.y.abs() <= MAX_COORDINATE))
+    {
+        return Err((
+            format!("{field}[{i}]"),
+            format!(
+                "coordinate is not finite or larger than {MAX_COORDINATE:e} {}",
+                units.symbol()
+            ),
+        ));
+    }
+    let frame = CentredFrame::of_points(&scaled).map_err(|e| geom_field(field, &e, units))?;
+    let local = scaled
+        .iter()
+        .map(|p| {
+            let l = frame.to_local(p);
+            Vec2::new(units.to_si(l.x), units.to_si(l.y))
+        })
+        .collect();
+    Ok((local, frame.origin()))
+}
+
+/// A radius, semi-axis or centre scaled and checked.
+fn scaled_length(field: &str, v: f64, scale: f64, units: Units) -> Result<f64, (String, String)> {
+    let v = v * scale;
+    if !(v.is_finite() && v > 0.0 && v <= MAX_COORDINATE) {
+        return Err((
+            field.to_string(),
+            format!(
+                "must be finite, positive and at most {MAX_COORDINATE:e} {}, got {v}",
+                units.symbol()
+            ),
+        ));
+    }
+    Ok(v)
+}
+
+fn scaled_center(
+    center: Option<[f64; 2]>,
+    scale: f64,
+    units: Units,
+) -> Result<Vec2, (String, String)> {
     let [x, y] = center.unwrap_or([0.0, 0.0]);
-    Vec2::new(units.to_si(x), units.to_si(y))
+    let c = Vec2::new(x * scale, y * scale);
+    if !(c.x.abs() <= MAX_COORDINATE && c.y.abs() <= MAX_COORDINATE) {
+        return Err((
+            "curve.center".into(),
+            format!(
+                "coordinate is not finite or larger than {MAX_COORDINATE:e} {}",
+                units.symbol()
+            ),
+        ));
+    }
+    Ok(c)
 }
 
-/// Builds the contour, or says which field is wrong and why (lengths in the file's units).
-fn build_contour(curve: &CurveSpec, units: Units) -> Result<Contour, (String, String)> {
-    let (field, built) = match curve {
-        CurveSpec::Bspline { control_points } => (
-            "curve.control_points",
-            CubicBSpline::new(to_points(control_points, units)),
-        ),
-        CurveSpec::Interpolating { points } => (
-            "curve.points",
-            CubicBSpline::interpolating(&to_points(points, units)),
-        ),
+/// Builds the contour in the centred frame, or says which field is wrong and why (lengths in
+/// the file's units).
+fn build_contour(curve: &CurveSpec, units: Units, scale: f64) -> Result<Built, (String, String)> {
+    let plain = |contour, origin| Built {
+        contour,
+        origin,
+        notes: Vec::new(),
+    };
+    match curve {
+        CurveSpec::Bspline { control_points } => {
+            let field = "curve.control_points";
+            let (pts, origin) = centred_points(field, control_points, units, scale)?;
+            let c = contour_of(CubicBSpline::new(pts), field, units)?;
+            Ok(plain(c, origin))
+        }
+        CurveSpec::Interpolating { points } => {
+            let field = "curve.points";
+            let (pts, origin) = centred_points(field, points, units, scale)?;
+            let c = contour_of(CubicBSpline::interpolating(&pts), field, units)?;
+            Ok(plain(c, origin))
+        }
         CurveSpec::Circle { radius, center } => {
-            let c = Circle::new(center_of(*center, units), units.to_si(*radius));
-            let field = if radius.is_finite() && *radius > 0.0 {
-                "curve.center"
-            } else {
-                "curve.radius"
-            };
-            return contour_of(c, field, units);
+            let r = scaled_length("curve.radius", *radius, scale, units)?;
+            let origin = scaled_center(*center, scale, units)?;
+            let c = contour_of(
+                Circle::new(Vec2::zeros(), units.to_si(r)),
+                "curve.radius",
+                units,
+            )?;
+            Ok(plain(c, origin))
         }
         CurveSpec::Ellipse { a, b, center } => {
-            let e = Ellipse::new(center_of(*center, units), units.to_si(*a), units.to_si(*b));
-            let field = if !(a.is_finite() && *a > 0.0) {
-                "curve.a"
-            } else if !(b.is_finite() && *b > 0.0) {
-                "curve.b"
-            } else {
-                "curve.center"
-            };
-            return contour_of(e, field, units);
+            let a = scaled_length("curve.a", *a, scale, units)?;
+            let b = scaled_length("curve.b", *b, scale, units)?;
+            let origin = scaled_center(*center, scale, units)?;
+            let e = Ellipse::new(Vec2::zeros(), units.to_si(a), units.to_si(b));
+            let c = contour_of(e, "curve", units)?;
+            Ok(plain(c, origin))
         }
-        CurveSpec::SvgPath { d, samples } => {
+        CurveSpec::Fitted {
+            points,
+            tolerance,
+            control_points,
+        } => {
+            let field = "curve.points";
+            let (pts, origin) = centred_points(field, points, units, scale)?;
+            fitted(&pts, *tolerance, *control_points, units, origin, Vec::new())
+        }
+        CurveSpec::SvgPath {
+            d,
+            samples,
+            subpath,
+            y_axis,
+            corner_radius,
+            tolerance,
+        } => {
             let n = samples.unwrap_or(DEFAULT_SVG_SAMPLES);
             if !(MIN_SVG_SAMPLES..=MAX_SVG_SAMPLES).contains(&n) {
                 return Err((
@@ -443,19 +778,137 @@ fn build_contour(curve: &CurveSpec, units: Units) -> Result<Contour, (String, St
                     format!("must be between {MIN_SVG_SAMPLES} and {MAX_SVG_SAMPLES}, got {n}"),
                 ));
             }
-            let path = ClosedPath::parse(d).map_err(|e| ("curve.d".to_string(), e.to_string()))?;
-            let pts: Vec<Vec2> = path
-                .sample(n)
-                .into_iter()
-                .map(|p| Vec2::new(units.to_si(p.x), units.to_si(p.y)))
-                .collect();
-            ("curve.d", CubicBSpline::interpolating(&pts))
+            let options = svg_options(subpath.as_ref(), y_axis.as_deref(), *corner_radius)?;
+            let path = ClosedPath::parse_with(d, &options)
+                .map_err(|e| ("curve.d".to_string(), e.to_string()))?;
+            let mut notes = Vec::new();
+            if path.subpaths > 1 {
+                notes.push(format!(
+                    "svg: closed subpath {} of {} used",
+                    path.chosen, path.subpaths
+                ));
+            }
+            if let (false, Some(r)) = (path.rounded.is_empty(), corner_radius) {
+                notes.push(format!(
+                    "svg: {} sharp corner(s) rounded with radius {} (path units)",
+                    path.rounded.len(),
+                    crate::numfmt::sig(*r)
+                ));
+            }
+            let pts: Vec<[f64; 2]> = path.sample(n).into_iter().map(|p| [p.x, p.y]).collect();
+            let (pts, origin) = centred_points("curve.d", &pts, units, scale)?;
+            match tolerance {
+                Some(t) => fitted(&pts, *t, None, units, origin, notes),
+                None => {
+                    let c = contour_of(CubicBSpline::interpolating(&pts), "curve.d", units)?;
+                    Ok(Built {
+                        contour: c,
+                        origin,
+                        notes,
+                    })
+                }
+            }
+        }
+    }
+}
+
+/// The SVG reading options from the file's keys.
+fn svg_options(
+    subpath: Option<&SubpathKey>,
+    y_axis: Option<&str>,
+    corner_radius: Option<f64>,
+) -> Result<PathOptions, (String, String)> {
+    let subpath = match subpath {
+        None => SubpathChoice::Largest,
+        Some(SubpathKey::Name(n)) if n == "largest" => SubpathChoice::Largest,
+        Some(SubpathKey::Index(i)) => SubpathChoice::Index(*i),
+        Some(SubpathKey::Name(n)) => {
+            return Err((
+                "curve.subpath".into(),
+                format!("expected \"largest\" or a subpath index, got {n:?}"),
+            ));
         }
     };
-    match built {
-        Ok(spline) => contour_of(Ok(spline), field, units),
-        Err(e) => Err(geom_field(field, &e, units)),
+    let y_axis = match y_axis {
+        None | Some("down") => YAxis::Down,
+        Some("up") => YAxis::Up,
+        Some(other) => {
+            return Err((
+                "curve.y_axis".into(),
+                format!("expected \"down\" or \"up\", got {other:?}"),
+            ));
+        }
+    };
+    if let Some(r) = corner_radius
+        && !(r.is_finite() && r > 0.0)
+    {
+        return Err((
+            "curve.corner_radius".into(),
+            format!("must be finite and positive, got {r}"),
+        ));
     }
+    Ok(PathOptions {
+        subpath,
+        y_axis,
+        corner_radius,
+    })
+}
+
+/// A fitted curve through centred SI points; the tolerance is in file units.
+fn fitted(
+    pts: &[Vec2],
+    tolerance: f64,
+    control_points: Option<usize>,
+    units: Units,
+    origin: Vec2,
+    mut notes: Vec<String>,
+) -> Result<Built, (String, String)> {
+    if !(tolerance.is_finite() && tolerance > 0.0) {
+        return Err((
+            "curve.tolerance".into(),
+            format!("must be finite and positive, got {tolerance}"),
+        ));
+    }
+    let params = FitParams {
+        tolerance: units.to_si(tolerance),
+        control_points,
+    };
+    let fit = fit_closed(pts, &params).map_err(|e| match e {
+        GeomError::FitTolerance {
+            best,
+            control_points,
+            ..
+        } => (
+            "curve.tolerance".to_string(),
+            format!(
+                "no fit with {control_points} control points comes within {} {u} of every \
+                 point (the closest misses by {} {u}): raise the tolerance or control_points",
+                crate::numfmt::sig(tolerance),
+                crate::numfmt::sig(units.from_si(best)),
+                u = units.symbol()
+            ),
+        ),
+        GeomError::InvalidParameter { name, value } => {
+            (format!("curve.{name}"), format!("is out of range: {value}"))
+        }
+        other => geom_field("curve.points", &other, units),
+    })?;
+    notes.push(format!(
+        "fit: {} control points, max error {} {u}, rms {} {u} (tolerance {} {u}), {} points used, {} repeated dropped",
+        fit.spline.control_points().len(),
+        crate::numfmt::sig(units.from_si(fit.max_error)),
+        crate::numfmt::sig(units.from_si(fit.rms_error)),
+        crate::numfmt::sig(tolerance),
+        fit.points_used,
+        fit.points_dropped,
+        u = units.symbol()
+    ));
+    let contour = contour_of(Ok(fit.spline), "curve.points", units)?;
+    Ok(Built {
+        contour,
+        origin,
+        notes,
+    })
 }
 
 fn contour_of<C: Into<grasp_geom::Curve>>(
@@ -486,13 +939,24 @@ fn geom_field(field: &str, e: &GeomError, units: Units) -> (String, String) {
         GeomError::SelfIntersecting { s_a, s_b } => (
             "curve".into(),
             format!(
-                "the curve intersects itself near arc lengths s = {:.6} and s = {:.6} {}",
-                units.from_si(*s_a),
-                units.from_si(*s_b),
+                "the curve intersects itself near arc lengths s = {} and s = {} {}",
+                crate::numfmt::sig(units.from_si(*s_a)),
+                crate::numfmt::sig(units.from_si(*s_b)),
                 units.symbol()
             ),
         ),
         GeomError::ZeroLength { .. } => ("curve".into(), "the curve has zero length".into()),
+        GeomError::TooFarFromOrigin { size, distance } => (
+            field.to_string(),
+            format!(
+                "the shape (size {} {u}) is too small for its distance from the origin \
+                 ({} {u}): its coordinates keep fewer than {} significant digits of it",
+                crate::numfmt::sig(*size),
+                crate::numfmt::sig(*distance),
+                grasp_geom::frame::MIN_DIGITS,
+                u = units.symbol()
+            ),
+        ),
         GeomError::Degenerate { .. } => (
             "curve".into(),
             format!("the curve is degenerate ({e}): it has a cusp or a zero-speed point"),
@@ -562,10 +1026,11 @@ mod tests {
     fn svg_path_starts_at_its_move_to() {
         let s = parse(&format!(
             r#"{{"units": "mm", "curve": {{"type": "svg_path",
-                 "d": "M 3 0 L 0 3 L -3 0 L 0 -3 Z", "samples": 64}}, {MAT}, "friction": 0.5}}"#
+                 "d": "M 3 0 A 3 3 0 0 1 -3 0 A 3 3 0 0 1 3 0 Z", "samples": 64}}, {MAT}, "friction": 0.5}}"#
         ))
         .unwrap();
-        assert!((s.contour.at(0.0).position - Vec2::new(3e-3, 0.0)).norm() < 1e-15);
+        let o = s.point_out(s.contour.at(0.0).position);
+        assert!((o[0] - 3.0).abs() < 1e-12 && o[1].abs() < 1e-12, "{o:?}");
     }
 
     #[test]

@@ -36,6 +36,7 @@ pub use grasp_synth as synth;
 pub mod commands;
 pub mod error;
 pub mod format;
+pub mod numfmt;
 pub mod output;
 pub mod plot;
 pub mod svg_path;

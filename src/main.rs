@@ -80,7 +80,7 @@ enum Command {
     /// Perimeter, curvature extremes and inflections of a shape, and its picture.
     #[command(after_help = "Example:\n  grasp shape bean.json --json --svg bean.svg")]
     Shape {
-        /// The shape file (JSON, see docs/formats.md).
+        /// The shape file (JSON, see docs/formats.md); `-` reads it from standard input.
         shape: PathBuf,
         /// Print one JSON document on stdout instead of text.
         #[arg(long)]
@@ -304,14 +304,48 @@ fn emit<R: serde::Serialize>(
     Ok(())
 }
 
-fn check_outputs(input: &Path, outputs: &[&Option<PathBuf>]) -> Result<(), Error> {
-    let input_c = std::fs::canonicalize(input).ok();
-    for p in outputs.iter().filter_map(|p| p.as_ref()) {
-        if p == input || (input_c.is_some() && std::fs::canonicalize(p).ok() == input_c) {
+/// The path a write to `p` lands on: symlinks followed (an output symlink is written through,
+/// see `grasp::output`), a missing file named by its canonical directory.
+fn landing_path(p: &Path) -> Option<PathBuf> {
+    if let Ok(c) = std::fs::canonicalize(p) {
+        return Some(c);
+    }
+    let dir = match p.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    Some(std::fs::canonicalize(dir).ok()?.join(p.file_name()?))
+}
+
+/// Refuses to write an output over the input file, or two outputs to the same file (the
+/// second would silently replace the first).
+fn check_outputs(input: &Path, outputs: &[(&'static str, &Option<PathBuf>)]) -> Result<(), Error> {
+    let input_c = if input.as_os_str() == "-" {
+        None
+    } else {
+        std::fs::canonicalize(input).ok()
+    };
+    let mut seen: Vec<(&'static str, PathBuf)> = Vec::new();
+    for (flag, p) in outputs {
+        let Some(p) = p.as_ref() else { continue };
+        let landing = landing_path(p);
+        if p == input || (input_c.is_some() && landing == input_c) {
             return Err(Error::Write {
                 path: p.clone(),
                 message: "refusing to overwrite the input shape file".into(),
             });
+        }
+        if let Some(l) = landing {
+            if let Some((other, _)) = seen.iter().find(|(_, q)| *q == l) {
+                return Err(Error::argument(
+                    flag,
+                    format!(
+                        "{} is also the {other} file: give each output its own path",
+                        p.display()
+                    ),
+                ));
+            }
+            seen.push((flag, l));
         }
     }
     Ok(())
@@ -324,7 +358,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             json,
             picture,
         } => {
-            check_outputs(&shape, &[&picture.svg, &picture.png])?;
+            check_outputs(&shape, &[("--svg", &picture.svg), ("--png", &picture.png)])?;
             let shape = Shape::load(&shape)?;
             let report = commands::shape_report(&shape);
             let mut out = Outputs::default();
@@ -355,7 +389,14 @@ fn run(cli: Cli) -> Result<(), Error> {
             output,
             picture,
         } => {
-            check_outputs(&shape, &[&picture.svg, &picture.png, &output])?;
+            check_outputs(
+                &shape,
+                &[
+                    ("--output", &output),
+                    ("--svg", &picture.svg),
+                    ("--png", &picture.png),
+                ],
+            )?;
             let shape = Shape::load(&shape)?;
             let req = DeformRequest {
                 s_q,
@@ -386,6 +427,9 @@ fn run(cli: Cli) -> Result<(), Error> {
                     return Err(error);
                 }
             };
+            if let Some(w) = deform::linear_range_warning(&report) {
+                eprintln!("grasp: {w}");
+            }
             emit(
                 &report,
                 json,
@@ -404,7 +448,14 @@ fn run(cli: Cli) -> Result<(), Error> {
             output,
             picture,
         } => {
-            check_outputs(&shape, &[&picture.svg, &picture.png, &output])?;
+            check_outputs(
+                &shape,
+                &[
+                    ("--output", &output),
+                    ("--svg", &picture.svg),
+                    ("--png", &picture.png),
+                ],
+            )?;
             let shape = Shape::load(&shape)?;
             let req = SynthRequest {
                 nodes,

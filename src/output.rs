@@ -1,20 +1,39 @@
 //! Atomic file output: write to a temporary file in the destination's directory, then rename.
+//!
+//! An output path that is a symbolic link is written *through*: the file it points to is
+//! replaced (atomically, in its own directory) and the link stays a link. A link that points
+//! nowhere is refused.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use crate::error::Error;
 
+/// The file a write to `path` replaces: `path` itself, or the target of the symbolic link
+/// it is.
+fn resolve(path: &Path) -> Result<PathBuf, Error> {
+    match std::fs::symlink_metadata(path) {
+        Ok(meta) if meta.file_type().is_symlink() => {
+            std::fs::canonicalize(path).map_err(|e| Error::Write {
+                path: path.to_path_buf(),
+                message: format!("is a symbolic link to nowhere ({})", e.kind()),
+            })
+        }
+        _ => Ok(path.to_path_buf()),
+    }
+}
+
 /// The directory `path` will be written in, after checking that it exists and that `path` is
 /// not itself a directory.
-fn check_destination(path: &Path) -> Result<&Path, Error> {
+fn check_destination(path: &Path) -> Result<PathBuf, Error> {
     let fail = |message: String| Error::Write {
         path: path.to_path_buf(),
         message,
     };
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
+    let target = resolve(path)?;
+    let dir = match target.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
     };
     if path.is_dir() {
         return Err(fail("is a directory".into()));
@@ -36,10 +55,11 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
         message,
     };
     let dir = check_destination(path)?;
+    let target = resolve(path)?;
     let mut tmp = tempfile::Builder::new()
         .prefix(".grasp-")
         .suffix(".tmp")
-        .tempfile_in(dir)
+        .tempfile_in(&dir)
         .map_err(|e| {
             fail(format!(
                 "cannot create a file in {}: {}",
@@ -49,7 +69,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
         })?;
     // A temporary file is private (0600); give the result the permissions of the file it
     // replaces, or those of an ordinary new file.
-    let permissions = match std::fs::metadata(path) {
+    let permissions = match std::fs::metadata(&target) {
         Ok(meta) => meta.permissions(),
         Err(_) => default_permissions(tmp.as_file())?,
     };
@@ -58,7 +78,8 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
         .map_err(|e| fail(e.to_string()))?;
     tmp.write_all(bytes).map_err(|e| fail(e.to_string()))?;
     tmp.as_file().sync_all().map_err(|e| fail(e.to_string()))?;
-    tmp.persist(path).map_err(|e| fail(e.error.to_string()))?;
+    tmp.persist(&target)
+        .map_err(|e| fail(e.error.to_string()))?;
     Ok(())
 }
 
@@ -131,6 +152,33 @@ mod tests {
             .filter_map(|e| e.ok())
             .collect();
         assert_eq!(names.len(), 1, "no temporary file is left");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_symlink_is_written_through_and_stays_a_link() {
+        let dir = std::env::temp_dir().join(format!("grasp-output-link-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let target = dir.join("real.svg");
+        std::fs::write(&target, b"old").unwrap();
+        let link = dir.join("link.svg");
+        std::os::unix::fs::symlink(&target, &link).unwrap();
+        write_atomic(&link, b"new").unwrap();
+        assert!(
+            std::fs::symlink_metadata(&link)
+                .unwrap()
+                .file_type()
+                .is_symlink()
+        );
+        assert_eq!(std::fs::read(&target).unwrap(), b"new");
+        let dangling = dir.join("dangling.svg");
+        std::os::unix::fs::symlink(dir.join("nowhere/x.svg"), &dangling).unwrap();
+        assert!(matches!(
+            write_atomic(&dangling, b"x"),
+            Err(Error::Write { .. })
+        ));
         let _ = std::fs::remove_dir_all(&dir);
     }
 }

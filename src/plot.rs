@@ -493,11 +493,10 @@ pub fn nice_ticks(lo: f64, hi: f64, target: usize) -> Vec<f64> {
     ticks
 }
 
-/// A tick label without trailing zeros.
+/// A tick label in significant digits, without trailing zeros (`0.0002`, not `0`).
 pub fn tick_label(v: f64) -> String {
-    let s = format!("{v:.3}");
-    let s = s.trim_end_matches('0').trim_end_matches('.');
-    if s == "-0" { "0".into() } else { s.to_string() }
+    let s = crate::numfmt::sig(v);
+    if s == "-0" { "0".into() } else { s }
 }
 
 /// One finger contact to draw: position, friction cone edges and label.
@@ -524,6 +523,10 @@ pub struct ShapeScene {
     pub direction: (Point, Point),
     /// Inflection points.
     pub inflections: Vec<Point>,
+    /// Curvature extremes: where, and their label (`κ max 0.25 1/mm`).
+    pub extremes: Vec<(Point, String)>,
+    /// Lines under the title (fit error, SVG choices).
+    pub notes: Vec<String>,
 }
 
 /// A squeeze: undeformed shape with cones at p and q, p → p̃ and the deformed shape dashed.
@@ -617,6 +620,15 @@ pub fn shape_figure(scene: &ShapeScene) -> Figure {
     for p in &scene.inflections {
         panel.dot(*p, 4.0, &Style::filled("#ffffff", 1.0, "#d62728", 1.8));
     }
+    for (p, label) in &scene.extremes {
+        panel.dot(*p, 3.5, &Style::filled("#1f77b4", 1.0, "#1f77b4", 1.0));
+        panel.text(
+            *p,
+            [0.0, -9.0],
+            label,
+            Font::new(11.0, "#1f77b4", Anchor::Middle),
+        );
+    }
     fig.push(panel);
     fig.text(
         w as f64 / 2.0,
@@ -625,6 +637,15 @@ pub fn shape_figure(scene: &ShapeScene) -> Figure {
         TITLE_SIZE,
         Anchor::Middle,
     );
+    for (k, note) in scene.notes.iter().enumerate() {
+        fig.text(
+            w as f64 / 2.0,
+            600.0 - 8.0 - 14.0 * (scene.notes.len() - 1 - k) as f64,
+            note,
+            11.0,
+            Anchor::Middle,
+        );
+    }
     fig
 }
 
@@ -880,6 +901,10 @@ mod tests {
         assert!(t.windows(2).all(|w| (w[1] - w[0] - 5.0).abs() < 1e-12));
         assert_eq!(tick_label(2.5), "2.5");
         assert_eq!(tick_label(10.0), "10");
+        // A 0.2 mm part in metres: ticks keep their digits.
+        assert_eq!(tick_label(0.0002), "0.0002");
+        assert_eq!(tick_label(5e-5), "5e-5");
+        assert_eq!(tick_label(-0.0), "0");
     }
 
     #[test]
@@ -890,6 +915,8 @@ mod tests {
             origin: [1.0, 0.0],
             direction: ([0.9, 0.0], [0.9, 0.3]),
             inflections: vec![],
+            extremes: vec![([1.0, 0.0], "κ max 1 1/m".into())],
+            notes: vec!["fit: max error 1e-3 m".into()],
         };
         let a = shape_figure(&scene).to_svg();
         assert_eq!(a, shape_figure(&scene).to_svg());

@@ -108,8 +108,8 @@ fn unknown_keys_and_curve_types_and_units() {
     );
     rejects(
         "units",
-        &shape_with(r#"{"type": "circle", "radius": 5}"#, MAT, "1").replace("\"mm\"", "\"cm\""),
-        &["units", "cm"],
+        &shape_with(r#"{"type": "circle", "radius": 5}"#, MAT, "1").replace("\"mm\"", "\"km\""),
+        &["units", "km"],
     );
     rejects(
         "missing key",
@@ -130,7 +130,7 @@ fn unknown_keys_and_curve_types_and_units() {
 
 #[test]
 fn invalid_geometry_names_the_field() {
-    let cases: [(&str, &str, &[&str]); 10] = [
+    let cases: [(&str, &str, &[&str]); 11] = [
         (
             "radius",
             r#"{"type": "circle", "radius": -1}"#,
@@ -169,17 +169,22 @@ fn invalid_geometry_names_the_field() {
         (
             "open path",
             r#"{"type": "svg_path", "d": "M 0 0 L 4 0 L 4 4"}"#,
-            &["curve.d", "not closed"],
+            &["curve.d", "no subpath is closed"],
         ),
         (
-            "arc command",
+            "sharp corners",
             r#"{"type": "svg_path", "d": "M 0 0 L 4 0 A 2 2 0 0 1 0 4 Z"}"#,
-            &["curve.d", "'A'"],
+            &["curve.d", "sharp corner", "corner_radius"],
         ),
         (
-            "two subpaths",
-            r#"{"type": "svg_path", "d": "M0 0 L4 0 L0 4 Z M 8 8 L 9 8 L 8 9 Z"}"#,
-            &["curve.d", "one closed subpath"],
+            "missing subpath",
+            r#"{"type": "svg_path", "d": "M0 0 L4 0 L0 4 Z M 8 8 L 9 8 L 8 9 Z", "subpath": 5, "corner_radius": 0.1}"#,
+            &["curve.d", "subpath 5", "2 closed subpaths"],
+        ),
+        (
+            "bad command",
+            r#"{"type": "svg_path", "d": "M 0 0 X 4 0 Z"}"#,
+            &["curve.d", "bad path data"],
         ),
     ];
     for (name, curve, needles) in cases {

@@ -12,6 +12,7 @@ use serde::Serialize;
 use super::{OUTLINE_POINTS, fem_error};
 use crate::error::Error;
 use crate::format::Shape;
+use crate::numfmt::{sig, sig_n};
 use crate::plot::{self, ContactMark};
 
 /// Elasticity model.
@@ -49,6 +50,15 @@ pub const MAX_NODES: usize = 100_000;
 /// Default (G2) tolerance: largest sine of the angle between p̃ − p and u (linear) or distance
 /// of p̃ from the line pq over |pq| (nonlinear) that still counts as on the segment.
 pub const DEFAULT_G2_TOLERANCE: f64 = 1e-6;
+
+/// Largest |s_q|, |s_p| accepted, in perimeters: an arc length of many turns keeps no digits
+/// of where on the loop it lands (1e300 mm would be reduced to a meaningless remainder).
+pub const MAX_TURNS: f64 = 1e3;
+
+/// Bound on |δ_p| / |pq| up to which a linear answer is inside linear theory (with the strain
+/// and rotation bounds of `grasp_fem_linear::fem`); past it `deform` warns, and says at which
+/// force the answer would reach the bound.
+pub const LINEAR_DISPLACEMENT_RATIO: f64 = 0.1;
 
 /// Default cap on Newton iterations over a whole nonlinear solve.
 pub const DEFAULT_MAX_ITERATIONS: usize = 400;
@@ -174,9 +184,13 @@ pub struct DeformReport {
     pub g2: G2Report,
     /// Largest fibre strain (dimensionless).
     pub max_strain: f64,
-    /// Linear model: whether strains, rotations and |δ_p| are small enough for linear theory.
+    /// Linear model: whether strains, rotations and |δ_p| are small enough for linear theory
+    /// (|ε| ≤ 1e-2, |φ| ≤ 0.1 rad, |δ_p| ≤ 0.1 |pq|).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub within_linear_range: Option<bool>,
+    /// Linear model: the force (N) at which the answer reaches the first of those bounds.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub linear_limit_force: Option<f64>,
     /// Nonlinear model: the friction cones of the deformed shape.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub deformed_cones: Option<DeformedCones>,
@@ -220,6 +234,22 @@ fn check_request(shape: &Shape, req: &DeformRequest) -> Result<(f64, f64), Error
         ));
     }
     let c = &shape.contour;
+    let l_file = shape.units.from_si(c.perimeter());
+    for (name, v) in [("--q", req.s_q), ("--p", req.s_p)] {
+        if v.abs() > MAX_TURNS * l_file {
+            return Err(Error::argument(
+                name,
+                format!(
+                    "{} {u} is more than {} perimeters ({} {u} each): an arc length that large \
+                     keeps no digits of where it lands on the loop",
+                    crate::numfmt::sig(v),
+                    crate::numfmt::sig(MAX_TURNS),
+                    crate::numfmt::sig(l_file),
+                    u = shape.units.symbol()
+                ),
+            ));
+        }
+    }
     Ok((
         c.wrap(shape.units.to_si(req.s_q)),
         c.wrap(shape.units.to_si(req.s_p)),
@@ -368,29 +398,34 @@ pub fn deform(shape: &Shape, req: &DeformRequest) -> Result<DeformReport, Failur
         },
         max_strain: 0.0,
         within_linear_range: None,
+        linear_limit_force: None,
         deformed_cones: None,
         solver: None,
         curve: Vec::new(),
     };
     let couple_out = |c: f64| c / u.metres();
+    // The linear answer is solved for 1 N and scaled by the force: the (G2) direction does not
+    // depend on the force, and a force of 1e-320 N must not underflow it to nothing.
+    let f = req.force;
     let finish_linear = |mut r: DeformReport,
                          p: Vec2,
                          q: Vec2,
-                         d: Vec2,
+                         d_unit: Vec2,
                          couples: (f64, f64),
-                         max_strain: f64,
-                         max_rotation: f64,
+                         strain_unit: f64,
+                         rotation_unit: f64,
                          curve: Vec<Vec2>| {
-        let p_tilde = p + d;
-        let (sine, offset, along) = g2_numbers(p, q, p_tilde);
+        let d = d_unit * f;
+        let (sine, _, _) = g2_numbers(p, q, p + d_unit);
+        let (_, offset, along) = g2_numbers(p, q, p + d);
         let holds = sine.abs() <= req.g2_tolerance && along > 0.0 && along < 1.0;
-        r.q = u.point_from_si(q);
-        r.p = u.point_from_si(p);
-        r.p_displaced = u.point_from_si(p_tilde);
+        r.q = shape.point_out(q);
+        r.p = shape.point_out(p);
+        r.p_displaced = shape.point_out(p + d);
         r.displacement = u.point_from_si(d);
         r.couples = Couples {
-            q: Some(couple_out(couples.0)),
-            p: Some(couple_out(couples.1)),
+            q: Some(couple_out(couples.0 * f)),
+            p: Some(couple_out(couples.1 * f)),
         };
         r.g2 = G2Report {
             holds,
@@ -400,26 +435,31 @@ pub fn deform(shape: &Shape, req: &DeformRequest) -> Result<DeformReport, Failur
             tolerance: req.g2_tolerance,
         };
         r.is_grasp = r.g1.holds && holds;
-        r.max_strain = max_strain;
-        r.within_linear_range = Some(
-            max_strain <= LINEAR_STRAIN_LIMIT
-                && max_rotation <= LINEAR_ROTATION_LIMIT
-                && d.norm() < (q - p).norm(),
-        );
-        r.curve = curve.into_iter().map(|c| u.point_from_si(c)).collect();
+        r.max_strain = strain_unit * f;
+        let pq = (q - p).norm();
+        let limit = [
+            LINEAR_STRAIN_LIMIT / strain_unit,
+            LINEAR_ROTATION_LIMIT / rotation_unit,
+            LINEAR_DISPLACEMENT_RATIO * pq / d_unit.norm(),
+        ]
+        .into_iter()
+        .filter(|v| v.is_finite() && *v > 0.0)
+        .fold(f64::INFINITY, f64::min);
+        r.within_linear_range = Some(f <= limit);
+        r.linear_limit_force = limit.is_finite().then_some(limit);
+        r.curve = curve.into_iter().map(|c| shape.point_out(c)).collect();
         r
     };
     match (req.model, req.engine) {
         (Model::Linear, Engine::Exact) => {
             let engine = ExactEngine::new(contour.clone(), shape.material, req.contact)
                 .map_err(deform_fem_error)?;
-            let sol = engine
-                .solve(s_q, s_p, req.force)
-                .map_err(deform_fem_error)?;
+            let sol = engine.solve(s_q, s_p, 1.0).map_err(deform_fem_error)?;
             let mut curve = Vec::with_capacity(OUTLINE_POINTS);
             for k in 0..OUTLINE_POINTS {
                 let s = sample_s(k);
-                curve.push(contour.point(s) + sol.displacement_at(s).map_err(deform_fem_error)?);
+                curve
+                    .push(contour.point(s) + sol.displacement_at(s).map_err(deform_fem_error)? * f);
             }
             let c = sol.compliance();
             Ok(finish_linear(
@@ -437,14 +477,18 @@ pub fn deform(shape: &Shape, req: &DeformRequest) -> Result<DeformReport, Failur
             let n = req.nodes.unwrap_or(DEFAULT_NODES);
             let engine = FemEngine::new(contour.clone(), shape.material, req.contact, n)
                 .map_err(deform_fem_error)?;
-            let sol = engine
-                .solve(s_q, s_p, req.force)
-                .map_err(deform_fem_error)?;
+            let sol = engine.solve(s_q, s_p, 1.0).map_err(deform_fem_error)?;
             let c = sol.compliance();
             let r = DeformReport {
                 nodes: Some(n),
                 ..base
             };
+            let mut curve = Vec::with_capacity(OUTLINE_POINTS);
+            for k in 0..OUTLINE_POINTS {
+                let s = sample_s(k);
+                curve
+                    .push(contour.point(s) + sol.displacement_at(s).map_err(deform_fem_error)? * f);
+            }
             Ok(finish_linear(
                 r,
                 c.p,
@@ -453,7 +497,7 @@ pub fn deform(shape: &Shape, req: &DeformRequest) -> Result<DeformReport, Failur
                 sol.couples(),
                 sol.max_strain(),
                 sol.max_rotation(),
-                sol.deformed_curve(OUTLINE_POINTS),
+                curve,
             ))
         }
         (Model::Nonlinear, _) => {
@@ -505,7 +549,7 @@ pub fn deform(shape: &Shape, req: &DeformRequest) -> Result<DeformReport, Failur
                 .map(|k| {
                     let um = mesh.param_of(sample_s(k));
                     let (d, _) = mesh.displacement(&sol.dofs, um);
-                    u.point_from_si(origin + (mesh.jet(um).position + d) * lm)
+                    shape.point_out(origin + (mesh.jet(um).position + d) * lm)
                 })
                 .collect();
             let h_over_l = shape.material.height / lm;
@@ -537,9 +581,9 @@ pub fn deform(shape: &Shape, req: &DeformRequest) -> Result<DeformReport, Failur
             let info = &sol.info;
             let report = DeformReport {
                 nodes: Some(n),
-                q: u.point_from_si(sol.q),
-                p: u.point_from_si(sol.p),
-                p_displaced: u.point_from_si(sol.p_tilde),
+                q: shape.point_out(sol.q),
+                p: shape.point_out(sol.p),
+                p_displaced: shape.point_out(sol.p_tilde),
                 displacement: u.point_from_si(sol.p_tilde - sol.p),
                 couples: Couples {
                     q: sol.couple_q.map(couple_out),
@@ -599,7 +643,12 @@ pub fn deform_scene(shape: &Shape, r: &DeformReport) -> plot::DeformScene {
         cone_edges: cone_at(shape, u.to_si(s)).unwrap_or(([0.0, 0.0], [0.0, 0.0])),
         label: label.into(),
     };
-    let verdict = if r.is_grasp { "grasp" } else { "not a grasp" };
+    let verdict = match (r.is_grasp, r.within_linear_range) {
+        (true, Some(false)) => "grasp, OUTSIDE LINEAR THEORY",
+        (false, Some(false)) => "not a grasp, OUTSIDE LINEAR THEORY",
+        (true, _) => "grasp",
+        (false, _) => "not a grasp",
+    };
     plot::DeformScene {
         title: format!(
             "{}: {} {}, f = {} N, {}",
@@ -618,47 +667,65 @@ pub fn deform_scene(shape: &Shape, r: &DeformReport) -> plot::DeformScene {
     }
 }
 
+/// The warning for a linear answer outside linear theory, if it is.
+pub fn linear_range_warning(r: &DeformReport) -> Option<String> {
+    if r.within_linear_range != Some(false) {
+        return None;
+    }
+    let at = r.linear_limit_force.map_or_else(String::new, |f| {
+        format!("; it reaches the bound at a force of {} N", sig(f))
+    });
+    Some(format!(
+        "warning: this answer is outside linear theory (strain {}, |p~ - p| / |pq| = {}; the \
+         bounds are 1e-2 strain, 0.1 rad rotation, 0.1 |pq|){at}: use --model nonlinear or a \
+         smaller force",
+        sig(r.max_strain),
+        sig(r.displacement[0].hypot(r.displacement[1]) / (r.q[0] - r.p[0]).hypot(r.q[1] - r.p[1])),
+    ))
+}
+
 /// A human-readable summary.
 pub fn deform_text(r: &DeformReport) -> String {
     let un = r.units;
+    let pt = |p: [f64; 2]| format!("({}, {})", sig(p[0]), sig(p[1]));
     let mut s = format!(
-        "{}: {} model, {} engine, {} contact, force {} N\n  q at s = {:.6} {un}: ({:.6}, {:.6})\n  \
-         p at s = {:.6} {un}: ({:.6}, {:.6}) -> ({:.6}, {:.6})\n",
+        "{}: {} model, {} engine, {} contact, force {} N\n  q at s = {} {un}: {}\n  \
+         p at s = {} {un}: {} -> {}\n",
         r.name,
         r.model,
         r.engine,
         r.contact,
-        r.force,
-        r.s_q,
-        r.q[0],
-        r.q[1],
-        r.s_p,
-        r.p[0],
-        r.p[1],
-        r.p_displaced[0],
-        r.p_displaced[1]
+        sig(r.force),
+        sig(r.s_q),
+        pt(r.q),
+        sig(r.s_p),
+        pt(r.p),
+        pt(r.p_displaced)
     );
     s.push_str(&format!(
-        "  G1 {} (margins {:.4}, {:.4} rad)\n  G2 {} (sine {:.3e}, along {:.4})\n  grasp: {}\n  max strain {:.4e}\n",
+        "  G1 {} (margins {}, {} rad)\n  G2 {} (sine {}, along {})\n  grasp: {}\n  max strain {}\n",
         if r.g1.holds { "holds" } else { "fails" },
-        r.g1.margin_p,
-        r.g1.margin_q,
+        sig_n(r.g1.margin_p, 4),
+        sig_n(r.g1.margin_q, 4),
         if r.g2.holds { "holds" } else { "fails" },
-        r.g2.sine,
-        r.g2.along,
+        sig_n(r.g2.sine, 4),
+        sig_n(r.g2.along, 4),
         if r.is_grasp { "yes" } else { "no" },
-        r.max_strain
+        sig_n(r.max_strain, 4)
     ));
+    if let Some(w) = linear_range_warning(r) {
+        s.push_str(&format!("  {w}\n"));
+    }
     if let Some(sv) = &r.solver {
         s.push_str(&format!(
-            "  solver: {} after {} iterations, residual {:.2e}\n",
+            "  solver: {} after {} iterations, residual {}\n",
             if sv.converged {
                 "converged"
             } else {
                 "not converged"
             },
             sv.iterations,
-            sv.residual
+            sig_n(sv.residual, 3)
         ));
     }
     s

@@ -10,8 +10,12 @@ use crate::error::Error;
 use crate::format::Shape;
 use crate::plot::{self, Point};
 
-/// Most still-finger placements accepted: the sweep costs O(N²) and the atlas grows with N.
-pub const MAX_FINGERS: usize = 100_000;
+/// Most still-finger placements accepted with the exact engine: the sweep costs O(N²) (8000
+/// placements take about 7 s and 230 MB on two cores; 20 000 took 53 s and 1.3 GB).
+pub const MAX_FINGERS: usize = 8_000;
+/// Most placements (and elements) with the FEM engine, whose sweep grows faster than N²
+/// (1000 take about 4 s on two cores, 2000 take 11 s).
+pub const MAX_FEM_FINGERS: usize = 1_500;
 
 /// What to compute.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -152,12 +156,18 @@ fn synth_atlas(shape: &Shape, req: &SynthRequest) -> Result<GraspAtlas, Error> {
             ),
         ));
     }
-    if req.nodes > MAX_FINGERS {
+    let max = match req.engine {
+        Engine::Exact => MAX_FINGERS,
+        Engine::Fem => MAX_FEM_FINGERS,
+    };
+    if req.nodes > max {
         return Err(Error::argument(
             "--nodes",
             format!(
-                "{} is more than the {MAX_FINGERS} placements supported",
-                req.nodes
+                "{} is more than the {max} placements supported by the {} engine (a limit that \
+                 keeps the sweep within about 10 s)",
+                req.nodes,
+                req.engine.name()
             ),
         ));
     }
@@ -203,8 +213,8 @@ pub fn report(shape: &Shape, req: &SynthRequest, atlas: &GraspAtlas) -> AtlasRep
                 finger: g.finger,
                 s_q: u.from_si(g.s_q),
                 s_p: u.from_si(g.s_p),
-                q: u.point_from_si(g.q),
-                p: u.point_from_si(g.p),
+                q: shape.point_out(g.q),
+                p: shape.point_out(g.p),
                 displacement: u.point_from_si(g.displacement),
                 margins: [g.margin_p, g.margin_q],
             })

@@ -85,6 +85,11 @@ impl CubicBSpline {
         Ok(Self { control_points })
     }
 
+    /// A B-spline from control points already known to be valid (a fit's own solution).
+    pub(crate) fn from_points_unchecked(control_points: Vec<Vec2>) -> Self {
+        Self { control_points }
+    }
+
     /// The control points.
     pub fn control_points(&self) -> &[Vec2] {
         &self.control_points
@@ -209,10 +214,15 @@ impl ParametricCurve for CubicBSpline {
         let m = self.control_points.len();
         let (i, t) = self.locate(u);
         let b = uniform_cubic_basis(t);
-        let p = |j: usize| self.control_points[(i + m - 1 + j) % m];
+        // Combine differences from the span's own control point P_i: the derivative rows sum
+        // to zero and the value row to one, so this is the same sum, but it never forms
+        // products of the absolute coordinates. Far from the origin those would cancel and
+        // leave noise of the order of ε·|P| in the derivatives.
+        let base = self.control_points[i];
+        let p = |j: usize| self.control_points[(i + m - 1 + j) % m] - base;
         let comb = |row: &[f64; 4]| (0..4).fold(Vec2::zeros(), |acc, j| acc + row[j] * p(j));
         CurveJet {
-            position: comb(&b[0]),
+            position: base + comb(&b[0]),
             d1: comb(&b[1]),
             d2: comb(&b[2]),
             d3: comb(&b[3]),
@@ -283,6 +293,35 @@ mod tests {
         let s = CubicBSpline::interpolating(&q).unwrap();
         for (i, qi) in q.iter().enumerate() {
             assert!((s.jet(i as f64).position - qi).norm() < 1e-13);
+        }
+    }
+
+    /// Caught: far from the origin the derivatives were sums of products of the absolute
+    /// coordinates, whose rounding noise (ε |P|) kept the arc-length subdivision from ever
+    /// meeting its relative tolerance: a 10 mm shape at 30 m split every span 2^24 times.
+    #[test]
+    fn a_far_shape_has_the_same_arc_length_table_as_at_the_origin() {
+        let bean = pts(&[
+            (4.0, 0.0),
+            (3.6, 2.6),
+            (1.2, 3.4),
+            (-1.2, 2.2),
+            (-3.4, 3.2),
+            (-5.0, 1.0),
+            (-4.2, -2.2),
+            (-1.2, -3.0),
+            (1.6, -3.2),
+            (3.8, -2.4),
+        ]);
+        let mm: Vec<Vec2> = bean.iter().map(|p| p * 1e-3).collect();
+        let here = crate::Contour::new(CubicBSpline::new(mm.clone()).unwrap()).unwrap();
+        for d in [1.0, 30.0, 1e6] {
+            let far: Vec<Vec2> = mm.iter().map(|p| p + Vec2::new(d, -d)).collect();
+            let there = crate::Contour::new(CubicBSpline::new(far).unwrap()).unwrap();
+            assert!(there.pieces().len() <= 2 * here.pieces().len(), "{d}");
+            // The rounding of the input itself is ε·d; the perimeter keeps it, no more.
+            let l = here.perimeter();
+            assert!((there.perimeter() - l).abs() <= 1e-9 * l + 64.0 * f64::EPSILON * d);
         }
     }
 

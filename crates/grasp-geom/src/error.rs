@@ -69,6 +69,31 @@ pub enum GeomError {
         /// The value given.
         value: f64,
     },
+    /// A shape too small for its distance from the origin: its coordinates do not carry
+    /// enough digits of it.
+    #[error(
+        "the shape (size {size:e}) is too small for its distance from the origin ({distance:e}): \
+         its coordinates carry fewer than 4 significant digits of it"
+    )]
+    TooFarFromOrigin {
+        /// Larger side of the bounding box.
+        size: f64,
+        /// Largest coordinate of the bounding box centre.
+        distance: f64,
+    },
+    /// A fit cannot come within its tolerance of every point.
+    #[error(
+        "no fit with {control_points} control points comes within the tolerance {tolerance:e} \
+         of every point (best: {best:e})"
+    )]
+    FitTolerance {
+        /// Largest distance of a point from the least-smoothed fit.
+        best: f64,
+        /// The tolerance asked for.
+        tolerance: f64,
+        /// Control points of the fit.
+        control_points: usize,
+    },
     /// A resampling size is too small for a periodic cubic B-spline.
     #[error("{got} nodes requested, at least {min} are needed")]
     TooFewNodes {

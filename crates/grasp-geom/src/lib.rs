@@ -24,6 +24,8 @@ pub mod conic;
 pub mod contour;
 pub mod curve;
 pub mod error;
+pub mod fit;
+pub mod frame;
 pub mod inflection;
 mod intersect;
 pub mod quadrature;
@@ -38,6 +40,8 @@ pub use conic::{Circle, Ellipse};
 pub use contour::{Contour, CurvePoint, Orientation, Piece};
 pub use curve::{Curve, CurveJet, ParametricCurve, RigidMotion, cross};
 pub use error::GeomError;
+pub use fit::{FitParams, FittedCurve, fit_closed};
+pub use frame::CentredFrame;
 pub use inflection::{inflections, monotone_pieces};
 pub use resample::{Resampled, resample};
 
