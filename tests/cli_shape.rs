@@ -124,6 +124,27 @@ fn interpolating_and_svg_path_curves_start_where_the_file_says() {
         num(&v["perimeter"]) > 35.0 && num(&v["perimeter"]) < 50.0,
         "{v}"
     );
+    // The same path in SVG's own y-down frame (the default) is its mirror image.
+    let dir = scratch("ydown");
+    let text = std::fs::read_to_string(data("drop_svg_mm.json"))
+        .unwrap()
+        .replace("\"y_axis\": \"up\",", "");
+    let down = grasp(&["shape", &write_shape(&dir, "down.json", &text), "--json"])
+        .ok()
+        .json();
+    assert_eq!(down["orientation"], "clockwise");
+    assert!(close(
+        num(&down["perimeter"]),
+        num(&v["perimeter"]),
+        0.0,
+        1e-12
+    ));
+    let b = &down["bounding_box"];
+    let b_up = &v["bounding_box"];
+    assert!(
+        close(num(&b[0][1]), -num(&b_up[1][1]), 1e-9, 0.0),
+        "{b} vs {b_up}"
+    );
 }
 
 #[test]
@@ -224,5 +245,209 @@ fn help_lists_the_commands_with_examples() {
         "--json",
     ] {
         assert!(run.stdout.contains(opt), "{opt}");
+    }
+}
+
+/// The bean of `tests/data/bean_mm.json` rounded to sixteenths of a millimetre, so that its
+/// coordinates stay exact when moved by any whole number of millimetres up to 2^30.
+const BEAN_16: [[f64; 2]; 10] = [
+    [4.0, 0.0],
+    [3.625, 2.625],
+    [1.25, 3.375],
+    [-1.25, 2.25],
+    [-3.375, 3.25],
+    [-5.0, 1.0],
+    [-4.25, -2.25],
+    [-1.25, -3.0],
+    [1.625, -3.25],
+    [3.75, -2.375],
+];
+
+fn bean_file(units: &str, points: &[[f64; 2]], section: f64) -> String {
+    let pts: Vec<String> = points
+        .iter()
+        .map(|p| format!("[{:?}, {:?}]", p[0], p[1]))
+        .collect();
+    format!(
+        r#"{{"name": "bean", "units": "{units}", "curve": {{"type": "bspline", "control_points": [{}]}},
+            "material": {{"youngs_modulus": 1e6, "width": {section:?}, "height": {section:?}}}, "friction": 1.0}}"#,
+        pts.join(", ")
+    )
+}
+
+/// (s_q, s_p) of every grasp of a `synth --json` document, and its perimeter.
+fn grasps_of(v: &serde_json::Value) -> (f64, Vec<[f64; 2]>) {
+    let g = v["grasps"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|g| [num(&g["s_q"]), num(&g["s_p"])])
+        .collect();
+    (num(&v["perimeter"]), g)
+}
+
+#[test]
+fn the_same_shape_anywhere_gives_the_same_atlas() {
+    let dir = scratch("invariance");
+    let moved =
+        |d: f64| -> Vec<[f64; 2]> { BEAN_16.iter().map(|p| [p[0] + d, p[1] - d]).collect() };
+    // Rotation by a quarter turn is exact in binary: (x, y) -> (−y, x).
+    let turned: Vec<[f64; 2]> = BEAN_16.iter().map(|p| [-p[1], p[0]]).collect();
+    let in_m: Vec<[f64; 2]> = BEAN_16.iter().map(|p| [p[0] / 1e3, p[1] / 1e3]).collect();
+    let cases = [
+        ("origin", bean_file("mm", &BEAN_16, 0.1), 1.0),
+        ("1 m", bean_file("mm", &moved(1e3), 0.1), 1.0),
+        ("30 m", bean_file("mm", &moved(3e4), 0.1), 1.0),
+        ("1e6 m", bean_file("mm", &moved(1e9), 0.1), 1.0),
+        ("turned", bean_file("mm", &turned, 0.1), 1.0),
+        ("in m", bean_file("m", &in_m, 1e-4), 1e3),
+    ];
+    for engine in [
+        &["--engine", "exact", "--nodes", "240"][..],
+        &["--engine", "fem", "--nodes", "120"][..],
+    ] {
+        let mut reference: Option<(f64, Vec<[f64; 2]>)> = None;
+        for (name, text, to_mm) in &cases {
+            let path = write_shape(&dir, &format!("{}.json", name.replace(' ', "_")), text);
+            let mut args = vec!["synth", path.as_str(), "--json"];
+            args.extend_from_slice(engine);
+            let (l, g) = grasps_of(&grasp(&args).ok().json());
+            let (l, g): (f64, Vec<[f64; 2]>) = (
+                l * to_mm,
+                g.iter().map(|p| [p[0] * to_mm, p[1] * to_mm]).collect(),
+            );
+            match &reference {
+                None => {
+                    assert!(!g.is_empty(), "the bean has grasps");
+                    reference = Some((l, g));
+                }
+                Some((l0, g0)) => {
+                    assert!(
+                        close(l, *l0, 0.0, 1e-12),
+                        "{name} {engine:?}: L {l} vs {l0}"
+                    );
+                    assert_eq!(g.len(), g0.len(), "{name} {engine:?}: grasp count");
+                    for (a, b) in g.iter().zip(g0) {
+                        for k in 0..2 {
+                            assert!(
+                                (a[k] - b[k]).abs() <= 1e-9 * l0,
+                                "{name} {engine:?}: {a:?} vs {b:?}"
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
+    // Positions come back in the file's frame.
+    let far = write_shape(&dir, "far.json", &bean_file("mm", &moved(1e9), 0.1));
+    let v = grasp(&["shape", &far, "--json"]).ok().json();
+    let o = point(&v["origin"]);
+    // σ(0) = (P_9 + 4 P_0 + P_1) / 6, moved.
+    let s0 = [
+        (BEAN_16[9][0] + 4.0 * BEAN_16[0][0] + BEAN_16[1][0]) / 6.0 + 1e9,
+        (BEAN_16[9][1] + 4.0 * BEAN_16[0][1] + BEAN_16[1][1]) / 6.0 - 1e9,
+    ];
+    assert!(
+        close(o[0], s0[0], 2e-7, 0.0) && close(o[1], s0[1], 2e-7, 0.0),
+        "{o:?} vs {s0:?}"
+    );
+}
+
+#[test]
+fn a_far_shape_takes_no_more_memory_than_at_the_origin() {
+    // Before the fix the bean at 1 m made the FEM allocate 6.4 GB, and `shape` at 30 m grew
+    // without end. With address space capped at 1 GB both must now simply succeed.
+    let dir = scratch("far-memory");
+    let far = write_shape(
+        &dir,
+        "far.json",
+        &bean_file(
+            "mm",
+            &BEAN_16
+                .iter()
+                .map(|p| [p[0] + 3e4, p[1]])
+                .collect::<Vec<_>>(),
+            0.1,
+        ),
+    );
+    #[cfg(target_os = "linux")]
+    {
+        let bin = env!("CARGO_BIN_EXE_grasp");
+        for args in [
+            format!("'{bin}' shape '{far}'"),
+            format!("'{bin}' deform '{far}' --q 3.2 --p 15 --force 1e-3 --engine fem"),
+        ] {
+            let out = std::process::Command::new("sh")
+                .arg("-c")
+                .arg(format!("ulimit -v 1000000; timeout 60 {args}"))
+                .output()
+                .unwrap();
+            assert!(
+                out.status.success(),
+                "{args}: {}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+        }
+    }
+    let _ = far;
+}
+
+mod moved_shapes {
+    use super::{BEAN_16, bean_file};
+    use grasp::commands::deform::Engine;
+    use grasp::commands::synth::{SynthRequest, atlas};
+    use grasp::fem_linear::ContactModel;
+    use grasp::{Shape, ShapeFile};
+    use proptest::prelude::*;
+    use std::path::Path;
+
+    fn atlas_of(text: &str) -> (f64, Vec<[f64; 2]>) {
+        let p = Path::new("moved.json");
+        let shape = Shape::from_file(ShapeFile::from_json(text, p).unwrap(), p).unwrap();
+        let req = SynthRequest {
+            nodes: 64,
+            contact: ContactModel::Clamped,
+            engine: Engine::Exact,
+        };
+        let (_, r) = atlas(&shape, &req).unwrap();
+        (
+            r.perimeter,
+            r.grasps.iter().map(|g| [g.s_q, g.s_p]).collect(),
+        )
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(24))]
+        /// A rigid motion and a change of scale (shape and cross-section together) leave the
+        /// atlas unchanged, in units of the perimeter. The coordinates of the moved shape are
+        /// rounded once (ε times the offset); the tolerance is that rounding, well above the
+        /// 1e-9 L the exact test above meets.
+        #[test]
+        fn rigid_motions_and_scales_leave_the_atlas_unchanged(
+            angle in 0.0..std::f64::consts::TAU,
+            tx in -1.0f64..1.0,
+            ty in -1.0f64..1.0,
+            far in 0.0f64..6.0,
+            scale_exp in -6i32..=4,
+        ) {
+            let (l0, g0) = atlas_of(&bean_file("mm", &BEAN_16, 0.1));
+            let k = 10f64.powi(scale_exp);
+            let offset = 10f64.powf(far) * 10.0 * k;
+            let (s, c) = angle.sin_cos();
+            let pts: Vec<[f64; 2]> = BEAN_16
+                .iter()
+                .map(|p| [k * (c * p[0] - s * p[1]) + tx * offset, k * (s * p[0] + c * p[1]) + ty * offset])
+                .collect();
+            let (l, g) = atlas_of(&bean_file("mm", &pts, 0.1 * k));
+            prop_assert!((l / k - l0).abs() <= 1e-12 * l0 + 4.0 * f64::EPSILON * offset / k * 10.0);
+            prop_assert_eq!(g.len(), g0.len());
+            let tol = 1e-9 * l0 + 1e3 * f64::EPSILON * offset / k;
+            for (a, b) in g.iter().zip(&g0) {
+                for i in 0..2 {
+                    prop_assert!((a[i] / k - b[i]).abs() <= tol, "{:?} vs {:?} (tol {})", a, b, tol);
+                }
+            }
+        }
     }
 }
