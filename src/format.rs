@@ -512,7 +512,7 @@ impl Shape {
             units.to_si(m.height),
         )
         .map_err(|e| invalid("material", e.to_string()))?;
-        check_stiffness(&material).map_err(|(f, msg)| invalid(&f, msg))?;
+        check_stiffness(&material, units).map_err(|(f, msg)| invalid(&f, msg))?;
         if !(file.friction.is_finite() && file.friction >= 0.0) {
             return Err(invalid(
                 "friction",
@@ -571,7 +571,7 @@ impl Shape {
 
 /// Bending and axial stiffness must be normal positive doubles; when they are not, blame the
 /// constant farthest from its usual magnitude and say which way the product went.
-fn check_stiffness(m: &Material) -> Result<(), (String, String)> {
+fn check_stiffness(m: &Material, units: Units) -> Result<(), (String, String)> {
     let ei = m.bending_stiffness();
     let ea = m.axial_stiffness();
     let ok = |v: f64| v.is_finite() && v >= f64::MIN_POSITIVE;
@@ -603,9 +603,13 @@ fn check_stiffness(m: &Material) -> Result<(), (String, String)> {
         })
         .unwrap_or(candidates[0]);
     let shown = if name == "youngs_modulus" {
-        format!("{v:e} Pa")
+        format!("{} Pa", crate::numfmt::sig(v))
     } else {
-        format!("{v:e} m")
+        format!(
+            "{} {}",
+            crate::numfmt::sig(units.from_si(v)),
+            units.symbol()
+        )
     };
     Err((
         format!("material.{name}"),
@@ -957,9 +961,13 @@ fn geom_field(field: &str, e: &GeomError, units: Units) -> (String, String) {
                 u = units.symbol()
             ),
         ),
-        GeomError::Degenerate { .. } => (
+        GeomError::Degenerate { u } => (
             "curve".into(),
-            format!("the curve is degenerate ({e}): it has a cusp or a zero-speed point"),
+            format!(
+                "the curve is degenerate: its parametric speed (nearly) vanishes near parameter \
+                 u = {}: a cusp, a point where the curve stops, or a sliver with no width",
+                crate::numfmt::sig(*u)
+            ),
         ),
         GeomError::TooFewPoints { .. } if field == "curve.d" => {
             ("curve.d".into(), "the path has too few points".into())

@@ -417,3 +417,433 @@ fn outputs_that_cannot_be_written_leave_nothing() {
     .fails_with(2);
     assert_eq!(files_in(&dir), vec!["shape.json".to_string()]);
 }
+
+/// Points on a three-lobed loop of radius about 10 (file units), as JSON.
+fn lobes(n: usize) -> String {
+    let pts: Vec<String> = (0..n)
+        .map(|k| {
+            let a = std::f64::consts::TAU * k as f64 / n as f64;
+            let r = 10.0 * (1.0 + 0.3 * (3.0 * a).cos());
+            format!("[{:.9},{:.9}]", r * a.cos(), r * a.sin())
+        })
+        .collect();
+    format!("[{}]", pts.join(","))
+}
+
+#[test]
+fn inputs_past_the_size_limits_are_refused_with_the_limit_named() {
+    // Issue 13: 1e6 B-spline points hung `shape`, 1e6 interpolating points hung `synth`, 1e5
+    // B-spline points aborted after 40 s, svg samples of 100000 hung.
+    let dir = scratch("limits");
+    for (ty, key) in [("bspline", "control_points"), ("interpolating", "points")] {
+        let text = shape_with(
+            &format!(r#"{{"type": "{ty}", "{key}": {}}}"#, lobes(30_000)),
+            MAT,
+            "1",
+        );
+        let path = write_shape(&dir, &format!("{ty}.json"), &text);
+        let line = grasp(&["shape", &path]).fails_with(2);
+        assert!(
+            line.contains(&format!("curve.{key}")) && line.contains("at most 20000"),
+            "{line}"
+        );
+        let line = grasp(&["synth", &path, "--nodes", "100"]).fails_with(2);
+        assert!(line.contains("at most 20000"), "{line}");
+    }
+    // A million points is a file over the size limit: refused before it is parsed.
+    let big = shape_with(
+        &format!(
+            r#"{{"type": "bspline", "control_points": {}}}"#,
+            lobes(1_000_000)
+        ),
+        MAT,
+        "1",
+    );
+    let path = write_shape(&dir, "million.json", &big);
+    let line = grasp(&["shape", &path]).fails_with(2);
+    assert!(line.contains("16777216 bytes"), "{line}");
+    // /dev/zero has no end: read up to the limit and refused.
+    #[cfg(unix)]
+    {
+        let line = grasp(&["shape", "/dev/zero"]).fails_with(2);
+        assert!(
+            line.contains("/dev/zero") && line.contains("bytes"),
+            "{line}"
+        );
+    }
+    let svg = shape_with(
+        r#"{"type": "svg_path", "d": "M 10 0 A 10 10 0 0 1 -10 0 A 10 10 0 0 1 10 0 Z", "samples": 100000}"#,
+        MAT,
+        "1",
+    );
+    let line = grasp(&["shape", &write_shape(&dir, "svg.json", &svg)]).fails_with(2);
+    assert!(
+        line.contains("curve.samples") && line.contains("20000"),
+        "{line}"
+    );
+    // Fingers past the engines' limits.
+    let line = grasp(&["synth", &data("bean_mm.json"), "--nodes", "100000"]).fails_with(2);
+    assert!(line.contains("--nodes") && line.contains("8000"), "{line}");
+    let line = grasp(&[
+        "synth",
+        &data("bean_mm.json"),
+        "--nodes",
+        "5000",
+        "--engine",
+        "fem",
+    ])
+    .fails_with(2);
+    assert!(line.contains("--nodes") && line.contains("1500"), "{line}");
+    // At the limits the work is done (a 20 000-point outline, a 20 000-sample path).
+    let text = shape_with(
+        &format!(
+            r#"{{"type": "bspline", "control_points": {}}}"#,
+            lobes(20_000)
+        ),
+        MAT,
+        "1",
+    );
+    let path = write_shape(&dir, "at-limit.json", &text);
+    let v = grasp(&["shape", &path, "--json"]).ok().json();
+    assert!(
+        v["perimeter"]
+            .as_f64()
+            .is_some_and(|l| l > 60.0 && l < 80.0),
+        "{v}"
+    );
+    let svg = svg.replace("100000", "20000");
+    let v = grasp(&["shape", &write_shape(&dir, "svg-ok.json", &svg), "--json"])
+        .ok()
+        .json();
+    let l = v["perimeter"].as_f64().unwrap();
+    assert!((l - std::f64::consts::TAU * 10.0).abs() < 1e-6, "{l}");
+}
+
+#[test]
+fn slivers_far_shapes_and_extreme_materials_name_the_right_field() {
+    // A loop of no width: area 0 and curvature 5e14 per mm used to be accepted.
+    rejects(
+        "sliver",
+        &shape_with(r#"{"type": "ellipse", "a": 10, "b": 1e-6}"#, MAT, "1"),
+        &["curve", "almost no area"],
+    );
+    rejects(
+        "flat loop",
+        &shape_with(
+            r#"{"type": "interpolating", "points": [[0,0],[10,1e-9],[20,0],[10,-1e-9]]}"#,
+            MAT,
+            "1",
+        ),
+        &["curve", "degenerate"],
+    );
+    // E = 5e-324 and width = 1e308 were reported as "height must be finite and positive".
+    rejects(
+        "tiny modulus",
+        &shape_with(
+            r#"{"type": "circle", "radius": 5}"#,
+            r#""material": {"youngs_modulus": 5e-324, "width": 0.1, "height": 0.1}"#,
+            "1",
+        ),
+        &["material.youngs_modulus", "underflows"],
+    );
+    rejects(
+        "huge width",
+        &shape_with(
+            r#"{"type": "circle", "radius": 5}"#,
+            r#""material": {"youngs_modulus": 1e6, "width": 1e308, "height": 0.1}"#,
+            "1",
+        ),
+        &["material.width", "1e308 mm", "overflows"],
+    );
+    // A shape too small for its distance from the origin keeps no digits of its shape.
+    rejects(
+        "too far",
+        &shape_with(
+            r#"{"type": "bspline", "control_points": [[1e11, 0], [1e11, 1e-5], [1.0000000000000001e11, 1e-5], [1.0000000000000001e11, 0]]}"#,
+            MAT,
+            "1",
+        ),
+        &["curve.control_points"],
+    );
+    rejects(
+        "beyond the coordinate limit",
+        &shape_with(
+            r#"{"type": "circle", "radius": 5, "center": [1e13, 0]}"#,
+            MAT,
+            "1",
+        ),
+        &["curve.center", "1e12"],
+    );
+    rejects(
+        "scale",
+        &shape_with(r#"{"type": "circle", "radius": 5}"#, MAT, "1")
+            .replace("\"friction\"", "\"scale\": -1, \"friction\""),
+        &["scale", "positive"],
+    );
+    rejects(
+        "fit tolerance",
+        &shape_with(
+            &format!(
+                r#"{{"type": "fitted", "points": {}, "tolerance": 0}}"#,
+                lobes(40)
+            ),
+            MAT,
+            "1",
+        ),
+        &["curve.tolerance", "positive"],
+    );
+    rejects(
+        "unreachable fit",
+        &shape_with(
+            &format!(
+                r#"{{"type": "fitted", "points": {}, "tolerance": 1e-9, "control_points": 8}}"#,
+                lobes(40)
+            ),
+            MAT,
+            "1",
+        ),
+        &["curve.tolerance", "8 control points"],
+    );
+}
+
+#[test]
+fn output_paths_that_clash_or_are_links() {
+    let dir = scratch("clash");
+    let shape = data("bean_mm.json");
+    let same = dir.join("same.out");
+    let s = same.to_str().unwrap();
+    let squeeze = [
+        "deform",
+        shape.as_str(),
+        "--q",
+        "3.2",
+        "--p",
+        "15",
+        "--force",
+        "1e-9",
+    ];
+    // -o and --svg on one file: the JSON used to be lost without a word.
+    let mut args = squeeze.to_vec();
+    args.extend(["-o", s, "--svg", s]);
+    let line = grasp(&args).fails_with(2);
+    assert!(
+        line.contains("--svg") && line.contains("--output"),
+        "{line}"
+    );
+    // --svg and --png on one file, spelled differently.
+    let dotted = dir.join(".").join("same.out");
+    let line = grasp(&[
+        "shape",
+        &shape,
+        "--svg",
+        s,
+        "--png",
+        dotted.to_str().unwrap(),
+    ])
+    .fails_with(2);
+    assert!(line.contains("--png") && line.contains("--svg"), "{line}");
+    let line = grasp(&["synth", &shape, "--nodes", "40", "-o", s, "--png", s]).fails_with(2);
+    assert!(line.contains("--png"), "{line}");
+    assert!(files_in(&dir).is_empty(), "{:?}", files_in(&dir));
+    // An output symlink is written through: the link stays, its target gets the picture.
+    #[cfg(unix)]
+    {
+        let target = dir.join("real.svg");
+        std::fs::write(&target, "old").unwrap();
+        let link = dir.join("link.svg");
+        std::os::unix::fs::symlink(&target, &link).unwrap();
+        grasp(&["shape", &shape, "--svg", link.to_str().unwrap()]).ok();
+        assert!(
+            std::fs::symlink_metadata(&link)
+                .unwrap()
+                .file_type()
+                .is_symlink()
+        );
+        assert!(std::fs::read_to_string(&target).unwrap().contains("<svg"));
+        // A link and its target named as two outputs are one file.
+        let line = grasp(&[
+            "shape",
+            &shape,
+            "--svg",
+            link.to_str().unwrap(),
+            "--png",
+            target.to_str().unwrap(),
+        ])
+        .fails_with(2);
+        assert!(line.contains("--png"), "{line}");
+    }
+}
+
+#[test]
+fn arc_lengths_and_forces_at_the_edge_of_doubles() {
+    let ring = data("circle_mm.json");
+    // --q 1e300 used to be reduced silently to a meaningless remainder.
+    let line = grasp(&[
+        "deform", &ring, "--q", "1e300", "--p", "3", "--force", "0.1",
+    ])
+    .fails_with(2);
+    assert!(
+        line.contains("--q") && line.contains("perimeters"),
+        "{line}"
+    );
+    let line = grasp(&[
+        "deform", &ring, "--q", "0", "--p", "-1e20", "--force", "0.1",
+    ])
+    .fails_with(2);
+    assert!(line.contains("--p"), "{line}");
+    // Several turns are still fine: s = 0 and s = 3 L are the same point.
+    let l = 10.0 * std::f64::consts::PI;
+    let a = grasp(&[
+        "deform",
+        &ring,
+        "--q",
+        "0",
+        "--p",
+        &format!("{}", 0.5 * l),
+        "--force",
+        "1e-6",
+        "--json",
+    ])
+    .ok()
+    .json();
+    let b = grasp(&[
+        "deform",
+        &ring,
+        "--q",
+        &format!("{}", 3.0 * l),
+        "--p",
+        &format!("{}", 0.5 * l),
+        "--force",
+        "1e-6",
+        "--json",
+    ])
+    .ok()
+    .json();
+    assert!((a["s_q"].as_f64().unwrap() - b["s_q"].as_f64().unwrap().rem_euclid(l)).abs() < 1e-9);
+    // A force of 1e-320 N underflowed the displacement and made (G2) false. On a ring every
+    // diameter is a grasp in the clamped model, whatever the force.
+    for force in ["1e-320", "1e-9"] {
+        let v = grasp(&[
+            "deform",
+            &ring,
+            "--q",
+            "0",
+            "--p",
+            &format!("{}", 0.5 * l),
+            "--force",
+            force,
+            "--json",
+        ])
+        .ok()
+        .json();
+        assert_eq!(v["g2"]["holds"], true, "{force}: {v}");
+        assert_eq!(v["is_grasp"], true, "{force}");
+        assert!(v["g2"]["sine"].as_f64().unwrap().abs() < 1e-9, "{force}");
+    }
+}
+
+#[test]
+fn linear_answers_outside_linear_theory_are_warned_about() {
+    // The --help example: 0.3 N on the paper's material moves p by metres in linear theory.
+    let run = grasp(&[
+        "deform",
+        &data("bean_mm.json"),
+        "--q",
+        "3.2",
+        "--p",
+        "15",
+        "--force",
+        "0.3",
+    ]);
+    run.ok();
+    assert!(
+        run.stderr.contains("warning") && run.stderr.contains("outside linear theory"),
+        "{}",
+        run.stderr
+    );
+    assert!(
+        run.stdout.contains("outside linear theory"),
+        "{}",
+        run.stdout
+    );
+    let v = grasp(&[
+        "deform",
+        &data("bean_mm.json"),
+        "--q",
+        "3.2",
+        "--p",
+        "15",
+        "--force",
+        "0.3",
+        "--json",
+    ])
+    .ok()
+    .json();
+    assert_eq!(v["within_linear_range"], false);
+    // The force at the bound: linear theory scales with the force, so at that force the
+    // largest of strain / 1e-2, rotation / 0.1 and |δp| / (0.1 |pq|) is one.
+    let limit = v["linear_limit_force"].as_f64().unwrap();
+    assert!(limit > 0.0 && limit < 0.3, "{limit}");
+    let at = grasp(&[
+        "deform",
+        &data("bean_mm.json"),
+        "--q",
+        "3.2",
+        "--p",
+        "15",
+        "--force",
+        &format!("{}", limit * 0.999),
+        "--json",
+    ]);
+    assert!(at.stderr.is_empty(), "{}", at.stderr);
+    let w = at.ok().json();
+    assert_eq!(w["within_linear_range"], true);
+    let d = w["displacement"].as_array().unwrap();
+    let (p, q) = (&w["p"], &w["q"]);
+    let pq = (q[0].as_f64().unwrap() - p[0].as_f64().unwrap())
+        .hypot(q[1].as_f64().unwrap() - p[1].as_f64().unwrap());
+    let ratio = d[0].as_f64().unwrap().hypot(d[1].as_f64().unwrap()) / pq / 0.1;
+    let strain = w["max_strain"].as_f64().unwrap() / 1e-2;
+    let rotation = w["max_rotation"].as_f64().unwrap() / 0.1;
+    let worst = ratio.max(strain).max(rotation);
+    assert!(worst <= 1.0 && worst > 0.99, "{ratio} {strain} {rotation}");
+}
+
+#[test]
+fn numbers_keep_their_digits_at_any_scale() {
+    // A 0.2 mm part in metres printed `area 0.000000 m^2`.
+    let dir = scratch("digits");
+    let tiny = r#"{"units": "m", "curve": {"type": "circle", "radius": 1e-4},
+        "material": {"youngs_modulus": 1e6, "width": 1e-5, "height": 1e-5}, "friction": 1}"#;
+    let run = grasp(&["shape", &write_shape(&dir, "tiny.json", tiny)]);
+    run.ok();
+    assert!(
+        run.stdout.contains("area       3.14159e-8 m^2"),
+        "{}",
+        run.stdout
+    );
+    assert!(!run.stdout.contains("0.000000"), "{}", run.stdout);
+    let huge = tiny.replace("1e-4", "1e10");
+    let run = grasp(&["shape", &write_shape(&dir, "huge.json", &huge)]);
+    run.ok();
+    assert!(
+        run.stdout.contains("perimeter  6.28319e10 m"),
+        "{}",
+        run.stdout
+    );
+    assert!(run.stdout.lines().all(|l| l.len() < 120), "{}", run.stdout);
+}
+
+#[test]
+fn the_shape_can_come_from_standard_input() {
+    let text = std::fs::read(data("circle_mm.json")).unwrap();
+    let run = cli_common::grasp_with_stdin(&["shape", "-", "--json"], &text);
+    let v = run.ok().json();
+    assert!((v["perimeter"].as_f64().unwrap() - 10.0 * std::f64::consts::PI).abs() < 1e-12);
+    let run = cli_common::grasp_with_stdin(&["shape", "-"], b"{ not json");
+    let line = run.fails_with(2);
+    assert!(line.starts_with("grasp: -:"), "{line}");
+    let run = cli_common::grasp_with_stdin(&["shape", "-"], &vec![b' '; 17 << 20]);
+    let line = run.fails_with(2);
+    assert!(line.contains("bytes"), "{line}");
+}

@@ -188,6 +188,9 @@ pub struct DeformReport {
     /// (|ε| ≤ 1e-2, |φ| ≤ 0.1 rad, |δ_p| ≤ 0.1 |pq|).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub within_linear_range: Option<bool>,
+    /// Linear model: largest rotation of the loop's tangent (rad).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_rotation: Option<f64>,
     /// Linear model: the force (N) at which the answer reaches the first of those bounds.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub linear_limit_force: Option<f64>,
@@ -399,6 +402,7 @@ pub fn deform(shape: &Shape, req: &DeformRequest) -> Result<DeformReport, Failur
         max_strain: 0.0,
         within_linear_range: None,
         linear_limit_force: None,
+        max_rotation: None,
         deformed_cones: None,
         solver: None,
         curve: Vec::new(),
@@ -416,9 +420,11 @@ pub fn deform(shape: &Shape, req: &DeformRequest) -> Result<DeformReport, Failur
                          rotation_unit: f64,
                          curve: Vec<Vec2>| {
         let d = d_unit * f;
-        let (sine, _, _) = g2_numbers(p, q, p + d_unit);
-        let (_, offset, along) = g2_numbers(p, q, p + d);
-        let holds = sine.abs() <= req.g2_tolerance && along > 0.0 && along < 1.0;
+        // Offset and along are linear in the force: scale them rather than recompute them
+        // from a displacement that may have underflowed.
+        let (sine, offset_unit, along_unit) = g2_numbers(p, q, p + d_unit);
+        let (offset, along) = (offset_unit * f, along_unit * f);
+        let holds = sine.abs() <= req.g2_tolerance && along_unit > 0.0 && along < 1.0;
         r.q = shape.point_out(q);
         r.p = shape.point_out(p);
         r.p_displaced = shape.point_out(p + d);
@@ -436,6 +442,7 @@ pub fn deform(shape: &Shape, req: &DeformRequest) -> Result<DeformReport, Failur
         };
         r.is_grasp = r.g1.holds && holds;
         r.max_strain = strain_unit * f;
+        r.max_rotation = Some(rotation_unit * f);
         let pq = (q - p).norm();
         let limit = [
             LINEAR_STRAIN_LIMIT / strain_unit,
