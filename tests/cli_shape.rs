@@ -451,3 +451,172 @@ mod moved_shapes {
         }
     }
 }
+
+/// Ten icon outlines written the way drawing tools write them (S, A, H, V, T, relative forms,
+/// two subpaths), with what is known about each: a radius for its corners (none when smooth)
+/// and, for the round ones, the exact perimeter.
+const ICONS: [(&str, &str, Option<f64>, Option<f64>); 10] = [
+    (
+        "circle",
+        "M12 2a10 10 0 1 0 0 20a10 10 0 1 0 0-20z",
+        None,
+        Some(20.0 * std::f64::consts::PI),
+    ),
+    (
+        "rounded square",
+        "M6 3h12a3 3 0 0 1 3 3v12a3 3 0 0 1-3 3H6a3 3 0 0 1-3-3V6a3 3 0 0 1 3-3z",
+        None,
+        Some(48.0 + 6.0 * std::f64::consts::PI),
+    ),
+    (
+        "heart",
+        "M12 21C12 21 3 14 3 8.5C3 5.4 5.4 3 8.3 3c1.6 0 3 .8 3.7 2c.7-1.2 2.1-2 3.7-2C18.6 3 21 5.4 21 8.5C21 14 12 21 12 21z",
+        Some(0.5),
+        None,
+    ),
+    (
+        "blob",
+        "M4 12C4 7 8 4 12 4S20 7 20 12S16 20 12 20S4 17 4 12z",
+        None,
+        None,
+    ),
+    ("quadratic", "M2 12Q2 2 12 2T22 12T12 22T2 12z", None, None),
+    (
+        "ellipse",
+        "M4 12a8 5 0 1 0 16 0a8 5 0 1 0-16 0z",
+        None,
+        None,
+    ),
+    (
+        "ring",
+        "M12 2a10 10 0 1 1 0 20a10 10 0 1 1 0-20zm0 4a6 6 0 1 0 0 12a6 6 0 1 0 0-12z",
+        None,
+        Some(20.0 * std::f64::consts::PI),
+    ),
+    (
+        "shield",
+        "M12 2l8 3v6c0 5-3.5 9.5-8 11c-4.5-1.5-8-6-8-11V5z",
+        Some(0.5),
+        None,
+    ),
+    (
+        "cloud",
+        "M7 18a4 4 0 0 1-.5-7.97A6 6 0 0 1 18 9a4.5 4.5 0 0 1-.5 9z",
+        Some(0.5),
+        None,
+    ),
+    (
+        "drop",
+        "M12 2c0 0-7 8-7 13a7 7 0 0 0 14 0c0-5-7-13-7-13z",
+        Some(0.3),
+        None,
+    ),
+];
+
+fn icon_file(d: &str, extra: &str) -> String {
+    format!(
+        r#"{{"units": "mm", "curve": {{"type": "svg_path", "d": "{d}"{extra}}},
+            "material": {{"youngs_modulus": 1e6, "width": 0.1, "height": 0.1}}, "friction": 1}}"#
+    )
+}
+
+#[test]
+fn ten_icon_paths_from_drawing_tools_load() {
+    let dir = scratch("icons");
+    for (name, d, radius, perimeter) in ICONS {
+        let extra = radius.map_or(String::new(), |r| format!(r#", "corner_radius": {r}"#));
+        let path = write_shape(
+            &dir,
+            &format!("{}.json", name.replace(' ', "_")),
+            &icon_file(d, &extra),
+        );
+        let run = grasp(&["shape", &path, "--json"]);
+        let v = run.ok().json();
+        let l = num(&v["perimeter"]);
+        assert!(num(&v["area"]) > 1.0 && l > 10.0, "{name}: {v}");
+        if let Some(p) = perimeter {
+            // 256 samples interpolated: the ring converges at fourth order, the square (line
+            // to arc: the curvature jumps) at second order, 2e-6 here.
+            assert!(close(l, p, 0.0, 1e-5), "{name}: {l} vs {p}");
+        }
+        // Drawn y-down, read y-up: every icon above is drawn in [0, 24]², so it lands in
+        // [0, 24] × [−24, 0].
+        let b = &v["bounding_box"];
+        assert!(
+            num(&b[0][1]) >= -24.0 - 1e-9 && num(&b[1][1]) <= 1e-9,
+            "{name}: {b}"
+        );
+        if radius.is_some() {
+            // Sharp corners without a radius are an error that says where.
+            let bare = write_shape(&dir, "bare.json", &icon_file(d, ""));
+            let line = grasp(&["shape", &bare]).fails_with(2);
+            assert!(
+                line.contains("sharp corner") && line.contains("corner_radius"),
+                "{name}: {line}"
+            );
+        }
+    }
+}
+
+#[test]
+fn icon_details_subpaths_corners_and_the_heart_notch() {
+    let dir = scratch("icon-details");
+    // The ring's hole is the second subpath; the largest is the default.
+    let ring = ICONS[6].1;
+    let hole = write_shape(&dir, "hole.json", &icon_file(ring, r#", "subpath": 1"#));
+    let v = grasp(&["shape", &hole, "--json"]).ok().json();
+    assert!(
+        close(num(&v["perimeter"]), 12.0 * std::f64::consts::PI, 0.0, 1e-6),
+        "{v}"
+    );
+    let text = grasp(&["shape", &hole]).ok().stdout.clone();
+    assert!(text.contains("subpath 1 of 2"), "{text}");
+    // The heart: rounded corners are stated, and fitted at 0.05 mm its one concave notch
+    // gives exactly two inflections, both in the notch (the issue measured 22 when the
+    // corners were rounded silently). Interpolated instead, two more weak pairs show beside
+    // the tip, where the drawing's handles are degenerate (C12 21 ...: a control point on
+    // the end point).
+    let heart = write_shape(
+        &dir,
+        "heart.json",
+        &icon_file(
+            ICONS[2].1,
+            r#", "corner_radius": 0.5, "tolerance": 0.05, "samples": 512"#,
+        ),
+    );
+    let v = grasp(&["shape", &heart, "--json"]).ok().json();
+    let infl = v["inflections"].as_array().unwrap();
+    assert_eq!(infl.len(), 2, "{v}");
+    for i in infl {
+        let p = point(&i["point"]);
+        assert!(
+            (p[0] - 12.0).abs() < 1.5 && (p[1] + 4.5).abs() < 1.0,
+            "{p:?}"
+        );
+    }
+    let notes: Vec<&str> = v["notes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|n| n.as_str().unwrap())
+        .collect();
+    assert!(
+        notes
+            .iter()
+            .any(|n| n.contains("2 sharp corner(s) rounded with radius 0.5")),
+        "{notes:?}"
+    );
+    assert!(
+        notes.iter().any(|n| n.contains("fit: 128 control points")),
+        "{notes:?}"
+    );
+    // The shield's four corners are rounded and said so.
+    let shield = write_shape(
+        &dir,
+        "shield.json",
+        &icon_file(ICONS[7].1, r#", "corner_radius": 0.5"#),
+    );
+    let v = grasp(&["shape", &shield, "--json"]).ok().json();
+    let notes = format!("{}", v["notes"]);
+    assert!(notes.contains("4 sharp corner(s) rounded"), "{notes}");
+}

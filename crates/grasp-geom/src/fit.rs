@@ -43,6 +43,8 @@ const LOG_LAMBDAS: [f64; 6] = [2.0, 0.0, -2.0, -4.0, -6.0, -8.0];
 const TUBE_ROUNDS: usize = 60;
 /// A round of parameter correction (projection of the points on the curve) every this many.
 const PROJECT_EVERY: usize = 10;
+/// Fraction of the tolerance the reweighting aims at.
+const TUBE_TARGET: f64 = 0.9;
 /// Bounds of the per-point weights.
 const WEIGHT_RANGE: (f64, f64) = (1e-8, 1e12);
 /// Newton steps of one projection.
@@ -220,6 +222,9 @@ impl<'a> Fitter<'a> {
     /// too far, down where it has room), and the penalty pulls the control polygon toward the
     /// turning of a circle of its own length.
     fn fit_in_tube(&mut self, lambda: f64, tol: f64) -> Result<Trial, GeomError> {
+        // The reweighting settles with the largest distances at its target, from above:
+        // aim a little inside the tolerance.
+        let tol = TUBE_TARGET * tol;
         self.u.clone_from(&self.chord_u);
         let mut w = vec![1.0; self.q.len()];
         let mut cps = self.solve_full(lambda, Some(&w), None)?;
