@@ -620,3 +620,106 @@ fn icon_details_subpaths_corners_and_the_heart_notch() {
     let notes = format!("{}", v["notes"]);
     assert!(notes.contains("4 sharp corner(s) rounded"), "{notes}");
 }
+
+/// A 30 × 20 mm rectangle with 4 mm corners, `n` points evenly in arc length, counter-
+/// clockwise from (15, −6); `noise` mm of deterministic uniform noise on each coordinate.
+fn traced_rectangle(n: usize, noise: f64) -> Vec<[f64; 2]> {
+    let (a, b, r) = (15.0f64, 10.0f64, 4.0f64);
+    let (sx, sy) = (a - r, b - r);
+    let q = std::f64::consts::FRAC_PI_2 * r;
+    let edges = [
+        ([a, -sy], [0.0, 1.0], 2.0 * sy, [sx, sy]),
+        ([sx, b], [-1.0, 0.0], 2.0 * sx, [-sx, sy]),
+        ([-a, sy], [0.0, -1.0], 2.0 * sy, [-sx, -sy]),
+        ([-sx, -b], [1.0, 0.0], 2.0 * sx, [sx, -sy]),
+    ];
+    let total: f64 = edges.iter().map(|e| e.2 + q).sum();
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let mut rand = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    (0..n)
+        .map(|k| {
+            let mut s = k as f64 * total / n as f64;
+            let mut p = edges[0].0;
+            for (i, &(from, dir, len, c)) in edges.iter().enumerate() {
+                if s < len {
+                    p = [from[0] + s * dir[0], from[1] + s * dir[1]];
+                    break;
+                }
+                s -= len;
+                if s < q {
+                    let ang = i as f64 * std::f64::consts::FRAC_PI_2 + s / r;
+                    p = [c[0] + r * ang.cos(), c[1] + r * ang.sin()];
+                    break;
+                }
+                s -= q;
+            }
+            [p[0] + noise * rand(), p[1] + noise * rand()]
+        })
+        .collect()
+}
+
+fn distance_to_rectangle(p: [f64; 2]) -> f64 {
+    let q = [p[0].abs() - 11.0, p[1].abs() - 6.0];
+    let outside = q[0].max(0.0).hypot(q[1].max(0.0));
+    (outside + q[0].max(q[1]).min(0.0) - 4.0).abs()
+}
+
+#[test]
+fn a_traced_outline_is_fitted_within_its_tolerance() {
+    let dir = scratch("fitted");
+    for noise in [0.0, 0.05] {
+        let mut pts = traced_rectangle(120, noise);
+        // A repeated closing point, as tracing tools write it.
+        pts.push(pts[0]);
+        let list: Vec<String> = pts
+            .iter()
+            .map(|p| format!("[{:?}, {:?}]", p[0], p[1]))
+            .collect();
+        let text = format!(
+            r#"{{"units": "mm", "curve": {{"type": "fitted", "points": [{}], "tolerance": 0.1}},
+                "material": {{"youngs_modulus": 1e6, "width": 0.1, "height": 0.1}}, "friction": 1}}"#,
+            list.join(", ")
+        );
+        let path = write_shape(&dir, "traced.json", &text);
+        let v = grasp(&["shape", &path, "--json"]).ok().json();
+        let notes = format!("{}", v["notes"]);
+        assert!(
+            notes.contains("1 repeated dropped") && notes.contains("tolerance 0.1 mm"),
+            "{notes}"
+        );
+        // The fit reports its error, and the curve is within tolerance + noise of the truth.
+        let err: f64 = notes
+            .split("max error ")
+            .nth(1)
+            .and_then(|t| t.split(' ').next())
+            .and_then(|t| t.parse().ok())
+            .unwrap();
+        assert!(err <= 0.1, "{err}");
+        let svg = dir.join("traced.svg");
+        let run = grasp(&["shape", &path, "--svg", svg.to_str().unwrap()]);
+        assert!(run.ok().stdout.contains("fit: "), "{}", run.stdout);
+        let picture = std::fs::read_to_string(&svg).unwrap();
+        assert!(
+            picture.contains("fit: ") && picture.contains("κ max"),
+            "the picture shows the fit and κ extremes"
+        );
+        // Curvature: 1/4 per mm on the corners, never the ±9 per mm of an interpolation.
+        let kmax = num(&v["curvature"]["max"]["curvature"]);
+        let kmin = num(&v["curvature"]["min"]["curvature"]);
+        assert!(kmax > 0.2 && kmax < 0.35 && kmin > -0.02, "{kmin} {kmax}");
+        let deform = grasp(&[
+            "deform", &path, "--q", "0", "--p", "40", "--force", "1e-15", "--json",
+        ])
+        .ok()
+        .json();
+        for p in deform["curve"].as_array().unwrap().iter().step_by(10) {
+            let d = distance_to_rectangle(point(p));
+            assert!(d <= 0.1 + noise + 1e-3, "noise {noise}: {d}");
+        }
+    }
+}
