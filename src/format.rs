@@ -418,6 +418,33 @@ pub struct Shape {
     pub notes: Vec<String>,
 }
 
+/// The fuzz property, shared by the fuzz target (`fuzz/`) and the test that replays its corpus:
+/// `bytes` read as a shape file give a typed error, or a shape whose `grasp shape` report has
+/// only finite numbers.
+///
+/// # Panics
+/// When the property fails: that is what a fuzzer looks for.
+pub fn check_shape_bytes(bytes: &[u8]) {
+    let path = Path::new("fuzz.json");
+    if let Ok(shape) = Shape::from_bytes(bytes, path) {
+        let r = crate::commands::shape_report(&shape);
+        let mut numbers = vec![r.perimeter, r.area, r.friction];
+        numbers.extend(r.origin);
+        numbers.extend(r.bounding_box.iter().flatten());
+        for e in [&r.curvature.min, &r.curvature.max] {
+            numbers.extend([e.s, e.curvature, e.point[0], e.point[1]]);
+        }
+        for i in &r.inflections {
+            numbers.extend([i.s, i.point[0], i.point[1]]);
+        }
+        assert!(
+            numbers.iter().all(|v| v.is_finite()),
+            "non-finite number in the report of an accepted shape: {r:?}"
+        );
+        assert!(r.perimeter > 0.0 && r.area > 0.0, "{r:?}");
+    }
+}
+
 /// Reads a shape file (or standard input for `-`), refusing more than [`MAX_FILE_BYTES`]
 /// before holding it in memory.
 fn read_limited(path: &Path) -> Result<String, Error> {
@@ -480,6 +507,29 @@ impl Shape {
         let text = read_limited(path)?;
         let file = ShapeFile::from_json(&text, path)?;
         Self::from_file(file, path)
+    }
+
+    /// Reads and validates a shape file held in memory (`path` only labels the messages), with
+    /// the limits of [`Shape::load`]. This is what the fuzz target drives.
+    ///
+    /// # Errors
+    /// As for [`Shape::load`]; bytes that are not UTF-8 are an [`Error::Read`].
+    pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Self, Error> {
+        if bytes.len() as u64 > MAX_FILE_BYTES {
+            return Err(Error::Invalid {
+                path: path.to_path_buf(),
+                field: "file".into(),
+                message: format!("is larger than the {MAX_FILE_BYTES} bytes a shape file may have"),
+            });
+        }
+        let text = std::str::from_utf8(bytes).map_err(|e| Error::Read {
+            path: path.to_path_buf(),
+            source: std::io::Error::new(
+                std::io::ErrorKind::InvalidData,
+                format!("not UTF-8 text (byte {})", e.valid_up_to()),
+            ),
+        })?;
+        Self::from_file(ShapeFile::from_json(text, path)?, path)
     }
 
     /// Validates a parsed file and converts it to SI.

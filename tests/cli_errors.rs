@@ -847,3 +847,23 @@ fn the_shape_can_come_from_standard_input() {
     let line = run.fails_with(2);
     assert!(line.contains("bytes"), "{line}");
 }
+
+/// The fuzz target's corpus (`fuzz/corpus/shape_reader`), replayed in-process by the same
+/// property the fuzzer checks: an answer with finite numbers or a typed error, no panic.
+#[test]
+fn the_fuzz_corpus_replays_cleanly() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/corpus/shape_reader");
+    let mut seen = 0;
+    for entry in std::fs::read_dir(&dir).expect("the corpus exists") {
+        let path = entry.unwrap().path();
+        let bytes = std::fs::read(&path).unwrap();
+        let outcome = std::panic::catch_unwind(|| grasp::format::check_shape_bytes(&bytes));
+        assert!(
+            outcome.is_ok(),
+            "{} fails the fuzz property",
+            path.display()
+        );
+        seen += 1;
+    }
+    assert!(seen >= 10, "{seen} corpus files");
+}
