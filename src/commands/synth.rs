@@ -388,9 +388,9 @@ pub fn atlas_scene(shape: &Shape, r: &AtlasReport) -> plot::AtlasScene {
 pub fn atlas_text(r: &AtlasReport) -> String {
     let un = r.units;
     let mut s = format!(
-        "{}: perimeter {:.6} {un}, N = {}, {} contact, {} engine\n  {} grasps, {} regions, {} segment pairs\n",
+        "{}: perimeter {} {un}, N = {}, {} contact, {} engine\n  {} grasps, {} regions, {} segment pairs\n",
         r.name,
-        r.perimeter,
+        crate::numfmt::sig(r.perimeter),
         r.nodes,
         r.contact,
         r.engine,
@@ -400,13 +400,13 @@ pub fn atlas_text(r: &AtlasReport) -> String {
     );
     for (i, seg) in r.segments.iter().enumerate() {
         s.push_str(&format!(
-            "  segment {} (pair {}): q in [{:.4}, {:.4}] {un}, p in [{:.4}, {:.4}] {un}, {} samples\n",
+            "  segment {} (pair {}): q in [{}, {}] {un}, p in [{}, {}] {un}, {} samples\n",
             i + 1,
             seg.pair,
-            seg.q_range[0],
-            seg.q_range[1],
-            seg.p_range[0],
-            seg.p_range[1],
+            crate::numfmt::sig_n(seg.q_range[0], 5),
+            crate::numfmt::sig_n(seg.q_range[1], 5),
+            crate::numfmt::sig_n(seg.p_range[0], 5),
+            crate::numfmt::sig_n(seg.p_range[1], 5),
             seg.samples.len()
         ));
     }

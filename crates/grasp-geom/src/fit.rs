@@ -20,9 +20,15 @@
 //! the tolerance is kept. M is [`DEFAULT_CONTROL_POINTS`] (at most half the points) unless
 //! the caller chooses it.
 //!
-//! Limitation: where the tolerance band is straight (a straight edge of a traced part) the fit
-//! runs along it, and its curvature there is zero up to a few 1e-3 of the mean curvature, of
-//! either sign: such near-straight stretches can still show as pairs of weak inflections.
+//! Where the tolerance band is straight (a straight edge of a traced part) the fit runs along
+//! it with a curvature of zero up to a few 1e-3 of the mean curvature, of either sign. Those
+//! weak dents are removed afterwards from the control polygon (a B-spline turns no more often
+//! than its control polygon): every run of control points that turns the wrong way by less
+//! than half the tolerance is put on the chord of its neighbours, as long as the fit stays
+//! within the tolerance (aiming at 0.9, 0.7 and then 0.5 of it). Exact points of a convex
+//! outline with straight edges then give a convex curve. With noise close to the tolerance
+//! some dents can remain (a traced rounded rectangle with 0.05 of noise at a 0.1 tolerance
+//! keeps three weak pairs, curvature ≥ −0.016 per unit where an interpolation reaches ±9).
 
 use nalgebra::DMatrix;
 
@@ -43,8 +49,14 @@ const LOG_LAMBDAS: [f64; 6] = [2.0, 0.0, -2.0, -4.0, -6.0, -8.0];
 const TUBE_ROUNDS: usize = 60;
 /// A round of parameter correction (projection of the points on the curve) every this many.
 const PROJECT_EVERY: usize = 10;
-/// Fraction of the tolerance the reweighting aims at.
-const TUBE_TARGET: f64 = 0.9;
+/// Depth, as a fraction of the tolerance, below which a dent of the control polygon is
+/// straightened.
+const DENT_DEPTH: f64 = 0.5;
+/// Passes of the straightening.
+const DENT_PASSES: usize = 20;
+/// Fractions of the tolerance the reweighting aims at, in turn (it settles with the largest
+/// distances at its target, from above).
+const TUBE_TARGETS: [f64; 3] = [0.9, 0.7, 0.5];
 /// Bounds of the per-point weights.
 const WEIGHT_RANGE: (f64, f64) = (1e-8, 1e12);
 /// Newton steps of one projection.
@@ -137,19 +149,36 @@ pub fn fit_closed(points: &[Vec2], params: &FitParams) -> Result<FittedCurve, Ge
     };
     let mut fitter = Fitter::new(&q, m);
     let mut best_error = f64::INFINITY;
+    let tol = params.tolerance;
+    let depth = DENT_DEPTH * tol;
+    let done = |trial: Trial, fitter: &Fitter<'_>| FittedCurve {
+        spline: CubicBSpline::from_points_unchecked(trial.control_points),
+        max_error: trial.max_error,
+        rms_error: trial.rms_error,
+        smoothing: trial.lambda,
+        points_used: fitter.q.len(),
+        points_dropped: points.len() - fitter.q.len(),
+    };
     for log_lambda in LOG_LAMBDAS {
-        let trial = fitter.fit_in_tube(10f64.powf(log_lambda), params.tolerance)?;
-        best_error = best_error.min(trial.max_error);
-        if trial.max_error <= params.tolerance {
-            let spline = CubicBSpline::new(trial.control_points)?;
-            return Ok(FittedCurve {
-                spline,
-                max_error: trial.max_error,
-                rms_error: trial.rms_error,
-                smoothing: trial.lambda,
-                points_used: n,
-                points_dropped: points.len() - n,
-            });
+        let mut fallback: Option<Trial> = None;
+        // Aim inside the tolerance, further in when the weak dents cannot be straightened
+        // without leaving it.
+        for target in TUBE_TARGETS {
+            let trial = fitter.fit_in_tube(10f64.powf(log_lambda), target * tol)?;
+            best_error = best_error.min(trial.max_error);
+            if trial.max_error > tol {
+                continue;
+            }
+            let trial = fitter.without_weak_dents(trial, tol);
+            if straighten_dents(&trial.control_points, depth).is_none() {
+                CubicBSpline::new(trial.control_points.clone())?;
+                return Ok(done(trial, &fitter));
+            }
+            fallback.get_or_insert(trial);
+        }
+        if let Some(trial) = fallback {
+            CubicBSpline::new(trial.control_points.clone())?;
+            return Ok(done(trial, &fitter));
         }
     }
     Err(GeomError::FitTolerance {
@@ -222,9 +251,6 @@ impl<'a> Fitter<'a> {
     /// too far, down where it has room), and the penalty pulls the control polygon toward the
     /// turning of a circle of its own length.
     fn fit_in_tube(&mut self, lambda: f64, tol: f64) -> Result<Trial, GeomError> {
-        // The reweighting settles with the largest distances at its target, from above:
-        // aim a little inside the tolerance.
-        let tol = TUBE_TARGET * tol;
         self.u.clone_from(&self.chord_u);
         let mut w = vec![1.0; self.q.len()];
         let mut cps = self.solve_full(lambda, Some(&w), None)?;
@@ -250,6 +276,28 @@ impl<'a> Fitter<'a> {
     }
 
     /// The penalised least-squares control points for the current parameters.
+    /// The fit with its control polygon's weak dents straightened (see [`straighten_dents`]),
+    /// if it stays within the tolerance; the fit itself otherwise.
+    fn without_weak_dents(&mut self, trial: Trial, tol: f64) -> Trial {
+        let Some(cps) = straighten_dents(&trial.control_points, DENT_DEPTH * tol) else {
+            return trial;
+        };
+        let saved = self.u.clone();
+        self.project(&cps);
+        let (max_error, rms_error) = self.errors(&cps);
+        if max_error <= tol {
+            Trial {
+                control_points: cps,
+                max_error,
+                rms_error,
+                lambda: trial.lambda,
+            }
+        } else {
+            self.u = saved;
+            trial
+        }
+    }
+
     /// Each point's square residual is weighted by `weights[k]`; the penalty is on the
     /// difference between the second differences and `targets`.
     fn solve_full(
@@ -374,6 +422,78 @@ fn round_targets(cps: &[Vec2]) -> Vec<Vec2> {
         .collect()
 }
 
+/// Runs of the control polygon that turn against the loop's orientation by less than `depth`
+/// (their points within `depth` of the chord between the run's neighbours) are moved onto that
+/// chord, repeatedly, until none is left. A B-spline turns no more often than its control
+/// polygon, so this removes the weak inflection pairs a fit leaves where the tolerance band is
+/// straight, and keeps every dent deeper than `depth` (a real concavity). `None` when there is
+/// nothing to straighten.
+fn straighten_dents(cps: &[Vec2], depth: f64) -> Option<Vec<Vec2>> {
+    let m = cps.len();
+    let area: f64 = (0..m)
+        .map(|j| crate::cross(&cps[j], &cps[(j + 1) % m]))
+        .sum();
+    let orient = if area >= 0.0 { 1.0 } else { -1.0 };
+    let mut p = cps.to_vec();
+    let mut changed = false;
+    for _ in 0..DENT_PASSES {
+        let turn = |p: &[Vec2], j: usize| {
+            let (a, b, c) = (p[(j + m - 1) % m], p[j], p[(j + 1) % m]);
+            orient * crate::cross(&(b - a), &(c - b))
+        };
+        let scale = p
+            .iter()
+            .map(|q| q.amax())
+            .fold(0.0, f64::max)
+            .max(f64::MIN_POSITIVE);
+        let negative: Vec<bool> = (0..m)
+            .map(|j| turn(&p, j) < -1e-14 * scale * scale)
+            .collect();
+        if negative.iter().all(|n| !n) {
+            break;
+        }
+        let mut any = false;
+        let mut j = 0;
+        while j < m {
+            if !negative[j] || (j == 0 && negative[m - 1]) {
+                j += 1;
+                continue;
+            }
+            // The run j..k of negative turning, with its neighbours a and b.
+            let mut k = j;
+            while negative[(k + 1) % m] && k + 1 < j + m {
+                k += 1;
+            }
+            // One more point on each side, so that the turning moves to the chord's ends
+            // rather than onto the next point.
+            let (lo, hi) = (j + m - 1, k + 1 + m);
+            let (ia, ib) = ((lo + m - 1) % m, (hi + 1) % m);
+            let (a, b) = (p[ia], p[ib]);
+            let ab = b - a;
+            let len = ab.norm();
+            if len > 0.0 && hi - lo + 3 < m {
+                let dir = ab / len;
+                let far = (lo..=hi)
+                    .map(|i| crate::cross(&dir, &(p[i % m] - a)).abs())
+                    .fold(0.0, f64::max);
+                if far <= depth {
+                    for i in lo..=hi {
+                        let q = p[i % m] - a;
+                        p[i % m] = a + dir * q.dot(&dir);
+                    }
+                    any = true;
+                }
+            }
+            j = k + 1;
+        }
+        if !any {
+            break;
+        }
+        changed = true;
+    }
+    changed.then_some(p)
+}
+
 fn locate(u: f64, m: usize) -> (usize, f64) {
     let uu = u.rem_euclid(m as f64);
     let i = (uu.floor() as usize).min(m - 1);
@@ -476,9 +596,16 @@ mod tests {
             // The true curvature is 0 on the edges and 1/4 per mm on the corners; an
             // interpolating spline through these points swings to −0.04 (exact points) and
             // ±9 per mm (noisy points).
-            // Measured: κ in [−0.0016, 0.27] (exact points), [−0.016, 0.29] (noisy points).
-            assert!(kappa.0 > -0.02 && kappa.1 < 0.35, "{kappa:?}");
-            let _ = inflections(&c);
+            assert!(kappa.1 < 0.35, "{kappa:?}");
+            if std::ptr::eq(pts, &clean) {
+                // Exact points: convex, no inflection, no negative curvature beyond rounding.
+                assert_eq!(inflections(&c), Vec::<f64>::new());
+                assert!(kappa.0 > -1e-9, "{kappa:?}");
+            } else {
+                // Noisy points: weak dents remain on the straight edges (measured: 6
+                // inflections, κ ≥ −0.016 per mm), where an interpolation swings to ±9 per mm.
+                assert!(kappa.0 > -0.02, "{kappa:?}");
+            }
         }
     }
 
