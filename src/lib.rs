@@ -36,6 +36,7 @@ pub use grasp_synth as synth;
 pub mod commands;
 pub mod error;
 pub mod format;
+mod grasps;
 pub mod numfmt;
 pub mod output;
 pub mod plot;
@@ -43,3 +44,4 @@ pub mod svg_path;
 
 pub use error::Error;
 pub use format::{Shape, ShapeFile, Units};
+pub use grasp_fem_linear::ContactModel;

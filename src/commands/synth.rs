@@ -149,7 +149,7 @@ fn synth_error(e: SynthError) -> Error {
     }
 }
 
-fn synth_atlas(shape: &Shape, req: &SynthRequest) -> Result<GraspAtlas, Error> {
+pub(crate) fn synth_atlas(shape: &Shape, req: &SynthRequest) -> Result<GraspAtlas, Error> {
     if req.nodes < MIN_FINGERS {
         return Err(Error::argument(
             "--nodes",
