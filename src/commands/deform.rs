@@ -4,7 +4,7 @@ use grasp_fem_linear::exact::ExactEngine;
 use grasp_fem_linear::fem::{FemEngine, LINEAR_ROTATION_LIMIT, LINEAR_STRAIN_LIMIT};
 use grasp_fem_linear::{ContactModel, FemError};
 use grasp_fem_nonlinear::{
-    GraspParams, NewtonParams, NonlinearError, NonlinearModel, Solution, Support,
+    GraspParams, NewtonParams, NonlinearError, NonlinearModel, PathEventKind, Solution, Support,
 };
 use grasp_geom::{FrictionCone, Vec2, cross, force_closure};
 use serde::Serialize;
@@ -183,8 +183,40 @@ pub struct DeformReport {
     /// Nonlinear model: the solver's record.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub solver: Option<SolverReport>,
+    /// Nonlinear model: `converged`, or `failed` (the report then shows the last stable
+    /// state, and `force` is the force it was found at).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub status: Option<&'static str>,
+    /// Nonlinear failure: why the path stopped.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reason: Option<String>,
+    /// Nonlinear failure: the force asked for (N).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub requested_force: Option<f64>,
+    /// Nonlinear model: the critical points the equilibrium path passed (bifurcations where
+    /// it switched to the stable swayed branch, folds where it jumped).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub path_events: Option<Vec<PathEventReport>>,
+    /// Nonlinear model: the deformed loop passes through a finger, so the state is not
+    /// physical (the model has no contact but at p and q).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub passes_through_finger: Option<bool>,
     /// The deformed curve at points evenly spaced in undeformed arc length from s = 0.
     pub curve: Vec<[f64; 2]>,
+}
+
+/// One critical point of the nonlinear equilibrium path.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PathEventReport {
+    /// `bifurcation` or `fold`.
+    pub kind: &'static str,
+    /// Critical force (N).
+    pub force: f64,
+    /// |u·φ(p)|/|φ(p)| of the critical mode (0: a pure sideways sway).
+    pub load_alignment: f64,
+    /// Sideways position cross(u, p̃ − p) on the branch taken (file units; its sign is the
+    /// side).
+    pub sway: f64,
 }
 
 fn check_request(shape: &Shape, req: &DeformRequest) -> Result<(f64, f64), Error> {
@@ -260,9 +292,20 @@ fn nonlinear_error(e: NonlinearError) -> Error {
             Error::argument("--q/--p", format!("{name} is not finite: {value}"))
         }
         NonlinearError::LimitPoint { force, .. } => Error::Numerical(format!(
-            "the nonlinear solver cannot follow this force: the equilibrium path reaches a limit \
-             point near {force:.6e} N (the loop snaps through or buckles)"
+            "the equilibrium path stops being stable near {force:.6e} N and branch switching is \
+             off"
         )),
+        NonlinearError::NoStableEquilibrium { force, .. } => Error::Numerical(format!(
+            "no stable equilibrium past {force:.6e} N: the loop has no stable state it can reach \
+             at the requested force"
+        )),
+        NonlinearError::ForceBeyondModel { force, limit } => Error::argument(
+            "--force",
+            format!(
+                "{force:e} N exceeds the axial stiffness EA = {limit:e} N: strains beyond 1, \
+                 outside any elastic rod model"
+            ),
+        ),
         NonlinearError::NoConvergence {
             iterations,
             residual,
@@ -298,7 +341,8 @@ fn g2_numbers(p: Vec2, q: Vec2, p_tilde: Vec2) -> (f64, f64, f64) {
     } else {
         0.0
     };
-    let offset = cross(&u, &(p_tilde - q)) / pq;
+    // One definition and sign for every model (see `grasp_fem_nonlinear::g2_offset`).
+    let offset = grasp_fem_nonlinear::g2_offset(p, q, p_tilde);
     let along = d.dot(&u) / pq;
     (sine, offset, along)
 }
@@ -370,6 +414,11 @@ pub fn deform(shape: &Shape, req: &DeformRequest) -> Result<DeformReport, Failur
         within_linear_range: None,
         deformed_cones: None,
         solver: None,
+        status: None,
+        reason: None,
+        requested_force: None,
+        path_events: None,
+        passes_through_finger: None,
         curve: Vec::new(),
     };
     let couple_out = |c: f64| c / u.metres();
@@ -485,7 +534,10 @@ pub fn deform(shape: &Shape, req: &DeformRequest) -> Result<DeformReport, Failur
                     let last = match &e {
                         NonlinearError::NoConvergence { last, .. }
                         | NonlinearError::SingularTangent { last, .. }
-                        | NonlinearError::LimitPoint { last, .. } => Some(last.as_ref().clone()),
+                        | NonlinearError::LimitPoint { last, .. }
+                        | NonlinearError::NoStableEquilibrium { last, .. } => {
+                            Some(last.as_ref().clone())
+                        }
                         _ => None,
                     };
                     match last {
@@ -569,15 +621,45 @@ pub fn deform(shape: &Shape, req: &DeformRequest) -> Result<DeformReport, Failur
                     load_steps: info.load_steps,
                     residual: info.relative_residual,
                 }),
+                path_events: Some(
+                    info.events
+                        .iter()
+                        .map(|e| PathEventReport {
+                            kind: match e.kind {
+                                PathEventKind::Bifurcation => "bifurcation",
+                                PathEventKind::Fold => "fold",
+                            },
+                            force: e.force,
+                            load_alignment: e.load_alignment,
+                            sway: u.from_si(e.sway),
+                        })
+                        .collect(),
+                ),
+                passes_through_finger: Some(squeeze.loop_crosses_fingers(sol)),
                 curve,
                 ..base
             };
+            let sol_force = sol.force;
             match failure {
-                None => Ok(report),
-                Some((_, error)) => Err(Failure {
-                    error,
-                    partial: Some(Box::new(report)),
+                None => Ok(DeformReport {
+                    status: Some("converged"),
+                    ..report
                 }),
+                Some((_, error)) => {
+                    // The document describes the last stable state, at its own force.
+                    let report = DeformReport {
+                        status: Some("failed"),
+                        reason: Some(error.to_string()),
+                        requested_force: Some(req.force),
+                        force: sol_force,
+                        is_grasp: false,
+                        ..report
+                    };
+                    Err(Failure {
+                        error,
+                        partial: Some(Box::new(report)),
+                    })
+                }
             }
         }
     }
@@ -639,16 +721,34 @@ pub fn deform_text(r: &DeformReport) -> String {
         r.p_displaced[1]
     );
     s.push_str(&format!(
-        "  G1 {} (margins {:.4}, {:.4} rad)\n  G2 {} (sine {:.3e}, along {:.4})\n  grasp: {}\n  max strain {:.4e}\n",
+        "  G1 {} (margins {:.4}, {:.4} rad)\n  G2 {} (sine {:.3e}, offset {:.3e}, along {:.4}; tolerance {:.1e} on {})\n  grasp: {}\n  max strain {:.4e}\n",
         if r.g1.holds { "holds" } else { "fails" },
         r.g1.margin_p,
         r.g1.margin_q,
         if r.g2.holds { "holds" } else { "fails" },
         r.g2.sine,
+        r.g2.offset,
         r.g2.along,
+        r.g2.tolerance,
+        if r.model == "nonlinear" { "offset" } else { "sine" },
         if r.is_grasp { "yes" } else { "no" },
         r.max_strain
     ));
+    for e in r.path_events.iter().flatten() {
+        s.push_str(&format!(
+            "  path: {} at {:.6e} N (sway {:.4} {un} on the branch taken)\n",
+            e.kind, e.force, e.sway
+        ));
+    }
+    if r.passes_through_finger == Some(true) {
+        s.push_str("  warning: the deformed loop passes through a finger: not a physical state\n");
+    }
+    if let (Some("failed"), Some(why), Some(asked)) = (r.status, &r.reason, r.requested_force) {
+        s.push_str(&format!(
+            "  FAILED at {asked} N: {why}; shown is the last stable state, at {} N\n",
+            r.force
+        ));
+    }
     if let Some(sv) = &r.solver {
         s.push_str(&format!(
             "  solver: {} after {} iterations, residual {:.2e}\n",

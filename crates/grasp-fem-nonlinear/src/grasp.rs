@@ -131,6 +131,42 @@ impl Squeeze {
         Ok(self.grasp_of(sol, params))
     }
 
+    /// Whether the deformed loop of `solution` passes through a finger, which the model does
+    /// not prevent (it has no contact but at p and q) and a real finger would: the loop crosses
+    /// the still finger's body (the ray from q along u) or the pushing finger's (the ray from
+    /// p̃ along −u) away from the contacts themselves. Such a state is not physical.
+    pub fn loop_crosses_fingers(&self, solution: &Solution) -> bool {
+        let m = self.mesh.elements();
+        let samples = 8 * m;
+        let pts: Vec<(f64, Vec2)> = (0..=samples)
+            .map(|k| {
+                let u = k as f64 * m as f64 / samples as f64;
+                (u, deformed_jet(self, &solution.dofs, u % m as f64).0)
+            })
+            .collect();
+        let (q, _) = deformed_jet(self, &solution.dofs, self.u_q);
+        let (p, _) = deformed_jet(self, &solution.dofs, self.u_p);
+        let u = self.direction;
+        let near = |a: f64, b: f64| {
+            let d = (a - b).rem_euclid(m as f64);
+            d.min(m as f64 - d) < 1.5
+        };
+        // A crossing of the ray o + t d (t > 0) by the segment a–b.
+        let crosses = |o: Vec2, d: Vec2, a: Vec2, b: Vec2| {
+            let (sa, sb) = (cross(&d, &(a - o)), cross(&d, &(b - o)));
+            if (sa > 0.0) == (sb > 0.0) || sa == sb {
+                return false;
+            }
+            let t = sa / (sa - sb);
+            (a + t * (b - a) - o).dot(&d) > 0.0
+        };
+        pts.windows(2).any(|w| {
+            let ((ua, a), (ub, b)) = (w[0], w[1]);
+            (!near(ua, self.u_q) && !near(ub, self.u_q) && crosses(q, u, a, b))
+                || (!near(ua, self.u_p) && !near(ub, self.u_p) && crosses(p, -u, a, b))
+        })
+    }
+
     fn grasp_of(&self, sol: Solution, params: &GraspParams) -> GraspCheck {
         let mu = params.friction;
         let o = self.mesh.orientation();

@@ -97,6 +97,10 @@ impl NewtonParams {
 /// How far past a critical force (relative) the path switches branch.
 const SWITCH_MARGIN: f64 = 0.01;
 
+/// How much the smallest eigenvalue must have dropped over a bisection for its end to count as
+/// a critical point.
+const CRITICAL_DROP: f64 = 0.05;
+
 /// Why one load step failed.
 enum StepFailure {
     NoConvergence,
@@ -478,19 +482,15 @@ impl Squeeze {
                 })?,
         };
         let last = |rec: &Record| self.record_solution(x_c.clone(), f_c, None, rec, true);
-        // The critical mode: inverse iteration on the reduced Hessian (the KKT solve keeps
-        // iterates in the null space of the constraints) from a fixed generic vector.
-        let zeros = vec![0.0; self.constraint_count()];
-        let mut phi: Vec<f64> = (0..x_c.len())
-            .map(|i| (1.7 * i as f64 + 0.3).sin())
-            .collect();
-        for _ in 0..12 {
-            let (v, _) = kkt.solve(&phi, &zeros);
-            let norm = dot(&v, &v).sqrt();
-            if !(norm.is_finite() && norm > 0.0) {
-                break;
-            }
-            phi = v.iter().map(|a| a / norm).collect();
+        // A critical point has a (near-)zero eigenvalue; if the smallest one at the end of the
+        // bisection is not much smaller than at its start, the step was merely too long for
+        // Newton: continue from there as a regular point.
+        let (mut phi, mu_c) = self.lowest_mode(&kkt);
+        let mu_0 = self
+            .factor_kkt(x, 0.0)
+            .map_or(f64::INFINITY, |k| self.lowest_mode(&k).1);
+        if mu_c > CRITICAL_DROP * mu_0 {
+            return Ok((x_c, f_c, kkt));
         }
         let (dp, _) = self.mesh.displacement(&phi, self.u_p);
         let (dir, normal) = (
@@ -558,6 +558,28 @@ impl Squeeze {
             sway: crate::grasp::g2_offset_raw(self.direction, p_s - self.p_hat) * l,
         });
         Ok((xs, f_s, k))
+    }
+
+    /// The eigenvector of the reduced Hessian whose eigenvalue is smallest in magnitude, and
+    /// that magnitude, by inverse iteration (the KKT solve keeps iterates in the null space of
+    /// the constraints) from a fixed generic vector.
+    fn lowest_mode(&self, kkt: &Kkt) -> (Vec<f64>, f64) {
+        let zeros = vec![0.0; self.constraint_count()];
+        let mut phi: Vec<f64> = (0..self.dof_count())
+            .map(|i| (1.7 * i as f64 + 0.3).sin())
+            .collect();
+        let mut mu = f64::INFINITY;
+        for _ in 0..15 {
+            let (v, _) = kkt.solve(&phi, &zeros);
+            let norm = dot(&v, &v).sqrt();
+            if !(norm.is_finite() && norm > 0.0) {
+                break;
+            }
+            // φ has unit norm after the first pass, so 1/|K⁻¹φ| estimates |μ|.
+            mu = dot(&phi, &phi).sqrt() / norm;
+            phi = v.iter().map(|a| a / norm).collect();
+        }
+        (phi, mu)
     }
 
     /// Plain Newton (no line search, no shift) at one dimensionless force from `x`: follows the
