@@ -318,3 +318,124 @@ fn outputs_are_written_and_match_stdout() {
         text_run.stdout
     );
 }
+
+/// EI / R² (N) of tests/data/circle_mm.json.
+fn ring_force_unit() -> f64 {
+    1e6 * 1e-4 * 1e-12 / 12.0 / (R * R)
+}
+
+#[test]
+fn nonlinear_deform_past_the_sway_bifurcation_reports_the_path() {
+    let half = format!("{}", PI * 5.0);
+    let force = format!("{:e}", 4.0 * ring_force_unit());
+    let v = deform_json(&[
+        &data("circle_mm.json"),
+        "--q",
+        "0",
+        "--p",
+        &half,
+        "--force",
+        &force,
+        "--model",
+        "nonlinear",
+        "--nodes",
+        "128",
+    ]);
+    assert_eq!(v["status"], "converged");
+    assert_eq!(v["solver"]["converged"], true);
+    let events = v["path_events"].as_array().unwrap();
+    assert_eq!(events.len(), 1, "{events:?}");
+    assert_eq!(events[0]["kind"], "bifurcation");
+    let critical = num(&events[0]["force"]) / ring_force_unit();
+    assert!(close(critical, 2.786, 0.0, 2e-3), "{critical}");
+    // The answer is the swayed state: p̃ far off the line pq.
+    assert!(num(&v["g2"]["offset"]).abs() > 0.1);
+    assert_eq!(v["passes_through_finger"], false);
+    // The text says so too.
+    let text = grasp(&[
+        "deform",
+        &data("circle_mm.json"),
+        "--q",
+        "0",
+        "--p",
+        &half,
+        "--force",
+        &force,
+        "--model",
+        "nonlinear",
+        "--nodes",
+        "128",
+    ]);
+    assert!(
+        text.ok().stdout.contains("path: bifurcation at"),
+        "{}",
+        text.stdout
+    );
+}
+
+#[test]
+fn a_failed_nonlinear_solve_prints_an_honest_document() {
+    let half = format!("{}", PI * 5.0);
+    let asked = 1.0 * ring_force_unit();
+    let force = format!("{asked:e}");
+    let run = grasp(&[
+        "deform",
+        &data("circle_mm.json"),
+        "--q",
+        "0",
+        "--p",
+        &half,
+        "--force",
+        &force,
+        "--model",
+        "nonlinear",
+        "--nodes",
+        "128",
+        "--max-iterations",
+        "3",
+        "--json",
+    ]);
+    run.fails_with(3);
+    let v = run.json();
+    assert_eq!(v["status"], "failed");
+    assert_eq!(v["solver"]["converged"], false);
+    assert_eq!(v["is_grasp"], false);
+    assert!(!v["reason"].as_str().unwrap().is_empty());
+    assert!(close(num(&v["requested_force"]), asked, 0.0, 1e-12));
+    // Labelled with the force of the state it shows, never the requested one.
+    assert!(num(&v["force"]) < asked, "{}", v["force"]);
+}
+
+#[test]
+fn linear_and_nonlinear_offsets_agree_in_sign_at_a_small_force() {
+    // Off the antipode in the point-contact model the offset is non-zero; both models define
+    // it as cross(u, p̃ − p)/|pq|, so at a small force they must agree.
+    let p = format!("{}", 0.42 * 2.0 * PI * 5.0);
+    let p_other = format!("{}", 0.58 * 2.0 * PI * 5.0);
+    for s_p in [&p, &p_other] {
+        let run = |model: &str| {
+            deform_json(&[
+                &data("circle_mm.json"),
+                "--q",
+                "0",
+                "--p",
+                s_p,
+                "--force",
+                "1e-11",
+                "--model",
+                model,
+                "--contact",
+                "point",
+                "--nodes",
+                "128",
+            ])
+        };
+        let (lin, non) = (run("linear"), run("nonlinear"));
+        let (a, b) = (num(&lin["g2"]["offset"]), num(&non["g2"]["offset"]));
+        assert!(
+            a != 0.0 && a.signum() == b.signum(),
+            "linear {a} vs nonlinear {b}"
+        );
+        assert!(close(a, b, 0.0, 2e-2), "linear {a} vs nonlinear {b}");
+    }
+}
