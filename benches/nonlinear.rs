@@ -62,5 +62,45 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+/// The ring of R = 4 mm (E = 1 MPa, w = h = 0.1 mm) squeezed across a diameter with both
+/// tangents held: one stable solve at P R²/EI = 1 (N = 200), the whole dead-load path to
+/// P R²/EI = 4 through the sway bifurcation with the branch switch (N = 200), and a stable
+/// solve at N = 4096.
+fn ring(c: &mut Criterion) {
+    let r = 4e-3;
+    let contour = Contour::new(grasp_geom::Circle::new(Vec2::zeros(), r).unwrap()).unwrap();
+    let l = contour.perimeter();
+    let material = Material::new(1e6, 1e-4, 1e-4).unwrap();
+    let unit = material.bending_stiffness() / (r * r);
+    let newton = NewtonParams::default();
+    let mut g = c.benchmark_group("nonlinear_ring");
+    g.sample_size(10);
+    for (name, n, load) in [
+        ("stable_pr2_ei_1", 200usize, 1.0),
+        ("path_to_pr2_ei_4_with_switch", 200, 4.0),
+        ("stable_pr2_ei_1", 4096, 1.0),
+    ] {
+        let sq = NonlinearModel::new(contour.clone(), material, n, Support::Clamped)
+            .unwrap()
+            .squeeze(0.75 * l, 0.25 * l)
+            .unwrap();
+        let sol = sq.solve(load * unit, &newton).unwrap();
+        eprintln!(
+            "{name} N = {n}: {} iterations, {} load steps, events {:?}",
+            sol.info.iterations,
+            sol.info.load_steps,
+            sol.info
+                .events
+                .iter()
+                .map(|e| e.force / unit)
+                .collect::<Vec<_>>()
+        );
+        g.bench_with_input(BenchmarkId::new(name, n), &n, |b, _| {
+            b.iter(|| sq.solve(load * unit, &newton).unwrap())
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench, ring);
 criterion_main!(benches);

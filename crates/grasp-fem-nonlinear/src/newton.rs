@@ -511,8 +511,10 @@ impl Squeeze {
         if normal.dot(&dp) < 0.0 {
             phi.iter_mut().for_each(|v| *v = -*v);
         }
-        // Start the descent a small rotation along the mode, on both sides; keep the stable
-        // end state of lower energy (the first on a tie, so the choice is deterministic).
+        // Start the descent a small rotation along the mode. At a bifurcation the two sides
+        // are mirror images (a symmetric problem): take the first side that reaches a stable
+        // state. At a fold try both and keep the stable end state of lower energy (the first
+        // on a tie, so the choice is deterministic).
         let rate = self.max_rotation_rate(&phi);
         let amp = if rate > 0.0 { 0.05 / rate } else { 0.0 };
         // Switch a little past the critical force: right at it the Hessian is singular along
@@ -537,6 +539,9 @@ impl Squeeze {
                         .is_none_or(|b| e < b.2 - 1e-9 * b.2.abs().max(1e-300));
                     if better {
                         best = Some((xs, k, e));
+                    }
+                    if kind == PathEventKind::Bifurcation {
+                        break;
                     }
                 }
             }
