@@ -292,8 +292,7 @@ fn nonlinear_error(e: NonlinearError) -> Error {
             Error::argument("--q/--p", format!("{name} is not finite: {value}"))
         }
         NonlinearError::LimitPoint { force, .. } => Error::Numerical(format!(
-            "the equilibrium path stops being stable near {force:.6e} N and branch switching is \
-             off"
+            "the equilibrium path stops being stable near {force:.6e} N and cannot be continued"
         )),
         NonlinearError::NoStableEquilibrium { force, .. } => Error::Numerical(format!(
             "no stable equilibrium past {force:.6e} N: the loop has no stable state it can reach \

@@ -290,7 +290,14 @@ impl Squeeze {
                     {
                         let residual = rec.residuals.last().copied().unwrap_or(f64::NAN);
                         let sol = self.record_solution(x, f_now, last_multipliers, &rec, false);
+                        let capped = rec.iterations >= params.max_total_iterations;
                         return Err(match fail {
+                            // The iteration cap says nothing about the path.
+                            _ if capped => NonlinearError::NoConvergence {
+                                iterations: rec.iterations,
+                                residual,
+                                last: Box::new(sol),
+                            },
                             // A tangent that turns singular along the path is a limit point.
                             StepFailure::Singular if lam > 0.0 => NonlinearError::LimitPoint {
                                 force: f_now * self.force_unit,
