@@ -439,3 +439,31 @@ fn linear_and_nonlinear_offsets_agree_in_sign_at_a_small_force() {
         assert!(close(a, b, 0.0, 2e-2), "linear {a} vs nonlinear {b}");
     }
 }
+
+#[test]
+fn every_fixture_solves_at_4096_elements() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    for name in ["fig4", "table1-a", "table1-b", "table1-c"] {
+        let file = format!("{root}/fixtures/{name}.json");
+        let probe = deform_json(&[&file, "--q", "0", "--p", "1", "--force", "1e-12"]);
+        let half = format!("{}", 0.5 * num(&probe["perimeter"]));
+        for force in ["1e-10", "1e-8"] {
+            let v = deform_json(&[
+                &file,
+                "--q",
+                "0",
+                "--p",
+                &half,
+                "--force",
+                force,
+                "--model",
+                "nonlinear",
+                "--nodes",
+                "4096",
+            ]);
+            assert_eq!(v["status"], "converged", "{name} at {force} N");
+            assert!(num(&v["solver"]["residual"]) <= 1e-10, "{name}");
+            assert!(point(&v["displacement"]).iter().all(|c| c.is_finite()));
+        }
+    }
+}

@@ -238,7 +238,10 @@ impl Squeeze {
                         .sum::<f64>();
                     let far = jump.sqrt() > pred_norm.max(1e-300);
                     let stable = !params.check_stability || kkt.negative_eigenvalues() == 0;
-                    if (far || !stable) && params.switch_branches {
+                    // An unstable end state means a critical point lies within the step: locate
+                    // it. A stable one that merely jumped is first treated by cutting the step.
+                    if (!stable || (far && step <= params.min_load_step)) && params.switch_branches
+                    {
                         let (x_new, f_new, kkt) =
                             self.cross_critical(&x, f_now, &tan, f_next, params, &mut rec)?;
                         x = x_new;
