@@ -467,3 +467,46 @@ fn every_fixture_solves_at_4096_elements() {
         }
     }
 }
+
+#[test]
+fn nonlinear_deform_reports_the_nearest_grasp_at_its_force() {
+    // The README's grasp of the Fig. 4 bean, at twice its force: p̃ leaves the line pq a
+    // little, and the root of the offset moves a little along the curve.
+    let root = env!("CARGO_MANIFEST_DIR");
+    let file = format!("{root}/fixtures/fig4.json");
+    let v = deform_json(&[
+        &file,
+        "--q",
+        "21.839993",
+        "--p",
+        "7.078887",
+        "--force",
+        "6.8e-7",
+        "--model",
+        "nonlinear",
+    ]);
+    let g = &v["nearest_grasp"];
+    assert!(num(&g["offset"]).abs() < 1e-9, "{g}");
+    assert!(num(&g["shift"]).abs() < 0.5, "{g}");
+    assert!(close(
+        num(&g["s_p"]),
+        7.078887 + num(&g["shift"]),
+        1e-9,
+        0.0
+    ));
+    // At the root itself the fixed-placement test passes with the default tolerance.
+    let s = format!("{}", num(&g["s_p"]));
+    let at = deform_json(&[
+        &file,
+        "--q",
+        "21.839993",
+        "--p",
+        &s,
+        "--force",
+        "6.8e-7",
+        "--model",
+        "nonlinear",
+    ]);
+    assert!(num(&at["g2"]["offset"]).abs() < 1e-6, "{}", at["g2"]);
+    assert_eq!(at["g2"]["holds"], true);
+}

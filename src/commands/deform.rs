@@ -201,8 +201,24 @@ pub struct DeformReport {
     /// physical (the model has no contact but at p and q).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub passes_through_finger: Option<bool>,
+    /// Nonlinear model: the placement nearest to p (q fixed) where the (G2) offset vanishes at
+    /// this force, tracked by a secant in s_p within 5 % of the perimeter; absent when none
+    /// was found there or the solve failed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub nearest_grasp: Option<NearestGraspReport>,
     /// The deformed curve at points evenly spaced in undeformed arc length from s = 0.
     pub curve: Vec<[f64; 2]>,
+}
+
+/// Where (G2) holds exactly at the force, nearest to the given p.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct NearestGraspReport {
+    /// Arc length of that p (file units).
+    pub s_p: f64,
+    /// Its shift from the given p (file units, signed).
+    pub shift: f64,
+    /// The (G2) offset there.
+    pub offset: f64,
 }
 
 /// One critical point of the nonlinear equilibrium path.
@@ -418,6 +434,7 @@ pub fn deform(shape: &Shape, req: &DeformRequest) -> Result<DeformReport, Failur
         requested_force: None,
         path_events: None,
         passes_through_finger: None,
+        nearest_grasp: None,
         curve: Vec::new(),
     };
     let couple_out = |c: f64| c / u.metres();
@@ -635,6 +652,19 @@ pub fn deform(shape: &Shape, req: &DeformRequest) -> Result<DeformReport, Failur
                         .collect(),
                 ),
                 passes_through_finger: Some(squeeze.loop_crosses_fingers(sol)),
+                nearest_grasp: if failure.is_none() {
+                    model
+                        .nearest_grasp(s_q, s_p, req.force, &params, 0.05 * l)
+                        .ok()
+                        .flatten()
+                        .map(|g| NearestGraspReport {
+                            s_p: u.from_si(g.s_p),
+                            shift: u.from_si(g.shift),
+                            offset: g.offset,
+                        })
+                } else {
+                    None
+                },
                 curve,
                 ..base
             };
@@ -737,6 +767,12 @@ pub fn deform_text(r: &DeformReport) -> String {
         s.push_str(&format!(
             "  path: {} at {:.6e} N (sway {:.4} {un} on the branch taken)\n",
             e.kind, e.force, e.sway
+        ));
+    }
+    if let Some(g) = &r.nearest_grasp {
+        s.push_str(&format!(
+            "  nearest grasp at this force: p at s = {:.6} {un} (shift {:+.3e} {un}, offset {:.1e})\n",
+            g.s_p, g.shift, g.offset
         ));
     }
     if r.passes_through_finger == Some(true) {

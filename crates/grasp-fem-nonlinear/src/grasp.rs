@@ -294,6 +294,73 @@ impl Squeeze {
     }
 }
 
+/// The placement nearest to a given p at which (G2) holds exactly at a given force.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NearestGrasp {
+    /// Arc length of the root p (wrapped into `[0, L)`).
+    pub s_p: f64,
+    /// Its shift from the given p along the curve (signed, in arc length).
+    pub shift: f64,
+    /// The (G2) offset at the root (≈ 0: the secant's last value).
+    pub offset: f64,
+    /// Solves used.
+    pub solves: usize,
+}
+
+impl crate::NonlinearModel {
+    /// Tracks the root in s_p of the (G2) offset at `force`, from the placement (s_q, s_p), by
+    /// the secant method (each evaluation is a full nonlinear solve along the path). `None`
+    /// when it leaves `max_shift` (arc length) or does not converge in 20 solves; a solver
+    /// failure at a trial placement is returned as the error.
+    ///
+    /// # Errors
+    /// As [`crate::NonlinearModel::squeeze`] and [`Squeeze::solve`].
+    pub fn nearest_grasp(
+        &self,
+        s_q: f64,
+        s_p: f64,
+        force: f64,
+        params: &GraspParams,
+        max_shift: f64,
+    ) -> Result<Option<NearestGrasp>, NonlinearError> {
+        let l = self.contour().perimeter();
+        let mut solves = 0;
+        let mut offset = |s: f64| -> Result<f64, NonlinearError> {
+            solves += 1;
+            let sq = self.squeeze(s_q, s)?;
+            let sol = sq.solve(force, &params.newton)?;
+            Ok(g2_offset(sol.p, sol.q, sol.p_tilde))
+        };
+        let (mut a, mut fa) = (s_p, offset(s_p)?);
+        let mut b = s_p + 0.25 * l / self.elements() as f64;
+        let mut fb = offset(b)?;
+        for _ in 0..18 {
+            if fb == 0.0 || (b - a).abs() <= 1e-12 * l {
+                break;
+            }
+            if fb == fa {
+                return Ok(None);
+            }
+            let c = b - fb * (b - a) / (fb - fa);
+            if !c.is_finite() || (c - s_p).abs() > max_shift {
+                return Ok(None);
+            }
+            (a, fa) = (b, fb);
+            b = c;
+            fb = offset(b)?;
+        }
+        if (b - a).abs() > 1e-9 * l && fb != 0.0 {
+            return Ok(None);
+        }
+        Ok(Some(NearestGrasp {
+            s_p: self.contour().wrap(b),
+            shift: b - s_p,
+            offset: fb,
+            solves,
+        }))
+    }
+}
+
 fn validate(params: &GraspParams) -> Result<(), NonlinearError> {
     if !(params.friction.is_finite() && params.friction >= 0.0) {
         return Err(NonlinearError::InvalidParameter {

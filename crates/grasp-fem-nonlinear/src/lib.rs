@@ -27,7 +27,7 @@ pub mod strain;
 
 pub use cg::CgParams;
 pub use error::NonlinearError;
-pub use grasp::{ForceLimit, GraspCheck, GraspLimit, GraspParams, g2_offset};
+pub use grasp::{ForceLimit, GraspCheck, GraspLimit, GraspParams, NearestGrasp, g2_offset};
 pub use newton::NewtonParams;
 pub use solution::{Method, PathEvent, PathEventKind, Solution, SolveInfo};
 pub use squeeze::{NonlinearModel, Squeeze, Support};

@@ -89,3 +89,23 @@ fn an_absurd_force_is_a_typed_error() {
         other => panic!("expected ForceBeyondModel, got {other:?}"),
     }
 }
+
+#[test]
+fn the_nearest_grasp_at_a_force_is_the_mirror_chord() {
+    // q at the bottom of the ellipse, p started off the top: by mirror symmetry the only
+    // nearby root of the (G2) offset is p at the top, at any force.
+    let e = ellipse();
+    let ei = material().bending_stiffness();
+    let model = NonlinearModel::new(e.clone(), material(), 96, Support::Point).unwrap();
+    let (s_q, s_top) = (e.arc_length_at(1.5 * PI), e.arc_length_at(0.5 * PI));
+    let params = grasp_fem_nonlinear::GraspParams::default();
+    let start = s_top + 0.3e-3;
+    let root = model
+        .nearest_grasp(s_q, start, 1.0 * ei / (R * R), &params, 2e-3)
+        .unwrap()
+        .expect("a root near the start");
+    let l = e.perimeter();
+    assert!((root.s_p - s_top).abs() < 1e-9 * l, "{root:?} vs {s_top}");
+    assert!((root.shift + 0.3e-3).abs() < 1e-9 * l);
+    assert!(root.offset.abs() < 1e-9);
+}
