@@ -131,6 +131,42 @@ impl Squeeze {
         Ok(self.grasp_of(sol, params))
     }
 
+    /// Whether the deformed loop of `solution` passes through a finger, which the model does
+    /// not prevent (it has no contact but at p and q) and a real finger would: the loop crosses
+    /// the still finger's body (the ray from q along u) or the pushing finger's (the ray from
+    /// p̃ along −u) away from the contacts themselves. Such a state is not physical.
+    pub fn loop_crosses_fingers(&self, solution: &Solution) -> bool {
+        let m = self.mesh.elements();
+        let samples = 8 * m;
+        let pts: Vec<(f64, Vec2)> = (0..=samples)
+            .map(|k| {
+                let u = k as f64 * m as f64 / samples as f64;
+                (u, deformed_jet(self, &solution.dofs, u % m as f64).0)
+            })
+            .collect();
+        let (q, _) = deformed_jet(self, &solution.dofs, self.u_q);
+        let (p, _) = deformed_jet(self, &solution.dofs, self.u_p);
+        let u = self.direction;
+        let near = |a: f64, b: f64| {
+            let d = (a - b).rem_euclid(m as f64);
+            d.min(m as f64 - d) < 1.5
+        };
+        // A crossing of the ray o + t d (t > 0) by the segment a–b.
+        let crosses = |o: Vec2, d: Vec2, a: Vec2, b: Vec2| {
+            let (sa, sb) = (cross(&d, &(a - o)), cross(&d, &(b - o)));
+            if (sa > 0.0) == (sb > 0.0) || sa == sb {
+                return false;
+            }
+            let t = sa / (sa - sb);
+            (a + t * (b - a) - o).dot(&d) > 0.0
+        };
+        pts.windows(2).any(|w| {
+            let ((ua, a), (ub, b)) = (w[0], w[1]);
+            (!near(ua, self.u_q) && !near(ub, self.u_q) && crosses(q, u, a, b))
+                || (!near(ua, self.u_p) && !near(ub, self.u_p) && crosses(p, -u, a, b))
+        })
+    }
+
     fn grasp_of(&self, sol: Solution, params: &GraspParams) -> GraspCheck {
         let mu = params.friction;
         let o = self.mesh.orientation();
@@ -255,6 +291,73 @@ impl Squeeze {
             force: f_max,
             limited_by: GraspLimit::None,
         })
+    }
+}
+
+/// The placement nearest to a given p at which (G2) holds exactly at a given force.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NearestGrasp {
+    /// Arc length of the root p (wrapped into `[0, L)`).
+    pub s_p: f64,
+    /// Its shift from the given p along the curve (signed, in arc length).
+    pub shift: f64,
+    /// The (G2) offset at the root (≈ 0: the secant's last value).
+    pub offset: f64,
+    /// Solves used.
+    pub solves: usize,
+}
+
+impl crate::NonlinearModel {
+    /// Tracks the root in s_p of the (G2) offset at `force`, from the placement (s_q, s_p), by
+    /// the secant method (each evaluation is a full nonlinear solve along the path). `None`
+    /// when it leaves `max_shift` (arc length) or does not converge in 20 solves; a solver
+    /// failure at a trial placement is returned as the error.
+    ///
+    /// # Errors
+    /// As [`crate::NonlinearModel::squeeze`] and [`Squeeze::solve`].
+    pub fn nearest_grasp(
+        &self,
+        s_q: f64,
+        s_p: f64,
+        force: f64,
+        params: &GraspParams,
+        max_shift: f64,
+    ) -> Result<Option<NearestGrasp>, NonlinearError> {
+        let l = self.contour().perimeter();
+        let mut solves = 0;
+        let mut offset = |s: f64| -> Result<f64, NonlinearError> {
+            solves += 1;
+            let sq = self.squeeze(s_q, s)?;
+            let sol = sq.solve(force, &params.newton)?;
+            Ok(g2_offset(sol.p, sol.q, sol.p_tilde))
+        };
+        let (mut a, mut fa) = (s_p, offset(s_p)?);
+        let mut b = s_p + 0.25 * l / self.elements() as f64;
+        let mut fb = offset(b)?;
+        for _ in 0..18 {
+            if fb == 0.0 || (b - a).abs() <= 1e-12 * l {
+                break;
+            }
+            if fb == fa {
+                return Ok(None);
+            }
+            let c = b - fb * (b - a) / (fb - fa);
+            if !c.is_finite() || (c - s_p).abs() > max_shift {
+                return Ok(None);
+            }
+            (a, fa) = (b, fb);
+            b = c;
+            fb = offset(b)?;
+        }
+        if (b - a).abs() > 1e-9 * l && fb != 0.0 {
+            return Ok(None);
+        }
+        Ok(Some(NearestGrasp {
+            s_p: self.contour().wrap(b),
+            shift: b - s_p,
+            offset: fb,
+            solves,
+        }))
     }
 }
 

@@ -97,6 +97,10 @@ impl NewtonParams {
 /// How far past a critical force (relative) the path switches branch.
 const SWITCH_MARGIN: f64 = 0.01;
 
+/// How much the smallest eigenvalue must have dropped over a bisection for its end to count as
+/// a critical point.
+const CRITICAL_DROP: f64 = 0.05;
+
 /// Why one load step failed.
 enum StepFailure {
     NoConvergence,
@@ -234,7 +238,10 @@ impl Squeeze {
                         .sum::<f64>();
                     let far = jump.sqrt() > pred_norm.max(1e-300);
                     let stable = !params.check_stability || kkt.negative_eigenvalues() == 0;
-                    if (far || !stable) && params.switch_branches {
+                    // An unstable end state means a critical point lies within the step: locate
+                    // it. A stable one that merely jumped is first treated by cutting the step.
+                    if (!stable || (far && step <= params.min_load_step)) && params.switch_branches
+                    {
                         let (x_new, f_new, kkt) =
                             self.cross_critical(&x, f_now, &tan, f_next, params, &mut rec)?;
                         x = x_new;
@@ -286,7 +293,14 @@ impl Squeeze {
                     {
                         let residual = rec.residuals.last().copied().unwrap_or(f64::NAN);
                         let sol = self.record_solution(x, f_now, last_multipliers, &rec, false);
+                        let capped = rec.iterations >= params.max_total_iterations;
                         return Err(match fail {
+                            // The iteration cap says nothing about the path.
+                            _ if capped => NonlinearError::NoConvergence {
+                                iterations: rec.iterations,
+                                residual,
+                                last: Box::new(sol),
+                            },
                             // A tangent that turns singular along the path is a limit point.
                             StepFailure::Singular if lam > 0.0 => NonlinearError::LimitPoint {
                                 force: f_now * self.force_unit,
@@ -478,19 +492,15 @@ impl Squeeze {
                 })?,
         };
         let last = |rec: &Record| self.record_solution(x_c.clone(), f_c, None, rec, true);
-        // The critical mode: inverse iteration on the reduced Hessian (the KKT solve keeps
-        // iterates in the null space of the constraints) from a fixed generic vector.
-        let zeros = vec![0.0; self.constraint_count()];
-        let mut phi: Vec<f64> = (0..x_c.len())
-            .map(|i| (1.7 * i as f64 + 0.3).sin())
-            .collect();
-        for _ in 0..12 {
-            let (v, _) = kkt.solve(&phi, &zeros);
-            let norm = dot(&v, &v).sqrt();
-            if !(norm.is_finite() && norm > 0.0) {
-                break;
-            }
-            phi = v.iter().map(|a| a / norm).collect();
+        // A critical point has a (near-)zero eigenvalue; if the smallest one at the end of the
+        // bisection is not much smaller than at its start, the step was merely too long for
+        // Newton: continue from there as a regular point.
+        let (mut phi, mu_c) = self.lowest_mode(&kkt);
+        let mu_0 = self
+            .factor_kkt(x, 0.0)
+            .map_or(f64::INFINITY, |k| self.lowest_mode(&k).1);
+        if mu_c > CRITICAL_DROP * mu_0 {
+            return Ok((x_c, f_c, kkt));
         }
         let (dp, _) = self.mesh.displacement(&phi, self.u_p);
         let (dir, normal) = (
@@ -511,8 +521,10 @@ impl Squeeze {
         if normal.dot(&dp) < 0.0 {
             phi.iter_mut().for_each(|v| *v = -*v);
         }
-        // Start the descent a small rotation along the mode, on both sides; keep the stable
-        // end state of lower energy (the first on a tie, so the choice is deterministic).
+        // Start the descent a small rotation along the mode. At a bifurcation the two sides
+        // are mirror images (a symmetric problem): take the first side that reaches a stable
+        // state. At a fold try both and keep the stable end state of lower energy (the first
+        // on a tie, so the choice is deterministic).
         let rate = self.max_rotation_rate(&phi);
         let amp = if rate > 0.0 { 0.05 / rate } else { 0.0 };
         // Switch a little past the critical force: right at it the Hessian is singular along
@@ -538,6 +550,9 @@ impl Squeeze {
                     if better {
                         best = Some((xs, k, e));
                     }
+                    if kind == PathEventKind::Bifurcation {
+                        break;
+                    }
                 }
             }
         }
@@ -558,6 +573,28 @@ impl Squeeze {
             sway: crate::grasp::g2_offset_raw(self.direction, p_s - self.p_hat) * l,
         });
         Ok((xs, f_s, k))
+    }
+
+    /// The eigenvector of the reduced Hessian whose eigenvalue is smallest in magnitude, and
+    /// that magnitude, by inverse iteration (the KKT solve keeps iterates in the null space of
+    /// the constraints) from a fixed generic vector.
+    fn lowest_mode(&self, kkt: &Kkt) -> (Vec<f64>, f64) {
+        let zeros = vec![0.0; self.constraint_count()];
+        let mut phi: Vec<f64> = (0..self.dof_count())
+            .map(|i| (1.7 * i as f64 + 0.3).sin())
+            .collect();
+        let mut mu = f64::INFINITY;
+        for _ in 0..15 {
+            let (v, _) = kkt.solve(&phi, &zeros);
+            let norm = dot(&v, &v).sqrt();
+            if !(norm.is_finite() && norm > 0.0) {
+                break;
+            }
+            // φ has unit norm after the first pass, so 1/|K⁻¹φ| estimates |μ|.
+            mu = dot(&phi, &phi).sqrt() / norm;
+            phi = v.iter().map(|a| a / norm).collect();
+        }
+        (phi, mu)
     }
 
     /// Plain Newton (no line search, no shift) at one dimensionless force from `x`: follows the
