@@ -23,7 +23,7 @@ const EXAMPLES: &str = "\
 Examples:
   grasp shape bean.json --svg bean.svg
   grasp synth bean.json --nodes 500 --json -o atlas.json --svg chart.svg
-  grasp deform bean.json --q 3.2 --p 15.0 --force 0.3 --svg squeeze.svg
+  grasp deform bean.json --q 3.2 --p 15.0 --force 1e-7 --svg squeeze.svg
   grasp deform bean.json --q 3.2 --p 15.0 --force 0.6 --model nonlinear --nodes 400 --json
 
 Arc lengths (--q, --p) and every printed length are in the shape file's units; forces in N.
@@ -90,7 +90,7 @@ enum Command {
     },
     /// Deformed shape under one squeeze, and whether the placement is a grasp.
     #[command(
-        after_help = "Examples:\n  grasp deform bean.json --q 3.2 --p 15 --force 0.3 --svg squeeze.svg\n  \
+        after_help = "Examples:\n  grasp deform bean.json --q 3.2 --p 15 --force 1e-7 --svg squeeze.svg\n  \
         grasp deform bean.json --q 3.2 --p 15 --force 0.6 --model nonlinear --nodes 400 --json"
     )]
     Deform {

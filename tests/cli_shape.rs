@@ -723,3 +723,73 @@ fn a_traced_outline_is_fitted_within_its_tolerance() {
         }
     }
 }
+
+#[test]
+fn units_and_a_pixel_scale() {
+    let dir = scratch("units");
+    let mat = |w: f64| {
+        format!(
+            r#""material": {{"youngs_modulus": 1e6, "width": {w:?}, "height": {w:?}}}, "friction": 1"#
+        )
+    };
+    // The same 5 mm ring in m, cm, mm and in, and as 100 px at 0.05 mm per pixel.
+    let cases = [
+        (
+            "m",
+            r#"{"type": "circle", "radius": 0.005}"#.to_string(),
+            1e-4,
+            1e3,
+            "",
+        ),
+        (
+            "cm",
+            r#"{"type": "circle", "radius": 0.5}"#.to_string(),
+            1e-2,
+            10.0,
+            "",
+        ),
+        (
+            "mm",
+            r#"{"type": "circle", "radius": 5}"#.to_string(),
+            0.1,
+            1.0,
+            "",
+        ),
+        (
+            "in",
+            format!(r#"{{"type": "circle", "radius": {:?}}}"#, 5.0 / 25.4),
+            0.1 / 25.4,
+            25.4,
+            "",
+        ),
+        (
+            "mm",
+            r#"{"type": "circle", "radius": 100, "center": [320, 240]}"#.to_string(),
+            0.1,
+            1.0,
+            r#""scale": 0.05, "#,
+        ),
+    ];
+    for (units, curve, w, to_mm, scale) in cases {
+        let text = format!(
+            r#"{{"units": "{units}", {scale}"curve": {curve}, {}}}"#,
+            mat(w)
+        );
+        let v = grasp(&["shape", &write_shape(&dir, "ring.json", &text), "--json"])
+            .ok()
+            .json();
+        assert_eq!(v["units"], units);
+        let l = num(&v["perimeter"]) * to_mm;
+        assert!(close(l, 10.0 * PI, 0.0, 1e-12), "{units} {scale}: {l}");
+        let k = num(&v["curvature"]["max"]["curvature"]) / to_mm;
+        assert!(close(k, 0.2, 0.0, 1e-10), "{units}: {k}");
+        if !scale.is_empty() {
+            // Positions come back in file units: the centre is at (16, 12) mm.
+            let o = point(&v["origin"]);
+            assert!(
+                close(o[0], 21.0, 1e-12, 0.0) && close(o[1], 12.0, 1e-12, 0.0),
+                "{o:?}"
+            );
+        }
+    }
+}
