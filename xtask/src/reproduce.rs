@@ -7,7 +7,7 @@ use std::time::Instant;
 use grasp::fem_linear::exact::ExactEngine;
 use grasp::fem_linear::fem::FemEngine;
 use grasp::fem_linear::{ContactModel, LinearEngine};
-use grasp::fem_nonlinear::{NonlinearModel, Support};
+use grasp::fem_nonlinear::{NewtonParams, NonlinearModel, Support, g2_offset};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::{Map, Value, json};
 
@@ -1048,6 +1048,11 @@ fn ring_checks(run: &mut Run<'_>, sec: &mut Section, fig4: &Fixture) -> Result<(
         squeezes.push((support, model.squeeze(0.0, half)?));
     }
     let mut failures = Vec::new();
+    let symmetric = NewtonParams {
+        check_stability: false,
+        switch_branches: false,
+        ..study::newton()
+    };
     for load in [0.5, 1.0, 2.0, 5.0] {
         let p = load * ei / (r * r);
         let el = study::elastica_shortening(r, ei, p);
@@ -1062,7 +1067,9 @@ fn ring_checks(run: &mut Run<'_>, sec: &mut Section, fig4: &Fixture) -> Result<(
             num(lin / r, 4),
         ];
         for (support, sq) in &squeezes {
-            match sq.solve(p, &study::newton()) {
+            // The elastica is the symmetric branch; past the sway bifurcation that branch is
+            // unstable, and a default solve leaves it (reported below), so follow it here.
+            match sq.solve(p, &symmetric) {
                 Ok(sol) => {
                     let short = (sol.p_tilde - sol.p).norm();
                     let rel = el.map_or(f64::NAN, |e| short / e - 1.0);
@@ -1112,12 +1119,46 @@ fn ring_checks(run: &mut Run<'_>, sec: &mut Section, fig4: &Fixture) -> Result<(
     );
     if !failures.is_empty() {
         sec.text(format!(
-            "Nonlinear solves that stopped (reported by the library, not hidden): {}. Under a dead \
-             load with only q's tangent held, the symmetric branch can lose stability (p is free \
-             to move sideways); the library's stability check reports that as a limit point.",
+            "Nonlinear solves on the symmetric branch that stopped (reported by the library, not \
+             hidden): {}.",
             failures.join("; ")
         ));
     }
+    // What a default solve does past the sway bifurcation: it follows the stable path.
+    let mut events = Vec::new();
+    let p5 = 5.0 * ei / (r * r);
+    for (support, sq) in &squeezes {
+        match sq.solve(p5, &study::newton()) {
+            Ok(sol) => {
+                let key = format!("elastica.load5.{}", support.name());
+                for e in &sol.info.events {
+                    run.put(&format!("{key}.event.load"), json!(e.force * r * r / ei));
+                    events.push(format!(
+                        "`{}`: {:?} at P R²/EI = {}",
+                        support.name(),
+                        e.kind,
+                        num(e.force * r * r / ei, 4)
+                    ));
+                }
+                // Sideways position of p̃ at P R²/EI = 5, off the line of the load.
+                let pq = (sol.q - sol.p).norm();
+                let sway = g2_offset(sol.p, sol.q, sol.p_tilde) * pq;
+                run.put(&format!("{key}.sway_over_r"), json!(sway / r));
+                events.push(format!(
+                    "`{}` at P R²/EI = 5: p̃ {} R off the line of the load",
+                    support.name(),
+                    num(sway.abs() / r, 3)
+                ));
+            }
+            Err(e) => events.push(format!("`{}`: {e}", support.name())),
+        }
+    }
+    sec.text(format!(
+        "The table follows the symmetric branch, which the elastica describes; under a dead load \
+         it loses stability by a sideways sway of p. Solved by default (stability checked, \
+         branches switched) at P R²/EI = 5 the library follows the stable path: {}.",
+        events.join("; ")
+    ));
     Ok(())
 }
 
