@@ -1,4 +1,4 @@
-//! The finite-element mesh of a user's curve (`design.md`, "Discretising a user's curve").
+//! The finite-element mesh of a user's curve (`docs/mechanics.md`, section 2.1).
 //!
 //! N points evenly spaced in arc length of the original curve are interpolated by the
 //! N-control-point uniform periodic cubic B-spline (the cyclic 1-4-1 system of

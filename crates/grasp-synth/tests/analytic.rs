@@ -1,4 +1,4 @@
-//! Shapes whose grasps are known in closed form (design.md, "Symmetries that test everything").
+//! Shapes whose grasps are known in closed form (`docs/mechanics.md`, section 6: symmetries).
 
 mod common;
 
