@@ -2,14 +2,18 @@
 //!
 //! The displacement field of the FEM lives in a periodic cubic spline space on the parameter
 //! interval `[0, period)` of the mesh curve. Without contacts the knots are the integers (the
-//! geometry's own knots); a contact where a tangent is held gets a knot of multiplicity 2, so
-//! the second derivative — the bending moment — may jump there (see `docs/mechanics.md` §2).
+//! geometry's own knots); a knot of multiplicity 2 lets the second derivative — the bending
+//! moment — jump there, and one of multiplicity 3 lets the first derivative jump too, so that
+//! the membrane strain can carry the jump of the axial force at a contact (the rotation's
+//! continuity is then imposed as a constraint; see `docs/mechanics.md` §2).
 
 /// Degree of the basis.
 pub const DEGREE: usize = 3;
 
-/// Largest multiplicity a knot may have: 3 would make the field only C⁰ (a hinge).
-pub const MAX_MULTIPLICITY: usize = 2;
+/// Largest multiplicity a knot may have: 3 makes the field only C⁰ there, so a user of such a
+/// knot must impose the continuity of the rotation itself (or the knot is a hinge); 4 would
+/// let the field itself jump.
+pub const MAX_MULTIPLICITY: usize = 3;
 
 /// Values and derivatives of the four basis functions that are non-zero on one knot interval.
 ///
@@ -285,10 +289,37 @@ mod tests {
     }
 
     #[test]
+    fn a_triple_knot_is_c0_with_a_jump_of_the_first_derivative() {
+        let b =
+            PeriodicBasis::from_knots(8.0, &[0.0, 1.0, 2.0, 3.5, 3.5, 3.5, 5.0, 6.0, 7.0]).unwrap();
+        let m = b.dim();
+        let side = |k: isize, u: f64| {
+            let e = b.eval_on(k, u);
+            let mut full = vec![[0.0; 2]; m];
+            for r in 0..4 {
+                for d in 0..2 {
+                    full[(e.first + r) % m][d] = e.ders[d][r];
+                }
+            }
+            full
+        };
+        let (k, u) = b.interval_at(3.5);
+        let (right, left) = (side(k, u), side(k - 3, u));
+        // Partition of unity on both sides; one function is 1 at the knot.
+        assert!((right.iter().map(|f| f[0]).sum::<f64>() - 1.0).abs() < 1e-14);
+        assert!(right.iter().any(|f| (f[0] - 1.0).abs() < 1e-14));
+        for f in 0..m {
+            assert!((right[f][0] - left[f][0]).abs() < 1e-14, "value of {f}");
+        }
+        assert!((0..m).any(|f| (right[f][1] - left[f][1]).abs() > 1e-3));
+    }
+
+    #[test]
     fn bad_knot_vectors_are_rejected() {
         assert!(PeriodicBasis::from_knots(8.0, &[0.0, 1.0, 2.0, 3.0, 4.0, 5.0]).is_none());
         assert!(
-            PeriodicBasis::from_knots(8.0, &[0.0, 1.0, 2.0, 2.0, 2.0, 3.0, 4.0, 5.0]).is_none()
+            PeriodicBasis::from_knots(8.0, &[0.0, 1.0, 2.0, 2.0, 2.0, 2.0, 3.0, 4.0, 5.0])
+                .is_none()
         );
         assert!(
             PeriodicBasis::from_knots(8.0, &[0.0, 1.0, 2.0, 3.0, 4.0, f64::NAN, 6.0]).is_none()

@@ -310,21 +310,33 @@ impl FemEngine {
         r
     }
 
+    /// As [`FemEngine::scaled_rotation_row`], the left limit at a knot.
+    fn scaled_rotation_row_left(&self, disc: &Discretisation, u: f64) -> RotationRow {
+        let mut r = disc.rotation_row_left(&self.mesh, u);
+        for c in &mut r.coeffs {
+            *c *= self.length;
+        }
+        r
+    }
+
     /// Factorises the mesh refined with contact knots for one pair and returns the unit-load
     /// responses.
+    ///
+    /// Each contact gets a triple knot: the field is only C⁰ there, so that the membrane strain
+    /// ε = t·δ' can jump with the axial force (a finger's force has a component along the
+    /// tangent) and, in `Clamped`, the bending moment with the couple. The rotation φ = n·δ'
+    /// is kept continuous by one constraint per contact (without it a triple knot is a hinge),
+    /// imposed with p's held tangent in `Clamped` as generalised forces on the q-constrained
+    /// system (a Schur complement of at most 3 × 3); `docs/mechanics.md` §2.
     fn pair(&self, u_q: f64, u_p: f64) -> Result<PairResponse, FemError> {
-        let p_mult = match self.model {
-            ContactModel::Clamped => 2,
-            ContactModel::Point => 1,
-        };
         let basis = self.mesh.basis_with_contacts(&[
             ContactKnot {
                 u: u_q,
-                multiplicity: 2,
+                multiplicity: 3,
             },
             ContactKnot {
                 u: u_p,
-                multiplicity: p_mult,
+                multiplicity: 3,
             },
         ])?;
         let disc = self.mesh.discretise(basis);
@@ -339,25 +351,45 @@ impl FemEngine {
             vp.add_load(dir, &mut b);
             cols.push(system.solve(&b));
         }
+        // Constraint rows d_i · x = 0: φ continuous at q and at p; p's tangent held in Clamped.
+        let mut extra = Vec::with_capacity(3);
+        for u in [u_q, u_p] {
+            let mut d = vec![0.0; 2 * m];
+            self.scaled_rotation_row(&disc, u).add_load(1.0, &mut d);
+            let mut left = self.scaled_rotation_row_left(&disc, u);
+            left.coeffs.iter_mut().for_each(|c| *c = -*c);
+            left.add_load(1.0, &mut d);
+            extra.push(d);
+        }
+        if self.model == ContactModel::Clamped {
+            let mut d = vec![0.0; 2 * m];
+            self.scaled_rotation_row(&disc, u_p).add_load(1.0, &mut d);
+            extra.push(d);
+        }
+        let responses: Vec<(Vec<f64>, Vec<f64>)> = extra.iter().map(|d| system.solve(d)).collect();
+        let nc = extra.len();
+        let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+        let schur = nalgebra::DMatrix::from_fn(nc, nc, |i, j| dot(&extra[i], &responses[j].0));
+        let schur = schur
+            .cholesky()
+            .filter(|c| c.l().iter().all(|v| v.is_finite()))
+            .ok_or(FemError::Singular {
+                what: "rotation constraints at the contacts",
+            })?;
         let orientation = self.mesh.contour().orientation().sign();
         let mut couple_p = Vec2::zeros();
-        if self.model == ContactModel::Clamped {
-            let cp = self.scaled_rotation_row(&disc, u_p);
-            let mut b = vec![0.0; 2 * m];
-            cp.add_load(1.0, &mut b);
-            let (x2, l2) = system.solve(&b);
-            let gamma = cp.apply(&x2);
-            if !(gamma.is_finite() && gamma > 0.0) {
-                return Err(FemError::Singular {
-                    what: "tangent constraint at p",
-                });
+        for (i, (x, l)) in cols.iter_mut().enumerate() {
+            // Generalised forces ν_j d_j make every d_i · x vanish.
+            let r = nalgebra::DVector::from_fn(nc, |j, _| -dot(&extra[j], x));
+            let nu = schur.solve(&r);
+            for (j, (xj, lj)) in responses.iter().enumerate() {
+                x.iter_mut().zip(xj).for_each(|(a, b)| *a += nu[j] * b);
+                l.iter_mut().zip(lj).for_each(|(a, b)| *a += nu[j] * b);
             }
-            for (i, (x, l)) in cols.iter_mut().enumerate() {
-                // Generalised force μ c_p holds p's tangent: c_p·(x + μ x2) = 0.
-                let mu = -cp.apply(x) / gamma;
-                x.iter_mut().zip(&x2).for_each(|(a, b)| *a += mu * b);
-                l.iter_mut().zip(&l2).for_each(|(a, b)| *a += mu * b);
-                couple_p[i] = orientation * mu;
+            // The continuity forces are internal (equal and opposite on the two sides); the
+            // held tangent's force is p's couple.
+            if self.model == ContactModel::Clamped {
+                couple_p[i] = orientation * nu[2];
             }
         }
         let couple_q = Vec2::new(-orientation * cols[0].1[2], -orientation * cols[1].1[2]);

@@ -10,8 +10,9 @@
 //!   [`PeriodicBasis`]; `δ(u) = Σ_j b_j(u) δ_j`. Dof block j occupies entries `2j, 2j+1`.
 //! - Loads and constraints act at curve points through the basis functions ([`ValueRow`],
 //!   [`RotationRow`]), never at control points.
-//! - Where a tangent is held (a contact couple acts) the knot there has multiplicity 2
-//!   ([`ContactKnot`]); the geometry is the uniform spline whatever the displacement knots.
+//! - A contact gets a knot of multiplicity 2 (the moment may jump) or 3 (the membrane strain
+//!   may jump as well, the rotation's continuity then being a constraint) ([`ContactKnot`]);
+//!   the geometry is the uniform spline whatever the displacement knots.
 
 use grasp_geom::{Contour, CubicBSpline, CurvePoint, ParametricCurve, Vec2};
 
@@ -217,13 +218,14 @@ impl Mesh {
     }
 }
 
-/// A knot requested at a contact: multiplicity 2 where a couple acts (a tangent is held),
-/// 1 where only a force acts.
+/// A knot requested at a contact: multiplicity 2 lets the bending moment jump (a couple acts),
+/// 3 lets the membrane strain jump as well (a force with a tangential component acts; the
+/// caller then imposes the continuity of the rotation with [`Discretisation::rotation_row_left`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ContactKnot {
     /// Mesh parameter u of the contact.
     pub u: f64,
-    /// Knot multiplicity, 1 or 2.
+    /// Knot multiplicity, 1 to 3.
     pub multiplicity: usize,
 }
 
@@ -367,6 +369,23 @@ impl Discretisation {
     /// β' + κα, counter-clockwise positive on a counter-clockwise curve), on `mesh`'s geometry.
     pub fn rotation_row(&self, mesh: &Mesh, u: f64) -> RotationRow {
         let e = self.basis.eval(u);
+        let g = mesh.point_at_param(u);
+        let coeffs = std::array::from_fn(|r| g.normal * (e.ders[1][r] / g.speed));
+        RotationRow {
+            first: e.first,
+            coeffs,
+            n_blocks: self.basis.dim(),
+        }
+    }
+
+    /// As [`Discretisation::rotation_row`] but from the knot interval to the left of `u` (the
+    /// left limit at a knot; the same row as the right one where the field is C¹ at `u`).
+    pub fn rotation_row_left(&self, mesh: &Mesh, u: f64) -> RotationRow {
+        let (mut k, uu) = self.basis.interval_at(u);
+        while self.basis.knot(k) >= uu {
+            k -= 1;
+        }
+        let e = self.basis.eval_on(k, uu);
         let g = mesh.point_at_param(u);
         let coeffs = std::array::from_fn(|r| g.normal * (e.ders[1][r] / g.speed));
         RotationRow {
