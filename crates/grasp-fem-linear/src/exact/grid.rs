@@ -54,23 +54,28 @@ impl ExactGrid {
             return Err(FemError::TooFewElements { got: n, min: 2 });
         }
         let l = engine.contour().perimeter();
+        // Each point and each cell is computed on its own (in parallel: this setup is serial
+        // work before the chart otherwise); only the prefix sum runs in order, so the table is
+        // the same bit for bit whatever the number of threads.
         let points = (0..n)
+            .into_par_iter()
             .map(|i| engine.locate("s", i as f64 * l / n as f64))
             .collect::<Result<Vec<_>, _>>()?;
+        let arcs: Vec<DdMoments> = (0..n)
+            .into_par_iter()
+            .map(|i| engine.arc(&points[i], &points[(i + 1) % n]))
+            .collect();
         let mut cells = Vec::with_capacity(n);
         let mut prefix = Vec::with_capacity(n + 1);
         let mut acc = DdMoments::default();
         prefix.push(acc);
-        for i in 0..n {
-            let a = &points[i];
-            let b = &points[(i + 1) % n];
-            let cell = engine.arc(a, b);
+        for (a, cell) in points.iter().zip(&arcs) {
             cells.push(cell.about(a.position));
-            acc = acc.add(&cell);
+            acc = acc.add(cell);
             prefix.push(acc);
         }
         let loop_inverse: Vec<Sym3> = points
-            .iter()
+            .par_iter()
             .map(|p| engine.loop_inverse(p.position))
             .collect();
         let z_soa = std::array::from_fn(|k| loop_inverse.iter().map(|z| z[k]).collect());
