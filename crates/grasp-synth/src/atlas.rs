@@ -355,8 +355,17 @@ impl GraspAtlas {
         let m = n * params.samples_per_cell;
         // Frames from the contour (the screen of the (G1) runs needs κ and κ' too).
         let frames = GridFrames::from_contour(contour, m, params.friction);
-        // The certified (G1) arcs are needed only to bound degenerate regions exactly.
-        let g1 = G1Solver::new(contour, params.friction)?;
+        // The certified (G1) arcs are needed only to bound degenerate regions exactly, which
+        // most atlases never meet: the solver's scan table is built on first use (serial work
+        // before the sweep otherwise). Its only error, a bad friction coefficient, was already
+        // refused by `params.validate()`.
+        let g1 = std::sync::OnceLock::new();
+        let g1_solver = || -> Result<&G1Solver<'_>, SynthError> {
+            match g1.get_or_init(|| G1Solver::new(contour, params.friction)) {
+                Ok(solver) => Ok(solver),
+                Err(e) => Err(e.clone().into()),
+            }
+        };
         let sweep_one = |i: usize| -> Result<(bool, FingerSweep), SynthError> {
             let s_q = i as f64 * l / n as f64;
             let runs = frames.g1_runs(i * params.samples_per_cell);
@@ -380,7 +389,7 @@ impl GraspAtlas {
                     oracle: oracle.fixed_finger(s_q)?,
                 }),
             };
-            let exact = || g1_arcs(&g1, s_q);
+            let exact = || g1_arcs(g1_solver()?, s_q);
             Ok((
                 true,
                 sweep_finger(&ctx, probe.as_ref(), i, s_q, &runs, &exact)?,
