@@ -1,4 +1,4 @@
-//! `grasp synth`, by running the binary: JSON keys, the symmetries of design.md, units.
+//! `grasp synth`, by running the binary: JSON keys, the symmetries of `docs/mechanics.md` §6, units.
 
 mod cli_common;
 

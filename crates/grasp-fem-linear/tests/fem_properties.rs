@@ -350,21 +350,29 @@ fn random_shape() -> impl Strategy<Value = Contour> {
 
 fn sweep_matches_dense(c: Contour, model: ContactModel, n: usize, node_q: usize) {
     let fem = FemEngine::new(c, material(), model, n).unwrap();
-    let h = fem.contour().perimeter() / n as f64;
+    let l = fem.contour().perimeter();
+    let h = l / n as f64;
+    // Both are direct solves of the same system, so they agree to its rounding: unit roundoff
+    // times the condition estimate (EA L²/EI) N + N³ of the bordered stiffness (the axial
+    // stiffness dominates on thin sections: about 1e8 for these shapes, so a fixed 1e-9 would
+    // sit below the rounding of either method).
+    let m = material();
+    let cond = m.axial_stiffness() * l * l / m.bending_stiffness() * n as f64 + (n as f64).powi(3);
+    let rel = f64::EPSILON * cond;
     let sweep = fem.sweep(node_q).unwrap();
     let dense = DenseReference::refined(&fem, node_q as f64 * h).unwrap();
     for (k, fast) in sweep.iter().enumerate() {
         let s_p = ((node_q + k + 1) % n) as f64 * h;
         let slow: Compliance = dense.compliance(s_p).unwrap();
         assert!(
-            close(&fast.matrix, &slow.matrix, 1e-9),
-            "k {k}: {} vs {}",
+            close(&fast.matrix, &slow.matrix, rel),
+            "k {k}: {} vs {} (tolerance {rel:.1e})",
             fast.matrix,
             slow.matrix
         );
         let scale = slow.couple_q.norm().max(slow.couple_p.norm()).max(1e-300);
-        assert!((fast.couple_q - slow.couple_q).norm() <= 1e-8 * scale);
-        assert!((fast.couple_p - slow.couple_p).norm() <= 1e-8 * scale);
+        assert!((fast.couple_q - slow.couple_q).norm() <= rel * scale);
+        assert!((fast.couple_p - slow.couple_p).norm() <= rel * scale);
     }
 }
 

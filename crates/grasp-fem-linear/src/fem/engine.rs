@@ -602,7 +602,7 @@ struct PairResponse {
 }
 
 /// B, couple_q and couple_p (dimensionless, per unit force) from the window of G at p and the
-/// multiplier row of q's rotation constraint there (design.md's Schur complement for p's
+/// multiplier row of q's rotation constraint there (the Schur complement of `docs/mechanics.md` §2.2 for p's
 /// tangent in `Clamped`).
 pub(crate) fn window_formulas(
     g: &SMatrix<f64, 8, 8>,
