@@ -15,6 +15,7 @@
 
 mod banded;
 mod cg;
+mod control;
 mod energy;
 mod error;
 mod grasp;
@@ -26,6 +27,7 @@ mod squeeze;
 pub mod strain;
 
 pub use cg::CgParams;
+pub use control::{ContactReaction, ControlledSolution};
 pub use error::NonlinearError;
 pub use grasp::{ForceLimit, GraspCheck, GraspLimit, GraspParams, NearestGrasp, g2_offset};
 pub use newton::NewtonParams;

@@ -575,10 +575,36 @@ impl Squeeze {
         Ok((xs, f_s, k))
     }
 
+    /// Energy-descending Newton (line search, Levenberg shift) at one dimensionless force from
+    /// `x`: the stable equilibrium it reaches, with its factorised tangent and the iterations
+    /// it took. `None` when it does not converge.
+    pub(crate) fn descend(
+        &self,
+        x: Vec<f64>,
+        force_hat: f64,
+        params: &NewtonParams,
+    ) -> Option<(Vec<f64>, Kkt, usize)> {
+        let mut rec = Record {
+            iterations: 0,
+            iterations_here: 0,
+            force_residuals: vec![],
+            step_starts: vec![],
+            load_steps: 0,
+            residuals: vec![],
+            energies: vec![],
+            events: vec![],
+        };
+        let mut p = *params;
+        p.max_iterations = params.max_iterations.max(200);
+        p.max_total_iterations = 400;
+        let (x, _, kkt) = self.newton_at(x, force_hat, &p, &mut rec).ok()?;
+        Some((x, kkt, rec.iterations))
+    }
+
     /// The eigenvector of the reduced Hessian whose eigenvalue is smallest in magnitude, and
     /// that magnitude, by inverse iteration (the KKT solve keeps iterates in the null space of
     /// the constraints) from a fixed generic vector.
-    fn lowest_mode(&self, kkt: &Kkt) -> (Vec<f64>, f64) {
+    pub(crate) fn lowest_mode(&self, kkt: &Kkt) -> (Vec<f64>, f64) {
         let zeros = vec![0.0; self.constraint_count()];
         let mut phi: Vec<f64> = (0..self.dof_count())
             .map(|i| (1.7 * i as f64 + 0.3).sin())
@@ -642,7 +668,7 @@ impl Squeeze {
 
     /// Largest |δ_s| (the rotation of a tangent, to first order) of the field `t` over the
     /// quadrature points.
-    fn max_rotation_rate(&self, t: &[f64]) -> f64 {
+    pub(crate) fn max_rotation_rate(&self, t: &[f64]) -> f64 {
         let m = self.mesh.dim();
         let mut best = 0.0f64;
         for qp in self.mesh.points() {
