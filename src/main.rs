@@ -103,8 +103,22 @@ enum Command {
         #[arg(long = "p", value_name = "S_P", allow_negative_numbers = true)]
         s_p: f64,
         /// Squeezing force in newtons.
-        #[arg(long, value_name = "F", allow_negative_numbers = true)]
-        force: f64,
+        #[arg(
+            long,
+            value_name = "F",
+            allow_negative_numbers = true,
+            required_unless_present = "squeeze"
+        )]
+        force: Option<f64>,
+        /// Displacement control (nonlinear model): prescribe the approach D of p toward q along
+        /// u (file units; p free sideways, a frictionless finger) and report the force it needs.
+        #[arg(
+            long,
+            value_name = "D",
+            allow_negative_numbers = true,
+            conflicts_with = "force"
+        )]
+        squeeze: Option<f64>,
         /// Elasticity model.
         #[arg(long, value_enum, default_value_t = ModelArg::Linear)]
         model: ModelArg,
@@ -379,6 +393,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             s_q,
             s_p,
             force,
+            squeeze,
             model,
             contact,
             engine,
@@ -401,7 +416,8 @@ fn run(cli: Cli) -> Result<(), Error> {
             let req = DeformRequest {
                 s_q,
                 s_p,
-                force,
+                force: force.unwrap_or(0.0),
+                squeeze,
                 model: match model {
                     ModelArg::Linear => Model::Linear,
                     ModelArg::Nonlinear => Model::Nonlinear,

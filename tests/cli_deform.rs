@@ -510,3 +510,75 @@ fn nonlinear_deform_reports_the_nearest_grasp_at_its_force() {
     assert!(num(&at["g2"]["offset"]).abs() < 1e-6, "{}", at["g2"]);
     assert_eq!(at["g2"]["holds"], true);
 }
+
+#[test]
+fn squeeze_prescribes_the_approach_and_reports_the_force() {
+    let half = format!("{}", PI * 5.0);
+    // A small approach: the force is the linear stiffness times it, to first order in D/R.
+    let d = 0.01; // mm
+    let v = deform_json(&[
+        &data("circle_mm.json"),
+        "--q",
+        "0",
+        "--p",
+        &half,
+        "--model",
+        "nonlinear",
+        "--contact",
+        "point",
+        "--squeeze",
+        &format!("{d}"),
+    ]);
+    let f = num(&v["force"]);
+    let linear = d / ring_shortening_mm(1.0);
+    assert!((f / linear - 1.0).abs() < 5e-3, "{f} {linear}");
+    let sq = &v["squeeze"];
+    assert!(close(num(&sq["approach"]), d, 0.0, 1e-12));
+    assert!(close(num(&sq["force"]), f, 0.0, 1e-12));
+    // Across a diameter both reactions are normal: they stick.
+    for key in ["reaction_q", "reaction_p"] {
+        assert_eq!(sq[key]["contact"], "stick");
+        assert!(close(num(&sq[key]["normal_force"]), f, 0.0, 1e-9));
+    }
+    // The dead load at that force moves p by the prescribed approach.
+    let dead = deform_json(&[
+        &data("circle_mm.json"),
+        "--q",
+        "0",
+        "--p",
+        &half,
+        "--model",
+        "nonlinear",
+        "--contact",
+        "point",
+        "--force",
+        &format!("{f:e}"),
+    ]);
+    let disp = point(&dead["displacement"]);
+    assert!(close(disp[0].hypot(disp[1]), d, 0.0, 1e-6), "{disp:?}");
+}
+
+#[test]
+fn squeeze_needs_the_nonlinear_model_and_a_positive_approach() {
+    let half = format!("{}", PI * 5.0);
+    let shape = data("circle_mm.json");
+    let base = ["deform", shape.as_str(), "--q", "0", "--p", half.as_str()];
+    let mut linear = base.to_vec();
+    linear.extend(["--squeeze", "0.01"]);
+    grasp(&linear).fails_with(2);
+    for bad in ["-0.01", "nan", "20"] {
+        let mut args = base.to_vec();
+        args.extend(["--model", "nonlinear", "--squeeze", bad]);
+        grasp(&args).fails_with(2);
+    }
+    let mut both = base.to_vec();
+    both.extend([
+        "--model",
+        "nonlinear",
+        "--squeeze",
+        "0.01",
+        "--force",
+        "1e-9",
+    ]);
+    grasp(&both).fails_with(2);
+}

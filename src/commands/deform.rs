@@ -84,6 +84,37 @@ pub struct DeformRequest {
     pub g2_tolerance: f64,
     /// Newton iterations allowed over the whole nonlinear solve.
     pub max_iterations: usize,
+    /// Displacement control (nonlinear model only): the prescribed approach of p toward q
+    /// along u (file units); `force` is then ignored and reported as the force it needs.
+    pub squeeze: Option<f64>,
+}
+
+/// The reaction of one finger on the loop, against the friction cone of the deformed tangent
+/// (displacement control).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ReactionReport {
+    /// Along the deformed inward normal (N; positive when pushing).
+    pub normal_force: f64,
+    /// Along the deformed tangent (N): what friction must carry.
+    pub tangential_force: f64,
+    /// `stick` when inside the friction cone of the shape's μ, else `slip`.
+    pub contact: &'static str,
+}
+
+/// Displacement control: what was prescribed and what the fingers must do.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SqueezeReport {
+    /// The prescribed approach (file units).
+    pub approach: f64,
+    /// The force it needs (N), also in `force`.
+    pub force: f64,
+    /// Reaction at q.
+    pub reaction_q: ReactionReport,
+    /// Reaction at p.
+    pub reaction_p: ReactionReport,
+    /// The last stable (approach, force) before the path switched branch, if it did.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub critical: Option<[f64; 2]>,
 }
 
 /// (G1) on the undeformed shape.
@@ -223,6 +254,9 @@ pub struct DeformReport {
     /// was found there or the solve failed.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub nearest_grasp: Option<NearestGraspReport>,
+    /// Nonlinear model under `--squeeze`: the prescribed approach and the reactions.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub squeeze: Option<SqueezeReport>,
     /// The deformed curve at points evenly spaced in undeformed arc length from s = 0.
     pub curve: Vec<[f64; 2]>,
 }
@@ -261,7 +295,20 @@ fn check_request(shape: &Shape, req: &DeformRequest) -> Result<(f64, f64), Error
             ));
         }
     }
-    if !(req.force.is_finite() && req.force > 0.0) {
+    if let Some(d) = req.squeeze {
+        if req.model != Model::Nonlinear {
+            return Err(Error::argument(
+                "--squeeze",
+                "displacement control needs --model nonlinear",
+            ));
+        }
+        if !(d.is_finite() && d > 0.0) {
+            return Err(Error::argument(
+                "--squeeze",
+                format!("must be finite and positive, got {d}"),
+            ));
+        }
+    } else if !(req.force.is_finite() && req.force > 0.0) {
         return Err(Error::argument(
             "--force",
             format!("must be finite and positive, got {}", req.force),
@@ -332,6 +379,13 @@ fn nonlinear_error(e: NonlinearError) -> Error {
         NonlinearError::CoincidentContacts { .. } => Error::argument(
             "--q/--p",
             "the contacts are closer than two elements of the mesh: move them apart or raise --nodes",
+        ),
+        NonlinearError::InvalidParameter {
+            name: "approach",
+            value,
+        } => Error::argument(
+            "--squeeze",
+            format!("the approach must be shorter than |pq|, got {value} (SI)"),
         ),
         NonlinearError::InvalidForce { value } => Error::argument(
             "--force",
@@ -470,6 +524,7 @@ pub fn deform(shape: &Shape, req: &DeformRequest) -> Result<DeformReport, Failur
         path_events: None,
         passes_through_finger: None,
         nearest_grasp: None,
+        squeeze: None,
         curve: Vec::new(),
     };
     let couple_out = |c: f64| c / u.metres();
@@ -595,8 +650,18 @@ pub fn deform(shape: &Shape, req: &DeformRequest) -> Result<DeformReport, Failur
             };
             // A solver failure keeps its last iterate: it is reported (not converged) with the
             // error, so a caller can see how far the solve got.
-            let (check, failure) = match squeeze.check_grasp(req.force, &params) {
-                Ok(c) => (Some(c), None),
+            let outcome = match req.squeeze {
+                None => squeeze.check_grasp(req.force, &params).map(|c| (c, None)),
+                Some(d) => squeeze
+                    .check_squeeze(u.to_si(d), &params)
+                    .map(|(c, ctl)| (c, Some(ctl))),
+            };
+            let mut controlled = None;
+            let (check, failure) = match outcome {
+                Ok((c, ctl)) => {
+                    controlled = ctl;
+                    (Some(c), None)
+                }
                 Err(e) => {
                     let last = match &e {
                         NonlinearError::NoConvergence { last, .. }
@@ -705,7 +770,7 @@ pub fn deform(shape: &Shape, req: &DeformRequest) -> Result<DeformReport, Failur
                 passes_through_finger: Some(squeeze.loop_crosses_fingers(sol)),
                 nearest_grasp: if failure.is_none() {
                     model
-                        .nearest_grasp(s_q, s_p, req.force, &params, 0.05 * l)
+                        .nearest_grasp(s_q, s_p, sol.force, &params, 0.05 * l)
                         .ok()
                         .flatten()
                         .map(|g| NearestGraspReport {
@@ -716,6 +781,25 @@ pub fn deform(shape: &Shape, req: &DeformRequest) -> Result<DeformReport, Failur
                 } else {
                     None
                 },
+                squeeze: controlled.as_ref().map(|c| {
+                    let reaction = |r: &grasp_fem_nonlinear::ContactReaction| ReactionReport {
+                        normal_force: r.normal_force(),
+                        tangential_force: r.tangential_force(),
+                        contact: if r.sticks(shape.friction) {
+                            "stick"
+                        } else {
+                            "slip"
+                        },
+                    };
+                    SqueezeReport {
+                        approach: u.from_si(c.approach),
+                        force: c.solution.force,
+                        reaction_q: reaction(&c.reactions[0]),
+                        reaction_p: reaction(&c.reactions[1]),
+                        critical: c.critical.map(|(a, f)| [u.from_si(a), f]),
+                    }
+                }),
+                force: sol.force,
                 curve,
                 ..base
             };
@@ -836,6 +920,32 @@ pub fn deform_text(r: &DeformReport) -> String {
     ));
     if let Some(w) = linear_range_warning(r) {
         s.push_str(&format!("  {w}\n"));
+    }
+    if let Some(c) = &r.squeeze {
+        let react = |x: &ReactionReport| {
+            format!(
+                "normal {} N, tangential {} N ({})",
+                sig(x.normal_force),
+                sig_n(x.tangential_force, 4),
+                x.contact
+            )
+        };
+        s.push_str(&format!(
+            "  displacement control: approach {} {un} needs force {} N\n  reaction at q: {}\n  \
+             reaction at p: {}\n",
+            sig(c.approach),
+            sig(c.force),
+            react(&c.reaction_q),
+            react(&c.reaction_p)
+        ));
+        if let Some([a, f]) = c.critical {
+            s.push_str(&format!(
+                "  path: lost stability after approach {} {un} (force {} N), continued along the \
+                 critical mode\n",
+                sig(a),
+                sig(f)
+            ));
+        }
     }
     for e in r.path_events.iter().flatten() {
         s.push_str(&format!(

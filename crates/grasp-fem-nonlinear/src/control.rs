@@ -10,6 +10,7 @@
 use grasp_geom::Vec2;
 
 use crate::error::NonlinearError;
+use crate::grasp::{GraspCheck, GraspParams};
 use crate::kkt::Layout;
 use crate::newton::NewtonParams;
 use crate::solution::{Method, Solution, SolveInfo};
@@ -220,7 +221,7 @@ impl Squeeze {
         }
         let solution =
             self.controlled_solution(&aug, x, last_force / self.force_unit, iterations, steps);
-        let sign = self.orientation;
+        let sign = self.mesh.orientation();
         let perp = |t: Vec2| sign * Vec2::new(-t.y, t.x);
         let f = solution.force;
         let reactions = [
@@ -242,6 +243,22 @@ impl Squeeze {
             path,
             critical,
         })
+    }
+
+    /// [`Squeeze::solve_squeeze`] with `params.newton`, then the grasp test of
+    /// [`Squeeze::check_grasp`] on the state it reaches, at the force it needs.
+    ///
+    /// # Errors
+    /// As [`Squeeze::solve_squeeze`]; [`NonlinearError::InvalidParameter`] for a bad friction
+    /// coefficient or tolerance.
+    pub fn check_squeeze(
+        &self,
+        approach: f64,
+        params: &GraspParams,
+    ) -> Result<(GraspCheck, ControlledSolution), NonlinearError> {
+        crate::grasp::validate(params)?;
+        let ctl = self.solve_squeeze(approach, &params.newton)?;
+        Ok((self.grasp_of(ctl.solution.clone(), params), ctl))
     }
 
     /// Packs a displacement-controlled state as a dead-load [`Solution`] of `self` at the

@@ -167,7 +167,7 @@ impl Squeeze {
         })
     }
 
-    fn grasp_of(&self, sol: Solution, params: &GraspParams) -> GraspCheck {
+    pub(crate) fn grasp_of(&self, sol: Solution, params: &GraspParams) -> GraspCheck {
         let mu = params.friction;
         let o = self.mesh.orientation();
         let inward = |ru: Vec2| o * Vec2::new(-ru.y, ru.x);
@@ -361,7 +361,7 @@ impl crate::NonlinearModel {
     }
 }
 
-fn validate(params: &GraspParams) -> Result<(), NonlinearError> {
+pub(crate) fn validate(params: &GraspParams) -> Result<(), NonlinearError> {
     if !(params.friction.is_finite() && params.friction >= 0.0) {
         return Err(NonlinearError::InvalidParameter {
             name: "friction",

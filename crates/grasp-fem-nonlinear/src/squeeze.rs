@@ -190,9 +190,6 @@ pub struct Squeeze {
     pub(crate) layout: Layout,
     /// Scale of the constraint rows in the KKT matrix (balances them against the Hessian).
     pub(crate) row_scale: f64,
-    /// +1 for a counter-clockwise shape, −1 for clockwise: the inward normal is this times
-    /// the tangent turned a quarter counter-clockwise.
-    pub(crate) orientation: f64,
 }
 
 impl Squeeze {
@@ -309,7 +306,6 @@ impl Squeeze {
             dense,
             layout,
             row_scale: 1.0,
-            orientation: contour.orientation().sign(),
         };
         // Balance the constraint rows against the largest stiffness entry.
         let zero = vec![0.0; dofs];
