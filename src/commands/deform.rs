@@ -683,33 +683,13 @@ pub fn deform(shape: &Shape, req: &DeformRequest) -> Result<DeformReport, Failur
                 (None, Some((sol, _))) => sol,
                 (None, None) => return Err(Error::Numerical("no solution".into()).into()),
             };
-            let mesh = squeeze.mesh();
-            let (origin, lm) = (mesh.origin(), mesh.perimeter());
-            let curve: Vec<[f64; 2]> = (0..OUTLINE_POINTS)
-                .map(|k| {
-                    let um = mesh.param_of(sample_s(k));
-                    let (d, _) = mesh.displacement(&sol.dofs, um);
-                    shape.point_out(origin + (mesh.jet(um).position + d) * lm)
-                })
+            let curve: Vec<[f64; 2]> = squeeze
+                .deformed_curve(sol, OUTLINE_POINTS)
+                .map_err(nonlinear_error)?
+                .into_iter()
+                .map(|p| shape.point_out(p))
                 .collect();
-            let h_over_l = shape.material.height / lm;
-            let mut max_strain: f64 = 0.0;
-            for qp in mesh.points() {
-                let (mut du, mut duu) = (Vec2::zeros(), Vec2::zeros());
-                let m = mesh.dim();
-                for r in 0..4 {
-                    let j = (qp.basis.first + r) % m;
-                    let dj = Vec2::new(sol.dofs[2 * j], sol.dofs[2 * j + 1]);
-                    du += qp.basis.ders[1][r] * dj;
-                    duu += qp.basis.ders[2][r] * dj;
-                }
-                let st =
-                    grasp_fem_nonlinear::strain::strains(&qp.geometry, model.bending(), du, duu);
-                let e = st.membrane.value.abs() + 0.5 * h_over_l * st.bending.value.abs();
-                if e.is_finite() {
-                    max_strain = max_strain.max(e);
-                }
-            }
+            let max_strain = squeeze.max_strain(sol).map_err(nonlinear_error)?;
             let (sine, offset, along) = g2_numbers(sol.p, sol.q, sol.p_tilde);
             let (g1_margin_p, g1_margin_q) =
                 check.as_ref().map_or((g1.margin_p, g1.margin_q), |c| {

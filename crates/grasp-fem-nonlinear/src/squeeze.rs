@@ -190,6 +190,8 @@ pub struct Squeeze {
     pub(crate) layout: Layout,
     /// Scale of the constraint rows in the KKT matrix (balances them against the Hessian).
     pub(crate) row_scale: f64,
+    /// Cross-section height over L (for the fibre strain).
+    pub(crate) height_hat: f64,
 }
 
 impl Squeeze {
@@ -306,6 +308,7 @@ impl Squeeze {
             dense,
             layout,
             row_scale: 1.0,
+            height_hat: material.height / l,
         };
         // Balance the constraint rows against the largest stiffness entry.
         let zero = vec![0.0; dofs];
@@ -401,6 +404,54 @@ impl Squeeze {
         }
         let (r, _) = deformed_jet(self, &solution.dofs, self.mesh.param_of(s));
         Ok(self.to_physical(r))
+    }
+
+    /// The deformed loop of `solution` at `samples` points evenly spaced in undeformed arc
+    /// length from s = 0 (user's units).
+    ///
+    /// # Errors
+    /// As [`Squeeze::deformed_point`].
+    pub fn deformed_curve(
+        &self,
+        solution: &crate::Solution,
+        samples: usize,
+    ) -> Result<Vec<Vec2>, NonlinearError> {
+        let l = self.mesh.perimeter();
+        (0..samples)
+            .map(|k| self.deformed_point(solution, k as f64 * l / samples as f64))
+            .collect()
+    }
+
+    /// Largest fibre strain |ε11| + |ζ11| h / 2 of `solution` over the quadrature points
+    /// (dimensionless; the bending strain is the model's [`Bending`]).
+    ///
+    /// # Errors
+    /// [`NonlinearError::InvalidParameter`] when `solution` belongs to another squeeze.
+    pub fn max_strain(&self, solution: &crate::Solution) -> Result<f64, NonlinearError> {
+        let x = &solution.dofs;
+        if x.len() != self.dof_count() {
+            return Err(NonlinearError::InvalidParameter {
+                name: "solution.dofs.len",
+                value: x.len() as f64,
+            });
+        }
+        let m = self.mesh.dim();
+        let mut best = 0.0f64;
+        for qp in self.mesh.points() {
+            let (mut du, mut duu) = (Vec2::zeros(), Vec2::zeros());
+            for r in 0..4 {
+                let j = (qp.basis.first + r) % m;
+                let dj = Vec2::new(x[2 * j], x[2 * j + 1]);
+                du += qp.basis.ders[1][r] * dj;
+                duu += qp.basis.ders[2][r] * dj;
+            }
+            let st = crate::strain::strains(&qp.geometry, self.bending, du, duu);
+            let e = st.membrane.value.abs() + 0.5 * self.height_hat * st.bending.value.abs();
+            if e.is_finite() {
+                best = best.max(e);
+            }
+        }
+        Ok(best)
     }
 
     pub(crate) fn to_physical(&self, v: Vec2) -> Vec2 {
