@@ -794,7 +794,8 @@ pub fn deform(shape: &Shape, req: &DeformRequest) -> Result<DeformReport, Failur
                     let report = DeformReport {
                         status: Some("failed"),
                         reason: Some(error.to_string()),
-                        requested_force: Some(req.force),
+                        // Under --squeeze no force was asked for.
+                        requested_force: req.squeeze.is_none().then_some(req.force),
                         force: sol_force,
                         is_grasp: false,
                         ..report
