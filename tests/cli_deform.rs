@@ -1,5 +1,5 @@
 //! `grasp deform`, by running the binary, against mechanics nobody here wrote (the thin ring
-//! squeezed across a diameter, Timoshenko / Roark) and the symmetries of design.md.
+//! squeezed across a diameter, Timoshenko / Roark) and the symmetries of `docs/mechanics.md` §6.
 
 mod cli_common;
 

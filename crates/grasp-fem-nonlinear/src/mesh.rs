@@ -1,7 +1,7 @@
 //! The dimensionless FEM mesh of one squeeze: geometry spline, displacement basis, quadrature.
 //!
 //! Geometry: the periodic cubic B-spline with N control points through N points of the user's
-//! curve evenly spaced in arc length (design.md), scaled by 1/L with the origin at σ(0); node k
+//! curve evenly spaced in arc length (`docs/mechanics.md` §2.1), scaled by 1/L with the origin at σ(0); node k
 //! sits at u = k, so arc length s maps to u ≈ s N / L. Displacements live in the periodic cubic
 //! spline space of `grasp_fem_linear::fem::basis` with a double knot at every contact whose
 //! tangent is held, so the bending moment may jump there (the holding couple).
