@@ -27,6 +27,7 @@ fn run() -> Result<(usize, usize, String), grasp::Error> {
     let shape = Shape::from_file(ShapeFile::from_json(BEAN, path)?, path)?;
     let request = SynthRequest {
         nodes: 400,
+        elements: None,
         contact: ContactModel::Clamped,
         engine: Engine::Exact,
     };

@@ -40,6 +40,7 @@ impl Shape {
             self,
             &SynthRequest {
                 nodes: fingers,
+                elements: None,
                 contact: model,
                 engine: Engine::Exact,
             },

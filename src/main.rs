@@ -22,9 +22,9 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 const EXAMPLES: &str = "\
 Examples:
   grasp shape bean.json --svg bean.svg
-  grasp synth bean.json --nodes 500 --json -o atlas.json --svg chart.svg
+  grasp synth bean.json --fingers 500 --json -o atlas.json --svg chart.svg
   grasp deform bean.json --q 3.2 --p 15.0 --force 1e-7 --svg squeeze.svg
-  grasp deform bean.json --q 3.2 --p 15.0 --force 0.6 --model nonlinear --nodes 400 --json
+  grasp deform bean.json --q 3.2 --p 15.0 --force 0.6 --model nonlinear --elements 400 --json
 
 Arc lengths (--q, --p) and every printed length are in the shape file's units; forces in N.
 Exit status: 0 success, 2 bad input, 3 numerical failure.";
@@ -91,7 +91,7 @@ enum Command {
     /// Deformed shape under one squeeze, and whether the placement is a grasp.
     #[command(
         after_help = "Examples:\n  grasp deform bean.json --q 3.2 --p 15 --force 1e-7 --svg squeeze.svg\n  \
-        grasp deform bean.json --q 3.2 --p 15 --force 0.6 --model nonlinear --nodes 400 --json"
+        grasp deform bean.json --q 3.2 --p 15 --force 0.6 --model nonlinear --elements 400 --json"
     )]
     Deform {
         /// The shape file.
@@ -128,9 +128,10 @@ enum Command {
         /// Linear engine (the nonlinear model always uses finite elements).
         #[arg(long, value_enum, default_value_t = EngineArg::Exact)]
         engine: EngineArg,
-        /// Number of finite elements (FEM and nonlinear model; default 256).
-        #[arg(long, value_name = "N")]
-        nodes: Option<usize>,
+        /// Number of finite elements M (FEM and nonlinear model; default 256). `--nodes` is
+        /// an alias kept from earlier versions.
+        #[arg(long = "elements", visible_alias = "nodes", value_name = "M")]
+        elements: Option<usize>,
         /// (G2) tolerance: sine of the angle of p -> p~ off the line pq (linear), or distance of
         /// p~ from that line over |pq| (nonlinear).
         #[arg(long, value_name = "TOL", default_value_t = deform::DEFAULT_G2_TOLERANCE, allow_negative_numbers = true)]
@@ -149,14 +150,18 @@ enum Command {
     },
     /// The grasp atlas: every grasp for the fixed finger at s_q = i L / N, i = 0..N-1.
     #[command(
-        after_help = "Example:\n  grasp synth bean.json --nodes 500 --json -o atlas.json --svg chart.svg"
+        after_help = "Example:\n  grasp synth bean.json --fingers 500 --json -o atlas.json --svg chart.svg"
     )]
     Synth {
         /// The shape file.
         shape: PathBuf,
-        /// Number of positions of the fixed finger (and FEM elements with --engine fem).
-        #[arg(long, value_name = "N")]
-        nodes: usize,
+        /// Number N of positions of the still finger, s_q = i L / N. `--nodes` is an alias kept
+        /// from earlier versions.
+        #[arg(long = "fingers", visible_alias = "nodes", value_name = "N")]
+        fingers: usize,
+        /// Finite elements M of the mesh with --engine fem (default: N).
+        #[arg(long, value_name = "M")]
+        elements: Option<usize>,
         /// Contact model.
         #[arg(long, value_enum, default_value_t = ContactArg::Clamped)]
         contact: ContactArg,
@@ -397,7 +402,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             model,
             contact,
             engine,
-            nodes,
+            elements,
             g2_tolerance,
             max_iterations,
             json,
@@ -424,7 +429,7 @@ fn run(cli: Cli) -> Result<(), Error> {
                 },
                 engine: engine_of(engine),
                 contact: contact_of(contact),
-                nodes,
+                nodes: elements,
                 g2_tolerance,
                 max_iterations,
             };
@@ -457,7 +462,8 @@ fn run(cli: Cli) -> Result<(), Error> {
         }
         Command::Synth {
             shape,
-            nodes,
+            fingers,
+            elements,
             contact,
             engine,
             json,
@@ -474,7 +480,8 @@ fn run(cli: Cli) -> Result<(), Error> {
             )?;
             let shape = Shape::load(&shape)?;
             let req = SynthRequest {
-                nodes,
+                nodes: fingers,
+                elements,
                 contact: contact_of(contact),
                 engine: engine_of(engine),
             };

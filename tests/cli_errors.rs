@@ -240,11 +240,11 @@ fn node_counts_out_of_range() {
     let circle = data("circle_mm.json");
     let line = grasp(&["synth", &circle, "--nodes", "3"]).fails_with(2);
     assert!(
-        line.contains("--nodes") && line.contains("at least"),
+        line.contains("--fingers") && line.contains("at least"),
         "{line}"
     );
     let line = grasp(&["synth", &circle, "--nodes", "1000000000000"]).fails_with(2);
-    assert!(line.contains("--nodes"), "{line}");
+    assert!(line.contains("--fingers"), "{line}");
     grasp(&["synth", &circle, "--nodes", "-5"]).fails_with(2);
     grasp(&["synth", &circle, "--nodes", "99999999999999999999999999"]).fails_with(2);
     grasp(&["synth", &circle]).fails_with(2);
@@ -253,7 +253,7 @@ fn node_counts_out_of_range() {
         "--nodes", "2",
     ])
     .fails_with(2);
-    assert!(line.contains("--nodes"), "{line}");
+    assert!(line.contains("--elements"), "{line}");
     let line = grasp(&[
         "deform",
         &circle,
@@ -269,7 +269,7 @@ fn node_counts_out_of_range() {
         "4",
     ])
     .fails_with(2);
-    assert!(line.contains("--nodes"), "{line}");
+    assert!(line.contains("--elements"), "{line}");
     let line = grasp(&[
         "deform",
         &circle,
@@ -285,7 +285,7 @@ fn node_counts_out_of_range() {
         "900000000000",
     ])
     .fails_with(2);
-    assert!(line.contains("--nodes"), "{line}");
+    assert!(line.contains("--elements"), "{line}");
 }
 
 #[test]
@@ -483,7 +483,10 @@ fn inputs_past_the_size_limits_are_refused_with_the_limit_named() {
     );
     // Fingers past the engines' limits.
     let line = grasp(&["synth", &data("bean_mm.json"), "--nodes", "100000"]).fails_with(2);
-    assert!(line.contains("--nodes") && line.contains("8000"), "{line}");
+    assert!(
+        line.contains("--fingers") && line.contains("8000"),
+        "{line}"
+    );
     let line = grasp(&[
         "synth",
         &data("bean_mm.json"),
@@ -493,7 +496,10 @@ fn inputs_past_the_size_limits_are_refused_with_the_limit_named() {
         "fem",
     ])
     .fails_with(2);
-    assert!(line.contains("--nodes") && line.contains("1500"), "{line}");
+    assert!(
+        line.contains("--fingers") && line.contains("1500"),
+        "{line}"
+    );
     // At the limits the work is done (a 20 000-point outline, a 20 000-sample path).
     let text = shape_with(
         &format!(

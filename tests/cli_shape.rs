@@ -407,6 +407,7 @@ mod moved_shapes {
         let shape = Shape::from_file(ShapeFile::from_json(text, p).unwrap(), p).unwrap();
         let req = SynthRequest {
             nodes: 64,
+            elements: None,
             contact: ContactModel::Clamped,
             engine: Engine::Exact,
         };

@@ -214,3 +214,55 @@ fn a_fem_mesh_past_its_accurate_range_is_stated() {
     let v = synth_json(&[&thin, "--nodes", "64"]);
     assert!(v["warnings"].as_array().unwrap().is_empty(), "{v}");
 }
+
+/// `--fingers` counts still-finger positions and `--elements` the FEM mesh; `--nodes` is the
+/// old spelling of `--fingers` and gives the same atlas.
+#[test]
+fn fingers_and_elements_are_separate_and_nodes_is_an_alias() {
+    let shape = data("ellipse_mm.json");
+    let new = synth_json(&[&shape, "--fingers", "48"]);
+    let old = synth_json(&[&shape, "--nodes", "48"]);
+    assert_eq!(new, old);
+    assert_eq!(new["nodes"], 48);
+    assert!(
+        new.get("elements").is_none(),
+        "the exact engine has no mesh"
+    );
+
+    // A finer mesh than the finger grid: the same fingers, the mesh reported.
+    let fem = synth_json(&[
+        &shape,
+        "--fingers",
+        "48",
+        "--engine",
+        "fem",
+        "--elements",
+        "96",
+    ]);
+    assert_eq!(fem["nodes"], 48);
+    assert_eq!(fem["elements"], 96);
+    let grasps = |v: &serde_json::Value| v["grasps"].as_array().unwrap().len();
+    assert!(grasps(&fem) > 0);
+    let coarse = synth_json(&[&shape, "--fingers", "48", "--engine", "fem"]);
+    assert_eq!(coarse["elements"], 48);
+    // Every finger's grasps are the same chords whatever the mesh (ellipse: axis chords).
+    assert_eq!(grasps(&fem), grasps(&coarse));
+
+    let line = grasp(&["synth", &shape, "--fingers", "48", "--elements", "96"]).fails_with(2);
+    assert!(
+        line.contains("--elements") && line.contains("fem"),
+        "{line}"
+    );
+    let line = grasp(&[
+        "synth",
+        &shape,
+        "--fingers",
+        "48",
+        "--engine",
+        "fem",
+        "--elements",
+        "3",
+    ])
+    .fails_with(2);
+    assert!(line.contains("--elements") && line.contains('3'), "{line}");
+}

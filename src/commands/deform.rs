@@ -327,7 +327,7 @@ fn check_request(shape: &Shape, req: &DeformRequest) -> Result<(f64, f64), Error
         && n > MAX_NODES
     {
         return Err(Error::argument(
-            "--nodes",
+            "--elements",
             format!("{n} is more than the {MAX_NODES} supported"),
         ));
     }
@@ -362,7 +362,7 @@ fn deform_fem_error(e: FemError) -> Error {
             "the two contacts coincide (or are too close to tell apart)",
         ),
         FemError::TooFewElements { got, min } => Error::argument(
-            "--nodes",
+            "--elements",
             format!("{got} elements requested, at least {min} are needed"),
         ),
         other => fem_error(other),
@@ -373,7 +373,7 @@ fn nonlinear_error(e: NonlinearError) -> Error {
     match e {
         NonlinearError::Fem(f) => deform_fem_error(f),
         NonlinearError::TooFewElements { got, min } => Error::argument(
-            "--nodes",
+            "--elements",
             format!("{got} elements requested, at least {min} are needed"),
         ),
         NonlinearError::CoincidentContacts { .. } => Error::argument(
@@ -414,7 +414,7 @@ fn nonlinear_error(e: NonlinearError) -> Error {
             ..
         } => Error::Numerical(format!(
             "the nonlinear solver did not converge after {iterations} iterations (relative \
-             residual {residual:.3e}); try a smaller force or more --nodes"
+             residual {residual:.3e}); try a smaller force or more --elements"
         )),
         NonlinearError::SingularTangent { force, .. } => Error::Numerical(format!(
             "the nonlinear tangent matrix became singular at force {force:.6e} N"

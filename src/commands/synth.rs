@@ -20,8 +20,10 @@ pub const MAX_FEM_FINGERS: usize = 1_500;
 /// What to compute.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SynthRequest {
-    /// N.
+    /// N, the number of still-finger positions (`--fingers`).
     pub nodes: usize,
+    /// M, the finite elements of the mesh with [`Engine::Fem`] (`--elements`; default N).
+    pub elements: Option<usize>,
     /// Contact model.
     pub contact: ContactModel,
     /// Linear engine.
@@ -111,8 +113,11 @@ pub struct AtlasReport {
     pub units: &'static str,
     /// Perimeter L.
     pub perimeter: f64,
-    /// N.
+    /// N, the number of still-finger positions (`--fingers`).
     pub nodes: usize,
+    /// M, the finite elements of the FEM mesh (absent with the exact engine).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub elements: Option<usize>,
     /// `clamped` or `point`.
     pub contact: &'static str,
     /// `exact` or `fem`.
@@ -141,7 +146,7 @@ fn synth_error(e: SynthError) -> Error {
             value,
             ..
         } => Error::argument(
-            "--nodes",
+            "--fingers",
             format!("{value} placements requested, at least {MIN_FINGERS} are needed"),
         ),
         SynthError::Fem(f) => fem_error(f),
@@ -152,7 +157,7 @@ fn synth_error(e: SynthError) -> Error {
 pub(crate) fn synth_atlas(shape: &Shape, req: &SynthRequest) -> Result<GraspAtlas, Error> {
     if req.nodes < MIN_FINGERS {
         return Err(Error::argument(
-            "--nodes",
+            "--fingers",
             format!(
                 "{} placements requested, at least {MIN_FINGERS} are needed",
                 req.nodes
@@ -165,7 +170,7 @@ pub(crate) fn synth_atlas(shape: &Shape, req: &SynthRequest) -> Result<GraspAtla
     };
     if req.nodes > max {
         return Err(Error::argument(
-            "--nodes",
+            "--fingers",
             format!(
                 "{} is more than the {max} placements supported by the {} engine (a limit that \
                  keeps the sweep within about 10 s)",
@@ -174,11 +179,29 @@ pub(crate) fn synth_atlas(shape: &Shape, req: &SynthRequest) -> Result<GraspAtla
             ),
         ));
     }
+    if let Some(m) = req.elements {
+        if req.engine != Engine::Fem {
+            return Err(Error::argument(
+                "--elements",
+                "a mesh is only used by --engine fem",
+            ));
+        }
+        if !(MIN_FINGERS..=MAX_FEM_FINGERS).contains(&m) {
+            return Err(Error::argument(
+                "--elements",
+                format!(
+                    "{m} elements requested; the FEM atlas takes {MIN_FINGERS} to {MAX_FEM_FINGERS}"
+                ),
+            ));
+        }
+    }
     let mut params = AtlasParams::with_fingers(req.nodes);
     params.friction = shape.friction;
     params.engine = match req.engine {
         Engine::Exact => EngineKind::Exact,
-        Engine::Fem => EngineKind::Fem { elements: None },
+        Engine::Fem => EngineKind::Fem {
+            elements: req.elements,
+        },
     };
     GraspAtlas::compute(&shape.contour, &shape.material, req.contact, &params).map_err(synth_error)
 }
@@ -205,6 +228,10 @@ pub fn report(shape: &Shape, req: &SynthRequest, atlas: &GraspAtlas) -> AtlasRep
         units: u.symbol(),
         perimeter: u.from_si(atlas.perimeter),
         nodes: req.nodes,
+        elements: match req.engine {
+            Engine::Exact => None,
+            Engine::Fem => Some(req.elements.unwrap_or(req.nodes)),
+        },
         contact: atlas.model.name(),
         engine: atlas.engine.clone(),
         friction: shape.friction,
