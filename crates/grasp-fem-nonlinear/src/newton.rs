@@ -242,14 +242,15 @@ impl Squeeze {
                     // it. A stable one that merely jumped is first treated by cutting the step.
                     if (!stable || (far && step <= params.min_load_step)) && params.switch_branches
                     {
-                        let (x_new, f_new, kkt) =
-                            self.cross_critical(&x, f_now, &tan, f_next, params, &mut rec)?;
-                        x = x_new;
-                        lam = ((f_new - f0) / (f1 - f0)).min(1.0);
-                        rec.load_steps += 1;
+                        (x, lam, tangent, step) = self.restart_past_critical(
+                            &x,
+                            (f_now, f_next),
+                            &tan,
+                            (f0, f1),
+                            params,
+                            &mut rec,
+                        )?;
                         last_multipliers = None;
-                        tangent = (lam < 1.0).then(|| self.load_tangent(&kkt)).flatten();
-                        step = params.initial_load_step.min(0.05).max(params.min_load_step);
                         continue;
                     }
                     if far || !stable {
@@ -279,14 +280,15 @@ impl Squeeze {
                         && step <= params.min_load_step
                         && rec.iterations < params.max_total_iterations
                     {
-                        let (x_new, f_new, kkt) =
-                            self.cross_critical(&x, f_now, &tan, f_next, params, &mut rec)?;
-                        x = x_new;
-                        lam = ((f_new - f0) / (f1 - f0)).min(1.0);
-                        rec.load_steps += 1;
+                        (x, lam, tangent, step) = self.restart_past_critical(
+                            &x,
+                            (f_now, f_next),
+                            &tan,
+                            (f0, f1),
+                            params,
+                            &mut rec,
+                        )?;
                         last_multipliers = None;
-                        tangent = (lam < 1.0).then(|| self.load_tangent(&kkt)).flatten();
-                        step = params.initial_load_step.min(0.05).max(params.min_load_step);
                         continue;
                     }
                     if rec.iterations >= params.max_total_iterations || step <= params.min_load_step
@@ -435,6 +437,27 @@ impl Squeeze {
     /// whether stable or not) to locate the critical force; if the path is regular all the way,
     /// returns the state at `f_hi`. Otherwise classifies the critical mode, switches onto the
     /// stable branch just past the critical force, records the event and returns that state.
+    /// Crosses the critical point inside the load step from `forces.0` to `forces.1` (see
+    /// [`Self::cross_critical`]) and restarts the path beyond it: the new state, its load
+    /// fraction within `span`, its load tangent and a fresh step.
+    #[allow(clippy::type_complexity)]
+    fn restart_past_critical(
+        &self,
+        x: &[f64],
+        forces: (f64, f64),
+        tan: &[f64],
+        span: (f64, f64),
+        params: &NewtonParams,
+        rec: &mut Record,
+    ) -> Result<(Vec<f64>, f64, Option<Vec<f64>>, f64), NonlinearError> {
+        let (x_new, f_new, kkt) = self.cross_critical(x, forces.0, tan, forces.1, params, rec)?;
+        let lam = ((f_new - span.0) / (span.1 - span.0)).min(1.0);
+        rec.load_steps += 1;
+        let tangent = (lam < 1.0).then(|| self.load_tangent(&kkt)).flatten();
+        let step = params.initial_load_step.min(0.05).max(params.min_load_step);
+        Ok((x_new, lam, tangent, step))
+    }
+
     fn cross_critical(
         &self,
         x: &[f64],
