@@ -709,10 +709,18 @@ fn a_traced_outline_is_fitted_within_its_tolerance() {
             picture.contains("fit: ") && picture.contains("κ max"),
             "the picture shows the fit and κ extremes"
         );
-        // Curvature: 1/4 per mm on the corners, never the ±9 per mm of an interpolation.
+        // Curvature: 1/4 per mm on the corners, never the ±9 per mm of an interpolation;
+        // convex like the outline it was traced from (noise below the tolerance), so no
+        // inflection and no negative curvature.
         let kmax = num(&v["curvature"]["max"]["curvature"]);
         let kmin = num(&v["curvature"]["min"]["curvature"]);
-        assert!(kmax > 0.2 && kmax < 0.35 && kmin > -0.02, "{kmin} {kmax}");
+        assert!(kmax > 0.2 && kmax < 0.35 && kmin > -1e-9, "{kmin} {kmax}");
+        assert_eq!(
+            v["inflections"].as_array().map(Vec::len),
+            Some(0),
+            "noise {noise}: {}",
+            v["inflections"]
+        );
         let deform = grasp(&[
             "deform", &path, "--q", "0", "--p", "40", "--force", "1e-15", "--json",
         ])
