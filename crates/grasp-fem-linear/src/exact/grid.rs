@@ -1,5 +1,7 @@
 //! The whole chart at speed: a table at N evenly spaced arc lengths, O(1) per grid pair.
 
+use std::cell::RefCell;
+
 use grasp_geom::Vec2;
 use rayon::prelude::*;
 
@@ -161,7 +163,7 @@ impl ExactGrid {
 
     /// The (G2) residual [`Compliance::g2_sine`] of every p for q = point `i_q`: entry j is the
     /// residual of the pair (i_q, j); the diagonal entry (p = q) is 0. O(n); allocates the
-    /// returned vector and an O(n) scratch. Bitwise equal to row i_q of
+    /// returned vector (the O(n) scratch is reused per thread). Bitwise equal to row i_q of
     /// [`Self::g2_sine_chart`].
     pub fn g2_sine_row(&self, i_q: usize) -> Vec<f64> {
         let mut out = vec![0.0; self.n];
@@ -182,9 +184,20 @@ impl ExactGrid {
 
     /// One row. The shorter arc between q and each p is accumulated cell by cell outward from
     /// q, about q, so it stays exact-to-rounding however close p is (mechanics.md, 3.7).
+    /// The scratch is kept per thread between calls (a sweep asks for one row per still
+    /// finger; allocating and zeroing nine rows each time was 8 % of an atlas's work).
     fn row_into(&self, i: usize, out: &mut [f64]) {
-        let mut scratch = RowScratch::new(self.n);
-        self.row_with(i, out, &mut scratch);
+        thread_local! {
+            static SCRATCH: RefCell<Option<RowScratch>> = const { RefCell::new(None) };
+        }
+        SCRATCH.with(|cell| {
+            let mut slot = cell.borrow_mut();
+            if slot.as_ref().is_some_and(|s| s.len.len() != self.n) {
+                *slot = None;
+            }
+            let scratch = slot.get_or_insert_with(|| RowScratch::new(self.n));
+            self.row_with(i, out, scratch);
+        });
     }
 
     /// [`Self::row_into`] with caller-owned scratch (one per rayon task in the chart).
