@@ -228,6 +228,24 @@ impl ParametricCurve for CubicBSpline {
             d3: comb(&b[3]),
         }
     }
+
+    /// The same sum as `jet(u).d1`, term for term, without the other rows.
+    fn velocity(&self, u: f64) -> Vec2 {
+        let m = self.control_points.len();
+        let (i, t) = self.locate(u);
+        let s = 1.0 - t;
+        let t2 = t * t;
+        let row = [
+            -0.5 * s * s,
+            0.5 * (3.0 * t2 - 4.0 * t),
+            0.5 * (-3.0 * t2 + 2.0 * t + 1.0),
+            0.5 * t2,
+        ];
+        let base = self.control_points[i];
+        (0..4).fold(Vec2::zeros(), |acc, j| {
+            acc + row[j] * (self.control_points[(i + m - 1 + j) % m] - base)
+        })
+    }
 }
 
 #[cfg(test)]
@@ -236,6 +254,23 @@ mod tests {
 
     fn pts(v: &[(f64, f64)]) -> Vec<Vec2> {
         v.iter().map(|&(x, y)| Vec2::new(x, y)).collect()
+    }
+
+    #[test]
+    fn velocity_is_the_jets_first_derivative_bit_for_bit() {
+        let c = CubicBSpline::new(pts(&[
+            (1.0, 0.0),
+            (0.3, 0.9),
+            (-0.8, 0.7),
+            (-1.1, -0.2),
+            (-0.2, -1.0),
+            (0.9, -0.6),
+        ]))
+        .unwrap();
+        for k in 0..97 {
+            let u = -3.0 + k as f64 * 0.137;
+            assert_eq!(c.velocity(u), c.jet(u).d1, "u = {u}");
+        }
     }
 
     #[test]

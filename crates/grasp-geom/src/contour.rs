@@ -236,7 +236,7 @@ impl Contour {
         }
         gauss_legendre_on(a, b)
             .iter()
-            .map(|&(u, w)| w * self.curve.jet(u).speed())
+            .map(|&(u, w)| w * self.curve.velocity(u).norm())
             .sum()
     }
 
@@ -253,7 +253,7 @@ impl Contour {
         let mut u = p.u0 + span * (target / (p.s1 - p.s0)).clamp(0.0, 1.0);
         for _ in 0..50 {
             let g = self.partial_length(p.u0, u) - target;
-            let v = self.curve.jet(u).speed();
+            let v = self.curve.velocity(u).norm();
             let next = (u - g / v).clamp(p.u0, p.u1);
             let step = (next - u).abs();
             u = next;

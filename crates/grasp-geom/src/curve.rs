@@ -57,6 +57,11 @@ pub trait ParametricCurve {
     fn span_count(&self) -> usize;
     /// Position and derivatives at parameter `u` (any real; reduced modulo the period).
     fn jet(&self, u: f64) -> CurveJet;
+    /// The first derivative alone, equal to `jet(u).d1` (arc-length quadrature needs only
+    /// it; a curve may compute it for less than the whole jet).
+    fn velocity(&self, u: f64) -> Vec2 {
+        self.jet(u).d1
+    }
 }
 
 /// Every curve type the library can represent exactly.
@@ -94,6 +99,14 @@ impl ParametricCurve for Curve {
             Curve::BSpline(c) => c.jet(u),
             Curve::Circle(c) => c.jet(u),
             Curve::Ellipse(c) => c.jet(u),
+        }
+    }
+
+    fn velocity(&self, u: f64) -> Vec2 {
+        match self {
+            Curve::BSpline(c) => c.velocity(u),
+            Curve::Circle(c) => c.velocity(u),
+            Curve::Ellipse(c) => c.velocity(u),
         }
     }
 }
