@@ -3,6 +3,7 @@
 //! Exit status: 0 on success, 2 for bad input (files, keys, values, arguments), 3 for a
 //! numerical failure. Every error is one line on stderr; outputs are written atomically.
 
+use std::fmt::Write as _;
 use std::io::{IsTerminal as _, Write as _};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -246,7 +247,8 @@ fn non_finite_at(v: &serde_json::Value, key: &str, path: &mut String) -> bool {
         serde_json::Value::Null => !OPTIONAL_KEYS.contains(&key),
         serde_json::Value::Array(items) => items.iter().enumerate().any(|(i, x)| {
             let len = path.len();
-            path.push_str(&format!("[{i}]"));
+            // Written in place: a `format!` per element was 7 % of a synth run's work.
+            let _ = write!(path, "[{i}]");
             let bad = non_finite_at(x, key, path);
             if !bad {
                 path.truncate(len);
@@ -255,7 +257,8 @@ fn non_finite_at(v: &serde_json::Value, key: &str, path: &mut String) -> bool {
         }),
         serde_json::Value::Object(map) => map.iter().any(|(k, x)| {
             let len = path.len();
-            path.push_str(&format!(".{k}"));
+            path.push('.');
+            path.push_str(k);
             let bad = non_finite_at(x, k, path);
             if !bad {
                 path.truncate(len);
