@@ -7,7 +7,7 @@
 use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use grasp_fem_linear::fem::dense::DenseReference;
+use grasp_fem_linear::fem::low_level::dense::DenseReference;
 use grasp_fem_linear::fem::{FemEngine, SweepSpace};
 use grasp_fem_linear::{ContactModel, Material};
 use grasp_geom::{Contour, Ellipse, Vec2};

@@ -11,7 +11,8 @@ use std::hint::black_box;
 use std::time::{Duration, Instant};
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use grasp_fem_linear::fem::{FemEngine, SweepSpace, dense::DenseReference};
+use grasp_fem_linear::fem::low_level::dense::DenseReference;
+use grasp_fem_linear::fem::{FemEngine, SweepSpace};
 use grasp_fem_linear::{ContactModel, LinearEngine, Material};
 use grasp_geom::{Contour, CubicBSpline, G1Solver, Vec2};
 use grasp_synth::{AtlasParams, EngineKind, GraspAtlas};
@@ -71,17 +72,21 @@ fn bench(c: &mut Criterion) {
                 ..AtlasParams::default()
             };
             group.bench_with_input(BenchmarkId::new("exact", n), &exact, |b, p| {
-                b.iter(|| black_box(GraspAtlas::compute(&contour, &material(), model, p).unwrap()))
+                b.iter(|| {
+                    black_box(GraspAtlas::compute(&contour, &material(), 1.0, model, p).unwrap())
+                })
             });
         }
         for n in [250usize, 500, 1000, 2000] {
             let fem = AtlasParams {
                 fingers: n,
-                engine: EngineKind::Fem { elements: None },
+                engine: EngineKind::Fem,
                 ..AtlasParams::default()
             };
             group.bench_with_input(BenchmarkId::new("fem", n), &fem, |b, p| {
-                b.iter(|| black_box(GraspAtlas::compute(&contour, &material(), model, p).unwrap()))
+                b.iter(|| {
+                    black_box(GraspAtlas::compute(&contour, &material(), 1.0, model, p).unwrap())
+                })
             });
         }
         // The same atlas on the paper's C² space (half the dofs, O(1/N) in `Clamped`).
@@ -91,7 +96,7 @@ fn bench(c: &mut Criterion) {
                 FemEngine::with_space(contour.clone(), material(), model, n, SweepSpace::Spline)
                     .expect("fem");
             group.bench_with_input(BenchmarkId::new("fem_spline", n), &params, |b, p| {
-                b.iter(|| black_box(GraspAtlas::from_engine(&engine, p).unwrap()))
+                b.iter(|| black_box(GraspAtlas::from_engine(&engine, 1.0, p).unwrap()))
             });
         }
         for n in [250usize, 500] {

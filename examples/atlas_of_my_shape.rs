@@ -7,9 +7,8 @@
 
 use std::path::Path;
 
-use grasp::commands::deform::Engine;
 use grasp::commands::synth::{SynthRequest, atlas, atlas_scene};
-use grasp::fem_linear::ContactModel;
+use grasp::fem_linear::{ContactModel, EngineKind};
 use grasp::{Shape, ShapeFile};
 
 /// A non-convex bean through eight points, 0.1 mm × 0.1 mm rubber, μ = 0.8.
@@ -26,10 +25,10 @@ fn run() -> Result<(usize, usize, String), grasp::Error> {
     let path = Path::new("bean.json");
     let shape = Shape::from_file(ShapeFile::from_json(BEAN, path)?, path)?;
     let request = SynthRequest {
-        nodes: 400,
+        fingers: 400,
         elements: None,
         contact: ContactModel::Clamped,
-        engine: Engine::Exact,
+        engine: EngineKind::Exact,
     };
     let (_, report) = atlas(&shape, &request)?;
     let svg = grasp::plot::atlas_figure(&atlas_scene(&shape, &report)).to_svg();

@@ -6,34 +6,12 @@
 pub mod deform;
 pub mod synth;
 
-use grasp_fem_linear::FemError;
 use grasp_geom::Contour;
 use serde::Serialize;
 
-use crate::error::Error;
 use crate::format::Shape;
 use crate::numfmt::{sig, sig_n};
 use crate::plot::{self, Point};
-
-/// Maps a linear-engine error to the CLI error: input problems exit 2, solver failures 3.
-pub(crate) fn fem_error(e: FemError) -> Error {
-    match e {
-        FemError::Singular { .. } => Error::Numerical(e.to_string()),
-        FemError::Geom(g) => Error::Numerical(format!("geometry: {g}")),
-        FemError::InvalidMaterial { name, value } => Error::argument(
-            "material",
-            format!("{name} must be finite and positive, got {value}"),
-        ),
-        FemError::InvalidForce { value } => Error::argument(
-            "--force",
-            format!("must be finite and positive, got {value}"),
-        ),
-        FemError::NonFinite { name, value } => {
-            Error::argument("--q/--p", format!("{name} is not finite: {value}"))
-        }
-        other => Error::Numerical(other.to_string()),
-    }
-}
 
 /// A point of the curve with its arc length, in file units.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]

@@ -2,15 +2,22 @@
 
 use std::path::PathBuf;
 
+use grasp_fem_linear::FemError;
+use grasp_fem_nonlinear::NonlinearError;
+use grasp_geom::GeomError;
+use grasp_synth::SynthError;
+
 /// Exit status for bad input (files, arguments) that the user can fix.
 pub const EXIT_BAD_INPUT: i32 = 2;
-/// Exit status for a numerical failure (a solver that did not converge, a missing engine).
+/// Exit status for a numerical failure (a solver that did not converge, a singular system).
 pub const EXIT_NUMERICAL: i32 = 3;
 
 /// What went wrong, and where.
 ///
-/// Every variant renders as one line that names the file (and the JSON path or line and
-/// column inside it) or the command-line option at fault.
+/// Input errors name the file (and the JSON path or line and column inside it) or the request
+/// field at fault; errors of a layer wrap that layer's typed error as their source, so
+/// [`Error::line`] renders the whole chain on one line and the original (with, for a
+/// nonlinear solver failure, its last iterate) stays available to a caller.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
@@ -46,11 +53,12 @@ pub enum Error {
         /// What is wrong with it.
         message: String,
     },
-    /// A command-line argument is out of range.
-    #[error("argument {name}: {message}")]
-    Argument {
-        /// The option (`--nodes`).
-        name: &'static str,
+    /// A field of a command's request is out of range (`fingers`, `elements`, `s_q`, `force`,
+    /// ...). The `grasp` command names the option that set it.
+    #[error("{field}: {message}")]
+    Request {
+        /// The field of the request, in the library's words (`fingers`, `s_q`).
+        field: &'static str,
         /// What is wrong with it.
         message: String,
     },
@@ -62,12 +70,33 @@ pub enum Error {
         /// Why.
         message: String,
     },
-    /// A solver failed or produced no usable answer.
-    #[error("numerical failure: {0}")]
-    Numerical(String),
-    /// A part of the project that this build does not provide yet.
-    #[error("not available yet: {0}")]
-    Unavailable(&'static str),
+    /// A geometry error (force closure of a placement, arc length).
+    #[error("geometry")]
+    Geom(#[from] GeomError),
+    /// A linear engine failed or refused its input.
+    #[error("linear engine")]
+    Fem(#[from] FemError),
+    /// The nonlinear model failed or refused its input; solver failures keep the last iterate.
+    #[error("nonlinear solver")]
+    Nonlinear(#[from] NonlinearError),
+    /// The synthesis of the atlas failed or refused its parameters.
+    #[error("grasp synthesis")]
+    Synth(#[from] SynthError),
+    /// A report could not be serialised.
+    #[error("cannot serialise the report")]
+    Serialise(#[from] serde_json::Error),
+    /// A result holds a non-finite number (reported instead of writing `null`).
+    #[error("the result has a non-finite value at {at}")]
+    NonFinite {
+        /// JSON path of the value.
+        at: String,
+    },
+    /// A picture could not be rendered or encoded as PNG.
+    #[error("cannot render the picture: {message}")]
+    Render {
+        /// What the renderer says.
+        message: String,
+    },
 }
 
 fn at_path(json_path: &str) -> String {
@@ -79,21 +108,81 @@ fn at_path(json_path: &str) -> String {
 }
 
 impl Error {
-    /// The process exit status for this error: [`EXIT_BAD_INPUT`] or [`EXIT_NUMERICAL`].
+    /// The process exit status for this error: [`EXIT_BAD_INPUT`] for input the user can fix
+    /// (files, request fields, a placement or force a layer refuses), [`EXIT_NUMERICAL`] for a
+    /// solver or renderer that failed on valid input.
     pub fn exit_code(&self) -> i32 {
-        match self {
-            Error::Numerical(_) | Error::Unavailable(_) => EXIT_NUMERICAL,
-            _ => EXIT_BAD_INPUT,
-        }
+        let bad = match self {
+            Error::Read { .. }
+            | Error::Json { .. }
+            | Error::Invalid { .. }
+            | Error::Request { .. }
+            | Error::Write { .. } => true,
+            Error::Geom(_) | Error::Serialise(_) | Error::NonFinite { .. } => false,
+            Error::Render { .. } => false,
+            Error::Fem(e) => fem_is_input(e),
+            Error::Nonlinear(e) => match e {
+                NonlinearError::Fem(f) => fem_is_input(f),
+                NonlinearError::TooFewElements { .. }
+                | NonlinearError::CoincidentContacts { .. }
+                | NonlinearError::NonFinite { .. }
+                | NonlinearError::InvalidForce { .. }
+                | NonlinearError::InvalidParameter { .. }
+                | NonlinearError::ForceBeyondModel { .. } => true,
+                _ => false,
+            },
+            Error::Synth(e) => match e {
+                SynthError::Fem(f) => fem_is_input(f),
+                SynthError::InvalidParameter { .. } => true,
+                _ => false,
+            },
+        };
+        if bad { EXIT_BAD_INPUT } else { EXIT_NUMERICAL }
     }
 
-    /// Shorthand for an [`Error::Argument`].
-    pub fn argument(name: &'static str, message: impl Into<String>) -> Self {
-        Error::Argument {
-            name,
+    /// Shorthand for an [`Error::Request`].
+    pub fn request(field: &'static str, message: impl Into<String>) -> Self {
+        Error::Request {
+            field,
             message: message.into(),
         }
     }
+
+    /// The error and its sources on one line, `outer: inner: innermost` (a source whose text
+    /// its parent already ends with is not repeated).
+    ///
+    /// ```
+    /// use grasp::Error;
+    /// use grasp::fem_linear::FemError;
+    /// let e = Error::from(FemError::Singular { what: "q-system" });
+    /// assert_eq!(e.line(), "linear engine: singular system: q-system");
+    /// assert_eq!(e.exit_code(), grasp::error::EXIT_NUMERICAL);
+    /// ```
+    pub fn line(&self) -> String {
+        let mut line = self.to_string();
+        let mut source = std::error::Error::source(self);
+        while let Some(s) = source {
+            let text = s.to_string();
+            if !text.is_empty() && !line.ends_with(&text) {
+                line.push_str(": ");
+                line.push_str(&text);
+            }
+            source = s.source();
+        }
+        line
+    }
+}
+
+/// Whether a linear-layer error is about its input (material, force, placement, mesh size).
+fn fem_is_input(e: &FemError) -> bool {
+    matches!(
+        e,
+        FemError::InvalidMaterial { .. }
+            | FemError::InvalidForce { .. }
+            | FemError::NonFinite { .. }
+            | FemError::CoincidentContacts { .. }
+            | FemError::TooFewElements { .. }
+    )
 }
 
 #[cfg(test)]
@@ -109,15 +198,9 @@ mod tests {
         };
         assert_eq!(bad.exit_code(), EXIT_BAD_INPUT);
         assert_eq!(bad.to_string(), "s.json: friction: negative");
-        assert_eq!(
-            Error::argument("--nodes", "too small").exit_code(),
-            EXIT_BAD_INPUT
-        );
-        assert_eq!(
-            Error::Numerical("stalled".into()).exit_code(),
-            EXIT_NUMERICAL
-        );
-        assert_eq!(Error::Unavailable("x").exit_code(), EXIT_NUMERICAL);
+        let req = Error::request("fingers", "too small");
+        assert_eq!(req.exit_code(), EXIT_BAD_INPUT);
+        assert_eq!(req.line(), "fingers: too small");
         let json = Error::Json {
             path: "s.json".into(),
             json_path: "?".into(),
@@ -126,5 +209,33 @@ mod tests {
             message: "EOF".into(),
         };
         assert_eq!(json.to_string(), "s.json:2:0: EOF");
+    }
+
+    #[test]
+    fn layer_errors_keep_their_source_and_exit_code() {
+        let placement = Error::from(FemError::CoincidentContacts { s_q: 1.0, s_p: 1.0 });
+        assert_eq!(placement.exit_code(), EXIT_BAD_INPUT);
+        assert_eq!(
+            placement.line(),
+            "linear engine: contacts coincide: s_q = 1, s_p = 1"
+        );
+        let singular = Error::from(SynthError::Fem(FemError::Singular { what: "K" }));
+        assert_eq!(singular.exit_code(), EXIT_NUMERICAL);
+        // The synthesis error is transparent over the engine's, so the chain names each once.
+        assert_eq!(singular.line(), "grasp synthesis: singular system: K");
+        let nested = Error::from(NonlinearError::Fem(FemError::Geom(GeomError::ZeroLength {
+            length: 0.0,
+        })));
+        assert_eq!(nested.exit_code(), EXIT_NUMERICAL);
+        assert!(matches!(
+            std::error::Error::source(&nested).and_then(|s| s.downcast_ref::<NonlinearError>()),
+            Some(NonlinearError::Fem(FemError::Geom(_)))
+        ));
+        let read = Error::Read {
+            path: "s.json".into(),
+            source: std::io::Error::other("gone"),
+        };
+        // The read error's text already ends with its source: not repeated.
+        assert_eq!(read.line(), "s.json: cannot read: gone");
     }
 }

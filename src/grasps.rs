@@ -1,9 +1,8 @@
 //! The shortest way from a shape to its grasps, for Rust users of the facade.
 
-use grasp_fem_linear::ContactModel;
+use grasp_fem_linear::{ContactModel, EngineKind};
 use grasp_synth::GraspAtlas;
 
-use crate::commands::deform::Engine;
 use crate::commands::synth::{SynthRequest, synth_atlas};
 use crate::error::Error;
 use crate::format::Shape;
@@ -33,16 +32,16 @@ impl Shape {
     /// ```
     ///
     /// # Errors
-    /// [`Error::Argument`] when `fingers` is out of the supported range; the synthesis error
-    /// otherwise.
+    /// [`Error::Request`] when `fingers` is out of the supported range; [`Error::Synth`] when
+    /// the synthesis fails.
     pub fn grasps(&self, model: ContactModel, fingers: usize) -> Result<GraspAtlas, Error> {
         synth_atlas(
             self,
             &SynthRequest {
-                nodes: fingers,
+                fingers,
                 elements: None,
                 contact: model,
-                engine: Engine::Exact,
+                engine: EngineKind::Exact,
             },
         )
     }

@@ -8,12 +8,13 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Duration;
 
-use clap::{Parser, Subcommand, ValueEnum};
-use grasp::commands::deform::{DeformRequest, Engine, Model};
+use clap::{Parser, Subcommand};
+use grasp::commands::deform::{DeformRequest, Model};
 use grasp::commands::synth::SynthRequest;
 use grasp::commands::{self, deform, synth};
 use grasp::error::{EXIT_BAD_INPUT, EXIT_NUMERICAL, Error};
-use grasp::fem_linear::ContactModel;
+use grasp::fem_linear::{ContactModel, EngineKind, FemError};
+use grasp::fem_nonlinear::NonlinearError;
 use grasp::format::Shape;
 use grasp::output::Outputs;
 use grasp::plot::Figure;
@@ -35,33 +36,6 @@ Exit status: 0 success, 2 bad input, 3 numerical failure.";
 struct Cli {
     #[command(subcommand)]
     command: Command,
-}
-
-/// Contact model (see docs/formats.md).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-enum ContactArg {
-    /// The paper's: q fixed, tangents at q and p held.
-    Clamped,
-    /// Point contact: q fixed and its tangent held, tangent at p free.
-    Point,
-}
-
-/// Linear engine.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-enum EngineArg {
-    /// Exact curved-beam solution (no mesh).
-    Exact,
-    /// Cubic B-spline finite elements.
-    Fem,
-}
-
-/// Elasticity model of `deform`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-enum ModelArg {
-    /// Small deformation (force-independent grasp test).
-    Linear,
-    /// Large deformation, solved by Newton with load stepping.
-    Nonlinear,
 }
 
 /// Pictures to write.
@@ -120,14 +94,14 @@ enum Command {
         )]
         squeeze: Option<f64>,
         /// Elasticity model.
-        #[arg(long, value_enum, default_value_t = ModelArg::Linear)]
-        model: ModelArg,
-        /// Contact model.
-        #[arg(long, value_enum, default_value_t = ContactArg::Clamped)]
-        contact: ContactArg,
+        #[arg(long, value_enum, default_value_t = Model::Linear)]
+        model: Model,
+        /// Contact model (see docs/formats.md).
+        #[arg(long, value_enum, default_value_t = ContactModel::Clamped)]
+        contact: ContactModel,
         /// Linear engine (the nonlinear model always uses finite elements).
-        #[arg(long, value_enum, default_value_t = EngineArg::Exact)]
-        engine: EngineArg,
+        #[arg(long, value_enum, default_value_t = EngineKind::Exact)]
+        engine: EngineKind,
         /// Number of finite elements M (FEM and nonlinear model; default 256). `--nodes` is
         /// an alias kept from earlier versions.
         #[arg(long = "elements", visible_alias = "nodes", value_name = "M")]
@@ -162,12 +136,12 @@ enum Command {
         /// Finite elements M of the mesh with --engine fem (default: N).
         #[arg(long, value_name = "M")]
         elements: Option<usize>,
-        /// Contact model.
-        #[arg(long, value_enum, default_value_t = ContactArg::Clamped)]
-        contact: ContactArg,
+        /// Contact model (see docs/formats.md).
+        #[arg(long, value_enum, default_value_t = ContactModel::Clamped)]
+        contact: ContactModel,
         /// Linear engine.
-        #[arg(long, value_enum, default_value_t = EngineArg::Exact)]
-        engine: EngineArg,
+        #[arg(long, value_enum, default_value_t = EngineKind::Exact)]
+        engine: EngineKind,
         /// Print one JSON document on stdout instead of text.
         #[arg(long)]
         json: bool,
@@ -223,10 +197,58 @@ fn main() -> ExitCode {
     match std::panic::catch_unwind(|| run(cli)) {
         Ok(Ok(())) => ExitCode::SUCCESS,
         Ok(Err(e)) => {
-            eprintln!("grasp: {e}");
+            eprintln!("grasp: {}", error_line(&e));
             ExitCode::from(e.exit_code() as u8)
         }
         Err(_) => ExitCode::from(EXIT_NUMERICAL as u8),
+    }
+}
+
+/// The option of the command line that sets a request field (`s_q` is `--q`, `fingers` is
+/// `--fingers`, `g2_tolerance` is `--g2-tolerance`).
+fn flag_of(field: &str) -> String {
+    match field {
+        "s_q" => "--q".into(),
+        "s_p" => "--p".into(),
+        f => format!("--{}", f.replace('_', "-")),
+    }
+}
+
+/// The option behind a layer's refusal of its input, when one option set it: the mesh size
+/// (`--elements`), the placement (`--q/--p`) or the force (`--force`).
+fn flag_behind(e: &Error) -> Option<&'static str> {
+    let fem = |f: &FemError| match f {
+        FemError::TooFewElements { .. } => Some("--elements"),
+        FemError::CoincidentContacts { .. } | FemError::NonFinite { .. } => Some("--q/--p"),
+        FemError::InvalidForce { .. } => Some("--force"),
+        _ => None,
+    };
+    match e {
+        Error::Fem(f) | Error::Nonlinear(NonlinearError::Fem(f)) => fem(f),
+        Error::Nonlinear(n) => match n {
+            NonlinearError::TooFewElements { .. } => Some("--elements"),
+            NonlinearError::CoincidentContacts { .. } | NonlinearError::NonFinite { .. } => {
+                Some("--q/--p")
+            }
+            NonlinearError::InvalidForce { .. } | NonlinearError::ForceBeyondModel { .. } => {
+                Some("--force")
+            }
+            _ => None,
+        },
+        _ => None,
+    }
+}
+
+/// The one line printed for an error: a request field is named by its option, every other
+/// error by its whole source chain (after the option that set the refused value, if one did).
+/// This is the one place where library words become command-line words.
+fn error_line(e: &Error) -> String {
+    match e {
+        Error::Request { field, message } => format!("argument {}: {message}", flag_of(field)),
+        other => match flag_behind(other) {
+            Some(flag) => format!("argument {flag}: {}", other.line()),
+            None => other.line(),
+        },
     }
 }
 
@@ -267,16 +289,12 @@ fn non_finite_at(v: &serde_json::Value, key: &str, path: &mut String) -> bool {
 }
 
 fn json_text<T: serde::Serialize>(value: &T) -> Result<String, Error> {
-    let tree = serde_json::to_value(value)
-        .map_err(|e| Error::Numerical(format!("cannot serialise the report: {e}")))?;
+    let tree = serde_json::to_value(value)?;
     let mut at = String::new();
     if non_finite_at(&tree, "", &mut at) {
-        return Err(Error::Numerical(format!(
-            "the result has a non-finite value at {at}"
-        )));
+        return Err(Error::NonFinite { at });
     }
-    let mut s = serde_json::to_string_pretty(&tree)
-        .map_err(|e| Error::Numerical(format!("cannot serialise the report: {e}")))?;
+    let mut s = serde_json::to_string_pretty(&tree)?;
     s.push('\n');
     Ok(s)
 }
@@ -337,7 +355,8 @@ fn landing_path(p: &Path) -> Option<PathBuf> {
 }
 
 /// Refuses to write an output over the input file, or two outputs to the same file (the
-/// second would silently replace the first).
+/// second would silently replace the first). Outputs are named by their request field
+/// (`output`, `svg`, `png`).
 fn check_outputs(input: &Path, outputs: &[(&'static str, &Option<PathBuf>)]) -> Result<(), Error> {
     let input_c = if input.as_os_str() == "-" {
         None
@@ -356,11 +375,12 @@ fn check_outputs(input: &Path, outputs: &[(&'static str, &Option<PathBuf>)]) -> 
         }
         if let Some(l) = landing {
             if let Some((other, _)) = seen.iter().find(|(_, q)| *q == l) {
-                return Err(Error::argument(
+                return Err(Error::request(
                     flag,
                     format!(
-                        "{} is also the {other} file: give each output its own path",
-                        p.display()
+                        "{} is also the {} file: give each output its own path",
+                        p.display(),
+                        flag_of(other)
                     ),
                 ));
             }
@@ -377,7 +397,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             json,
             picture,
         } => {
-            check_outputs(&shape, &[("--svg", &picture.svg), ("--png", &picture.png)])?;
+            check_outputs(&shape, &[("svg", &picture.svg), ("png", &picture.png)])?;
             let shape = Shape::load(&shape)?;
             let report = commands::shape_report(&shape);
             let mut out = Outputs::default();
@@ -412,9 +432,9 @@ fn run(cli: Cli) -> Result<(), Error> {
             check_outputs(
                 &shape,
                 &[
-                    ("--output", &output),
-                    ("--svg", &picture.svg),
-                    ("--png", &picture.png),
+                    ("output", &output),
+                    ("svg", &picture.svg),
+                    ("png", &picture.png),
                 ],
             )?;
             let shape = Shape::load(&shape)?;
@@ -423,13 +443,10 @@ fn run(cli: Cli) -> Result<(), Error> {
                 s_p,
                 force: force.unwrap_or(0.0),
                 squeeze,
-                model: match model {
-                    ModelArg::Linear => Model::Linear,
-                    ModelArg::Nonlinear => Model::Nonlinear,
-                },
-                engine: engine_of(engine),
-                contact: contact_of(contact),
-                nodes: elements,
+                model,
+                engine,
+                contact,
+                elements,
                 g2_tolerance,
                 max_iterations,
             };
@@ -473,17 +490,17 @@ fn run(cli: Cli) -> Result<(), Error> {
             check_outputs(
                 &shape,
                 &[
-                    ("--output", &output),
-                    ("--svg", &picture.svg),
-                    ("--png", &picture.png),
+                    ("output", &output),
+                    ("svg", &picture.svg),
+                    ("png", &picture.png),
                 ],
             )?;
             let shape = Shape::load(&shape)?;
             let req = SynthRequest {
-                nodes: fingers,
+                fingers,
                 elements,
-                contact: contact_of(contact),
-                engine: engine_of(engine),
+                contact,
+                engine,
             };
             let (_, report) = {
                 let _progress = Progress::start("computing the grasp atlas");
@@ -498,20 +515,6 @@ fn run(cli: Cli) -> Result<(), Error> {
                 synth::atlas_text,
             )
         }
-    }
-}
-
-fn engine_of(e: EngineArg) -> Engine {
-    match e {
-        EngineArg::Exact => Engine::Exact,
-        EngineArg::Fem => Engine::Fem,
-    }
-}
-
-fn contact_of(c: ContactArg) -> ContactModel {
-    match c {
-        ContactArg::Clamped => ContactModel::Clamped,
-        ContactArg::Point => ContactModel::Point,
     }
 }
 

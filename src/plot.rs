@@ -411,7 +411,7 @@ impl Figure {
     /// without any font the text is left out and everything else is drawn).
     ///
     /// # Errors
-    /// [`Error::Numerical`] if the renderer rejects the document (it never should).
+    /// [`Error::Render`] if the renderer rejects the document (it never should).
     pub fn to_png(&self) -> Result<Vec<u8>, Error> {
         svg_to_png(&self.to_svg())
     }
@@ -420,7 +420,7 @@ impl Figure {
 /// Renders an SVG document to PNG at its own pixel size.
 ///
 /// # Errors
-/// [`Error::Numerical`] if the document cannot be parsed or rendered.
+/// [`Error::Render`] if the document cannot be parsed or rendered.
 pub fn svg_to_png(svg: &str) -> Result<Vec<u8>, Error> {
     use resvg::{tiny_skia, usvg};
     let mut opt = usvg::Options::default();
@@ -451,15 +451,18 @@ pub fn svg_to_png(svg: &str) -> Result<Vec<u8>, Error> {
             opt.font_family = family;
         }
     }
-    let tree = usvg::Tree::from_str(svg, &opt)
-        .map_err(|e| Error::Numerical(format!("cannot render the picture: {e}")))?;
+    let tree = usvg::Tree::from_str(svg, &opt).map_err(|e| Error::Render {
+        message: e.to_string(),
+    })?;
     let size = tree.size().to_int_size();
-    let mut pixmap = tiny_skia::Pixmap::new(size.width(), size.height())
-        .ok_or_else(|| Error::Numerical("picture has zero size".into()))?;
+    let mut pixmap =
+        tiny_skia::Pixmap::new(size.width(), size.height()).ok_or_else(|| Error::Render {
+            message: "the picture has zero size".into(),
+        })?;
     resvg::render(&tree, tiny_skia::Transform::default(), &mut pixmap.as_mut());
-    pixmap
-        .encode_png()
-        .map_err(|e| Error::Numerical(format!("cannot encode PNG: {e}")))
+    pixmap.encode_png().map_err(|e| Error::Render {
+        message: format!("cannot encode PNG: {e}"),
+    })
 }
 
 /// Tick positions: about `target` "nice" values (1, 2, 5 × 10^k) covering `[lo, hi]`.

@@ -395,9 +395,9 @@ fn a_far_shape_takes_no_more_memory_than_at_the_origin() {
 
 mod moved_shapes {
     use super::{BEAN_16, bean_file};
-    use grasp::commands::deform::Engine;
     use grasp::commands::synth::{SynthRequest, atlas};
     use grasp::fem_linear::ContactModel;
+    use grasp::fem_linear::EngineKind as Engine;
     use grasp::{Shape, ShapeFile};
     use proptest::prelude::*;
     use std::path::Path;
@@ -406,7 +406,7 @@ mod moved_shapes {
         let p = Path::new("moved.json");
         let shape = Shape::from_file(ShapeFile::from_json(text, p).unwrap(), p).unwrap();
         let req = SynthRequest {
-            nodes: 64,
+            fingers: 64,
             elements: None,
             contact: ContactModel::Clamped,
             engine: Engine::Exact,

@@ -15,6 +15,9 @@ use grasp_fem_linear::fem::{FemEngine, SweepSpace};
 use grasp_fem_linear::{ContactModel, LinearEngine, Material};
 use grasp_geom::{Contour, CubicBSpline, Vec2};
 
+/// The paper's friction coefficient, μ = 1.
+const MU: f64 = 1.0;
+
 fn fixture(name: &str) -> Contour {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("fixtures")
@@ -50,7 +53,7 @@ fn closure_pairs(c: &Contour, n: usize, count: usize) -> Vec<(usize, usize)> {
             continue;
         }
         let (sq, sp) = (iq as f64 * h, ip as f64 * h);
-        if grasp_geom::force_closure(c, sp, sq, 1.0).is_ok_and(|r| r.holds) {
+        if grasp_geom::force_closure_at(c, sq, sp, 1.0).is_ok_and(|r| r.holds) {
             pairs.push((iq, ip));
         }
     }
@@ -129,13 +132,13 @@ fn fem_atlas_has_every_exact_root(
     use grasp_synth::{AtlasParams, EngineKind, GraspAtlas};
     let l = c.perimeter();
     let h = l / n as f64;
-    let exact = GraspAtlas::compute(c, material, model, &AtlasParams::with_fingers(n))
+    let exact = GraspAtlas::compute(c, material, MU, model, &AtlasParams::with_fingers(n))
         .expect("exact atlas");
     let fem_params = AtlasParams {
-        engine: EngineKind::Fem { elements: None },
+        engine: EngineKind::Fem,
         ..AtlasParams::with_fingers(n)
     };
-    let fem = GraspAtlas::compute(c, material, model, &fem_params).expect("fem atlas");
+    let fem = GraspAtlas::compute(c, material, MU, model, &fem_params).expect("fem atlas");
     assert!(exact.regions.is_empty(), "{model:?} N = {n}: exact regions");
     assert!(
         fem.regions.is_empty(),
@@ -222,11 +225,17 @@ fn the_fem_atlas_of_a_clamped_circle_is_still_a_region() {
     use grasp_synth::{AtlasParams, EngineKind, GraspAtlas};
     let s = data_shape("circle_mm");
     let params = AtlasParams {
-        engine: EngineKind::Fem { elements: None },
+        engine: EngineKind::Fem,
         ..AtlasParams::with_fingers(200)
     };
-    let atlas = GraspAtlas::compute(&s.contour, &s.material, ContactModel::Clamped, &params)
-        .expect("fem atlas");
+    let atlas = GraspAtlas::compute(
+        &s.contour,
+        &s.material,
+        s.friction,
+        ContactModel::Clamped,
+        &params,
+    )
+    .expect("fem atlas");
     assert_eq!(atlas.regions.len(), 1, "{:?}", atlas.regions.len());
     assert!(atlas.grasps.is_empty(), "{} grasps", atlas.grasps.len());
     // Every finger has its row.
@@ -256,14 +265,14 @@ fn a_fem_atlas_past_its_accurate_range_says_so() {
     use grasp_synth::{AtlasParams, AtlasWarning, EngineKind, GraspAtlas};
     let c = fixture("fig4");
     let params = AtlasParams {
-        engine: EngineKind::Fem { elements: None },
+        engine: EngineKind::Fem,
         ..AtlasParams::with_fingers(200)
     };
     let paper = Material::new(1e6, 1e-4, 1e-4).expect("paper's material");
-    let atlas = GraspAtlas::compute(&c, &paper, ContactModel::Point, &params).expect("atlas");
+    let atlas = GraspAtlas::compute(&c, &paper, MU, ContactModel::Point, &params).expect("atlas");
     assert!(atlas.warnings.is_empty(), "{:?}", atlas.warnings);
     let thin = Material::new(1e6, 1e-4, 1e-7).expect("thin section");
-    let atlas = GraspAtlas::compute(&c, &thin, ContactModel::Point, &params).expect("atlas");
+    let atlas = GraspAtlas::compute(&c, &thin, MU, ContactModel::Point, &params).expect("atlas");
     let fem = FemEngine::new(c.clone(), thin, ContactModel::Point, 200).expect("engine");
     let accurate = fem.accurate_elements();
     assert!(accurate < 200, "{accurate}");

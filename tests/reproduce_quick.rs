@@ -113,11 +113,11 @@ fn quick_reproduction_writes_every_file_with_library_numbers() {
     // Table I, shape a, exact engine, Clamped: the atlas recomputed directly.
     let shape = grasp::Shape::load(&fixtures().join("table1-a.json")).expect("fixture");
     let n = xtask::reproduce::Sizes::new(true).table[0];
-    let mut params = AtlasParams::with_fingers(n);
-    params.friction = shape.friction;
+    let params = AtlasParams::with_fingers(n);
     let atlas = GraspAtlas::compute(
         &shape.contour,
         &shape.material,
+        shape.friction,
         ContactModel::Clamped,
         &params,
     )

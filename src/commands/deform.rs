@@ -2,45 +2,26 @@
 
 use grasp_fem_linear::exact::ExactEngine;
 use grasp_fem_linear::fem::{FemEngine, LINEAR_ROTATION_LIMIT, LINEAR_STRAIN_LIMIT};
-use grasp_fem_linear::{ContactModel, FemError};
+use grasp_fem_linear::{ContactModel, EngineKind};
 use grasp_fem_nonlinear::{
     GraspParams, NewtonParams, NonlinearError, NonlinearModel, PathEventKind, Solution, Support,
 };
-use grasp_geom::{FrictionCone, Vec2, cross, force_closure};
+use grasp_geom::{FrictionCone, Vec2, cross, force_closure_at};
 use serde::Serialize;
 
-use super::{OUTLINE_POINTS, fem_error};
+use super::OUTLINE_POINTS;
 use crate::error::Error;
 use crate::format::Shape;
 use crate::numfmt::{sig, sig_n};
 use crate::plot::{self, ContactMark};
 
 /// Elasticity model.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Model {
     /// Linear (small deformation).
     Linear,
     /// Nonlinear (large deformation).
     Nonlinear,
-}
-
-/// Linear engine.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Engine {
-    /// The exact curved-beam engine.
-    Exact,
-    /// Finite elements.
-    Fem,
-}
-
-impl Engine {
-    /// Lower-case name.
-    pub fn name(self) -> &'static str {
-        match self {
-            Engine::Exact => "exact",
-            Engine::Fem => "fem",
-        }
-    }
 }
 
 /// Elements used by the FEM and the nonlinear model when `--nodes` is not given.
@@ -75,11 +56,11 @@ pub struct DeformRequest {
     /// Elasticity model.
     pub model: Model,
     /// Linear engine (ignored by the nonlinear model, which is a FEM).
-    pub engine: Engine,
+    pub engine: EngineKind,
     /// Contact model.
     pub contact: ContactModel,
     /// Elements (FEM and nonlinear), default [`DEFAULT_NODES`].
-    pub nodes: Option<usize>,
+    pub elements: Option<usize>,
     /// (G2) tolerance.
     pub g2_tolerance: f64,
     /// Newton iterations allowed over the whole nonlinear solve.
@@ -287,9 +268,9 @@ pub struct PathEventReport {
 }
 
 fn check_request(shape: &Shape, req: &DeformRequest) -> Result<(f64, f64), Error> {
-    for (name, v) in [("--q", req.s_q), ("--p", req.s_p)] {
+    for (name, v) in [("s_q", req.s_q), ("s_p", req.s_p)] {
         if !v.is_finite() {
-            return Err(Error::argument(
+            return Err(Error::request(
                 name,
                 format!("arc length must be finite, got {v}"),
             ));
@@ -297,45 +278,45 @@ fn check_request(shape: &Shape, req: &DeformRequest) -> Result<(f64, f64), Error
     }
     if let Some(d) = req.squeeze {
         if req.model != Model::Nonlinear {
-            return Err(Error::argument(
-                "--squeeze",
-                "displacement control needs --model nonlinear",
+            return Err(Error::request(
+                "squeeze",
+                "displacement control needs the nonlinear model",
             ));
         }
         if !(d.is_finite() && d > 0.0) {
-            return Err(Error::argument(
-                "--squeeze",
+            return Err(Error::request(
+                "squeeze",
                 format!("must be finite and positive, got {d}"),
             ));
         }
     } else if !(req.force.is_finite() && req.force > 0.0) {
-        return Err(Error::argument(
-            "--force",
+        return Err(Error::request(
+            "force",
             format!("must be finite and positive, got {}", req.force),
         ));
     }
     if !(req.g2_tolerance.is_finite() && req.g2_tolerance > 0.0 && req.g2_tolerance < 1.0) {
-        return Err(Error::argument(
-            "--g2-tolerance",
+        return Err(Error::request(
+            "g2_tolerance",
             format!("must be in (0, 1), got {}", req.g2_tolerance),
         ));
     }
     if req.max_iterations == 0 {
-        return Err(Error::argument("--max-iterations", "must be at least 1"));
+        return Err(Error::request("max_iterations", "must be at least 1"));
     }
-    if let Some(n) = req.nodes
+    if let Some(n) = req.elements
         && n > MAX_NODES
     {
-        return Err(Error::argument(
-            "--elements",
+        return Err(Error::request(
+            "elements",
             format!("{n} is more than the {MAX_NODES} supported"),
         ));
     }
     let c = &shape.contour;
     let l_file = shape.units.from_si(c.perimeter());
-    for (name, v) in [("--q", req.s_q), ("--p", req.s_p)] {
+    for (name, v) in [("s_q", req.s_q), ("s_p", req.s_p)] {
         if v.abs() > MAX_TURNS * l_file {
-            return Err(Error::argument(
+            return Err(Error::request(
                 name,
                 format!(
                     "{} {u} is more than {} perimeters ({} {u} each): an arc length that large \
@@ -354,78 +335,8 @@ fn check_request(shape: &Shape, req: &DeformRequest) -> Result<(f64, f64), Error
     ))
 }
 
-/// Maps an engine error of `deform` to the CLI error (contacts and mesh size are arguments).
-fn deform_fem_error(e: FemError) -> Error {
-    match e {
-        FemError::CoincidentContacts { .. } => Error::argument(
-            "--q/--p",
-            "the two contacts coincide (or are too close to tell apart)",
-        ),
-        FemError::TooFewElements { got, min } => Error::argument(
-            "--elements",
-            format!("{got} elements requested, at least {min} are needed"),
-        ),
-        other => fem_error(other),
-    }
-}
-
-fn nonlinear_error(e: NonlinearError) -> Error {
-    match e {
-        NonlinearError::Fem(f) => deform_fem_error(f),
-        NonlinearError::TooFewElements { got, min } => Error::argument(
-            "--elements",
-            format!("{got} elements requested, at least {min} are needed"),
-        ),
-        NonlinearError::CoincidentContacts { .. } => Error::argument(
-            "--q/--p",
-            "the contacts are closer than two elements of the mesh: move them apart or raise --nodes",
-        ),
-        NonlinearError::InvalidParameter {
-            name: "approach",
-            value,
-        } => Error::argument(
-            "--squeeze",
-            format!("the approach must be shorter than |pq|, got {value} (SI)"),
-        ),
-        NonlinearError::InvalidForce { value } => Error::argument(
-            "--force",
-            format!("must be finite and positive, got {value}"),
-        ),
-        NonlinearError::NonFinite { name, value } => {
-            Error::argument("--q/--p", format!("{name} is not finite: {value}"))
-        }
-        NonlinearError::LimitPoint { force, .. } => Error::Numerical(format!(
-            "the equilibrium path stops being stable near {force:.6e} N and cannot be continued"
-        )),
-        NonlinearError::NoStableEquilibrium { force, .. } => Error::Numerical(format!(
-            "no stable equilibrium past {force:.6e} N: the loop has no stable state it can reach \
-             at the requested force"
-        )),
-        NonlinearError::ForceBeyondModel { force, limit } => Error::argument(
-            "--force",
-            format!(
-                "{force:e} N exceeds the axial stiffness EA = {limit:e} N: strains beyond 1, \
-                 outside any elastic rod model"
-            ),
-        ),
-        NonlinearError::NoConvergence {
-            iterations,
-            residual,
-            ..
-        } => Error::Numerical(format!(
-            "the nonlinear solver did not converge after {iterations} iterations (relative \
-             residual {residual:.3e}); try a smaller force or more --elements"
-        )),
-        NonlinearError::SingularTangent { force, .. } => Error::Numerical(format!(
-            "the nonlinear tangent matrix became singular at force {force:.6e} N"
-        )),
-        other => Error::Numerical(other.to_string()),
-    }
-}
-
 fn g1_of(shape: &Shape, s_q: f64, s_p: f64) -> Result<G1Report, Error> {
-    let fc = force_closure(&shape.contour, s_p, s_q, shape.friction)
-        .map_err(|e| Error::Numerical(e.to_string()))?;
+    let fc = force_closure_at(&shape.contour, s_q, s_p, shape.friction)?;
     Ok(G1Report {
         holds: fc.holds,
         margin_p: fc.margin_p,
@@ -471,9 +382,10 @@ impl From<Error> for Failure {
 /// Solves the squeeze and builds its report.
 ///
 /// # Errors
-/// [`Error::Argument`] for bad arc lengths, force or mesh size; [`Error::Numerical`] when a
-/// solver fails (the nonlinear solver cannot follow the force, a singular system), with the
-/// report of the last iterate when the solver kept one.
+/// [`Error::Request`] for bad arc lengths, force or mesh size; [`Error::Fem`] or
+/// [`Error::Nonlinear`] for a placement or force the layer refuses, or when a solver fails
+/// (the nonlinear solver cannot follow the force, a singular system), with the report of the
+/// last iterate when the solver kept one.
 pub fn deform(shape: &Shape, req: &DeformRequest) -> Result<DeformReport, Failure> {
     let (s_q, s_p) = check_request(shape, req)?;
     let u = shape.units;
@@ -491,7 +403,7 @@ pub fn deform(shape: &Shape, req: &DeformRequest) -> Result<DeformReport, Failur
         },
         engine: match req.model {
             Model::Linear => req.engine.name(),
-            Model::Nonlinear => "fem",
+            Model::Nonlinear => EngineKind::Fem.name(),
         },
         contact: req.contact.name(),
         nodes: None,
@@ -578,15 +490,14 @@ pub fn deform(shape: &Shape, req: &DeformRequest) -> Result<DeformReport, Failur
         r
     };
     match (req.model, req.engine) {
-        (Model::Linear, Engine::Exact) => {
+        (Model::Linear, EngineKind::Exact) => {
             let engine = ExactEngine::new(contour.clone(), shape.material, req.contact)
-                .map_err(deform_fem_error)?;
-            let sol = engine.solve(s_q, s_p, 1.0).map_err(deform_fem_error)?;
+                .map_err(Error::from)?;
+            let sol = engine.solve(s_q, s_p, 1.0).map_err(Error::from)?;
             let mut curve = Vec::with_capacity(OUTLINE_POINTS);
             for k in 0..OUTLINE_POINTS {
                 let s = sample_s(k);
-                curve
-                    .push(contour.point(s) + sol.displacement_at(s).map_err(deform_fem_error)? * f);
+                curve.push(contour.point(s) + sol.displacement_at(s).map_err(Error::from)? * f);
             }
             let c = sol.compliance();
             Ok(finish_linear(
@@ -600,11 +511,11 @@ pub fn deform(shape: &Shape, req: &DeformRequest) -> Result<DeformReport, Failur
                 curve,
             ))
         }
-        (Model::Linear, Engine::Fem) => {
-            let n = req.nodes.unwrap_or(DEFAULT_NODES);
+        (Model::Linear, EngineKind::Fem) => {
+            let n = req.elements.unwrap_or(DEFAULT_NODES);
             let engine = FemEngine::new(contour.clone(), shape.material, req.contact, n)
-                .map_err(deform_fem_error)?;
-            let sol = engine.solve(s_q, s_p, 1.0).map_err(deform_fem_error)?;
+                .map_err(Error::from)?;
+            let sol = engine.solve(s_q, s_p, 1.0).map_err(Error::from)?;
             let c = sol.compliance();
             let r = DeformReport {
                 nodes: Some(n),
@@ -613,8 +524,7 @@ pub fn deform(shape: &Shape, req: &DeformRequest) -> Result<DeformReport, Failur
             let mut curve = Vec::with_capacity(OUTLINE_POINTS);
             for k in 0..OUTLINE_POINTS {
                 let s = sample_s(k);
-                curve
-                    .push(contour.point(s) + sol.displacement_at(s).map_err(deform_fem_error)? * f);
+                curve.push(contour.point(s) + sol.displacement_at(s).map_err(Error::from)? * f);
             }
             Ok(finish_linear(
                 r,
@@ -628,15 +538,15 @@ pub fn deform(shape: &Shape, req: &DeformRequest) -> Result<DeformReport, Failur
             ))
         }
         (Model::Nonlinear, _) => {
-            let n = req.nodes.unwrap_or(DEFAULT_NODES);
+            let n = req.elements.unwrap_or(DEFAULT_NODES);
             let model = NonlinearModel::new(
                 contour.clone(),
                 shape.material,
                 n,
                 Support::from(req.contact),
             )
-            .map_err(nonlinear_error)?;
-            let squeeze = model.squeeze(s_q, s_p).map_err(nonlinear_error)?;
+            .map_err(Error::from)?;
+            let squeeze = model.squeeze(s_q, s_p).map_err(Error::from)?;
             let params = GraspParams {
                 friction: shape.friction,
                 g2_tolerance: req.g2_tolerance,
@@ -657,10 +567,10 @@ pub fn deform(shape: &Shape, req: &DeformRequest) -> Result<DeformReport, Failur
                     .map(|(c, ctl)| (c, Some(ctl))),
             };
             let mut controlled = None;
-            let (check, failure) = match outcome {
+            let (solution, check, failure) = match outcome {
                 Ok((c, ctl)) => {
                     controlled = ctl;
-                    (Some(c), None)
+                    (c.solution.clone(), Some(c), None)
                 }
                 Err(e) => {
                     let last = match &e {
@@ -673,23 +583,19 @@ pub fn deform(shape: &Shape, req: &DeformRequest) -> Result<DeformReport, Failur
                         _ => None,
                     };
                     match last {
-                        Some(sol) => (None, Some((sol, nonlinear_error(e)))),
-                        None => return Err(nonlinear_error(e).into()),
+                        Some(sol) => (sol, None, Some(Error::from(e))),
+                        None => return Err(Error::from(e).into()),
                     }
                 }
             };
-            let sol: &Solution = match (&check, &failure) {
-                (Some(c), _) => &c.solution,
-                (None, Some((sol, _))) => sol,
-                (None, None) => return Err(Error::Numerical("no solution".into()).into()),
-            };
+            let sol: &Solution = &solution;
             let curve: Vec<[f64; 2]> = squeeze
                 .deformed_curve(sol, OUTLINE_POINTS)
-                .map_err(nonlinear_error)?
+                .map_err(Error::from)?
                 .into_iter()
                 .map(|p| shape.point_out(p))
                 .collect();
-            let max_strain = squeeze.max_strain(sol).map_err(nonlinear_error)?;
+            let max_strain = squeeze.max_strain(sol).map_err(Error::from)?;
             let (sine, offset, along) = g2_numbers(sol.p, sol.q, sol.p_tilde);
             let (g1_margin_p, g1_margin_q) =
                 check.as_ref().map_or((g1.margin_p, g1.margin_q), |c| {
@@ -789,11 +695,11 @@ pub fn deform(shape: &Shape, req: &DeformRequest) -> Result<DeformReport, Failur
                     status: Some("converged"),
                     ..report
                 }),
-                Some((_, error)) => {
+                Some(error) => {
                     // The document describes the last stable state, at its own force.
                     let report = DeformReport {
                         status: Some("failed"),
-                        reason: Some(error.to_string()),
+                        reason: Some(error.line()),
                         // Under --squeeze no force was asked for.
                         requested_force: req.squeeze.is_none().then_some(req.force),
                         force: sol_force,

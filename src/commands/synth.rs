@@ -1,11 +1,10 @@
 //! `grasp synth`: the grasp atlas of a shape under linear elasticity.
 
-use grasp_fem_linear::ContactModel;
-use grasp_synth::{ArcSpan, AtlasParams, EngineKind, GraspAtlas, MIN_FINGERS, SynthError};
+use grasp_fem_linear::{ContactModel, EngineKind};
+use grasp_synth::{ArcInterval, AtlasParams, GraspAtlas, MIN_FINGERS};
 use serde::Serialize;
 
-use super::deform::Engine;
-use super::{fem_error, outline};
+use super::outline;
 use crate::error::Error;
 use crate::format::Shape;
 use crate::plot::{self, Point};
@@ -21,13 +20,13 @@ pub const MAX_FEM_FINGERS: usize = 1_500;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SynthRequest {
     /// N, the number of still-finger positions (`--fingers`).
-    pub nodes: usize,
-    /// M, the finite elements of the mesh with [`Engine::Fem`] (`--elements`; default N).
+    pub fingers: usize,
+    /// M, the finite elements of the mesh with [`EngineKind::Fem`] (`--elements`; default N).
     pub elements: Option<usize>,
     /// Contact model.
     pub contact: ContactModel,
     /// Linear engine.
-    pub engine: Engine,
+    pub engine: EngineKind,
 }
 
 /// One grasp, in file units.
@@ -121,7 +120,7 @@ pub struct AtlasReport {
     /// `clamped` or `point`.
     pub contact: &'static str,
     /// `exact` or `fem`.
-    pub engine: String,
+    pub engine: &'static str,
     /// μ.
     pub friction: f64,
     /// The force (N) at which displacements are reported (grasps do not depend on it).
@@ -139,84 +138,73 @@ pub struct AtlasReport {
     pub warnings: Vec<String>,
 }
 
-fn synth_error(e: SynthError) -> Error {
-    match e {
-        SynthError::InvalidParameter {
-            name: "fingers",
-            value,
-            ..
-        } => Error::argument(
-            "--fingers",
-            format!("{value} placements requested, at least {MIN_FINGERS} are needed"),
-        ),
-        SynthError::Fem(f) => fem_error(f),
-        other => Error::Numerical(other.to_string()),
-    }
-}
-
 pub(crate) fn synth_atlas(shape: &Shape, req: &SynthRequest) -> Result<GraspAtlas, Error> {
-    if req.nodes < MIN_FINGERS {
-        return Err(Error::argument(
-            "--fingers",
+    if req.fingers < MIN_FINGERS {
+        return Err(Error::request(
+            "fingers",
             format!(
                 "{} placements requested, at least {MIN_FINGERS} are needed",
-                req.nodes
+                req.fingers
             ),
         ));
     }
     let max = match req.engine {
-        Engine::Exact => MAX_FINGERS,
-        Engine::Fem => MAX_FEM_FINGERS,
+        EngineKind::Exact => MAX_FINGERS,
+        EngineKind::Fem => MAX_FEM_FINGERS,
     };
-    if req.nodes > max {
-        return Err(Error::argument(
-            "--fingers",
+    if req.fingers > max {
+        return Err(Error::request(
+            "fingers",
             format!(
                 "{} is more than the {max} placements supported by the {} engine (a limit that \
                  keeps the sweep within about 10 s)",
-                req.nodes,
+                req.fingers,
                 req.engine.name()
             ),
         ));
     }
     if let Some(m) = req.elements {
-        if req.engine != Engine::Fem {
-            return Err(Error::argument(
-                "--elements",
-                "a mesh is only used by --engine fem",
+        if req.engine != EngineKind::Fem {
+            return Err(Error::request(
+                "elements",
+                "only the fem engine uses a mesh",
             ));
         }
         if !(MIN_FINGERS..=MAX_FEM_FINGERS).contains(&m) {
-            return Err(Error::argument(
-                "--elements",
+            return Err(Error::request(
+                "elements",
                 format!(
                     "{m} elements requested; the FEM atlas takes {MIN_FINGERS} to {MAX_FEM_FINGERS}"
                 ),
             ));
         }
     }
-    let mut params = AtlasParams::with_fingers(req.nodes);
-    params.friction = shape.friction;
-    params.engine = match req.engine {
-        Engine::Exact => EngineKind::Exact,
-        Engine::Fem => EngineKind::Fem {
-            elements: req.elements,
-        },
+    let params = AtlasParams {
+        engine: req.engine,
+        elements: req.elements,
+        ..AtlasParams::with_fingers(req.fingers)
     };
-    GraspAtlas::compute(&shape.contour, &shape.material, req.contact, &params).map_err(synth_error)
+    GraspAtlas::compute(
+        &shape.contour,
+        &shape.material,
+        shape.friction,
+        req.contact,
+        &params,
+    )
+    .map_err(Error::from)
 }
 
 /// Computes the atlas and its report.
 ///
 /// # Errors
-/// [`Error::Argument`] for N out of range, [`Error::Numerical`] when the synthesis fails.
+/// [`Error::Request`] for N or M out of range, [`Error::Synth`] when the synthesis fails.
 pub fn atlas(shape: &Shape, req: &SynthRequest) -> Result<(GraspAtlas, AtlasReport), Error> {
     let atlas = synth_atlas(shape, req)?;
     let report = report(shape, req, &atlas);
     Ok((atlas, report))
 }
 
-fn range(shape: &Shape, a: &ArcSpan) -> Range {
+fn range(shape: &Shape, a: &ArcInterval) -> Range {
     [shape.len_out(a.start), shape.len_out(a.start + a.length)]
 }
 
@@ -227,14 +215,14 @@ pub fn report(shape: &Shape, req: &SynthRequest, atlas: &GraspAtlas) -> AtlasRep
         name: shape.name.clone(),
         units: u.symbol(),
         perimeter: u.from_si(atlas.perimeter),
-        nodes: req.nodes,
-        elements: match req.engine {
-            Engine::Exact => None,
-            Engine::Fem => Some(req.elements.unwrap_or(req.nodes)),
+        nodes: req.fingers,
+        elements: match atlas.engine {
+            EngineKind::Exact => None,
+            EngineKind::Fem => Some(atlas.params.elements.unwrap_or(atlas.params.fingers)),
         },
         contact: atlas.model.name(),
-        engine: atlas.engine.clone(),
-        friction: shape.friction,
+        engine: atlas.engine.name(),
+        friction: atlas.friction,
         force: atlas.force,
         grasps: atlas
             .grasps
@@ -289,8 +277,7 @@ pub fn report(shape: &Shape, req: &SynthRequest, atlas: &GraspAtlas) -> AtlasRep
         },
         warnings: atlas.warnings.iter().map(ToString::to_string).collect(),
     };
-    let groups = pair_groups(&r.segments, r.perimeter, r.nodes);
-    for (seg, g) in r.segments.iter_mut().zip(groups) {
+    for (seg, g) in r.segments.iter_mut().zip(atlas.mirror_groups()) {
         seg.pair = g + 1;
     }
     r
@@ -306,34 +293,6 @@ fn arc_points(shape: &Shape, r: Range) -> Vec<Point> {
     (0..=n)
         .map(|k| shape.point_out(shape.contour.point(a + (b - a) * k as f64 / n as f64)))
         .collect()
-}
-
-/// Picture numbers (0-based) of segment pairs: a pair that is an earlier pair with the fingers
-/// swapped (same two segments, within two grid cells) shares its number.
-pub fn pair_groups(segments: &[SegmentOut], l: f64, nodes: usize) -> Vec<usize> {
-    let close = |a: Range, b: Range| {
-        let d = |x: f64, y: f64| {
-            let t = (x - y).rem_euclid(l);
-            t.min(l - t)
-        };
-        let tol = 2.0 * l / nodes as f64;
-        d(a[0], b[0]) <= tol && d(a[1], b[1]) <= tol
-    };
-    let mut groups: Vec<usize> = Vec::with_capacity(segments.len());
-    let mut next_group = 0;
-    for (i, s) in segments.iter().enumerate() {
-        let twin = (0..i).find(|&j| {
-            close(segments[j].q_range, s.p_range) && close(segments[j].p_range, s.q_range)
-        });
-        match twin {
-            Some(j) => groups.push(groups[j]),
-            None => {
-                groups.push(next_group);
-                next_group += 1;
-            }
-        }
-    }
-    groups
 }
 
 /// The picture of `grasp synth`: segment pairs on the shape and the (s_p, s_q) chart.
@@ -419,7 +378,7 @@ pub fn atlas_scene(shape: &Shape, r: &AtlasReport) -> plot::AtlasScene {
 pub fn atlas_text(r: &AtlasReport) -> String {
     let un = r.units;
     let mut s = format!(
-        "{}: perimeter {} {un}, N = {}, {} contact, {} engine\n  {} grasps, {} regions, {} segment pairs\n",
+        "{}: perimeter {} {un}, N = {}, {} contact, {} engine\n  {} grasps, {} regions, {} segment pairs ({} up to the q <-> p mirror, as numbered in the picture)\n",
         r.name,
         crate::numfmt::sig(r.perimeter),
         r.nodes,
@@ -427,7 +386,8 @@ pub fn atlas_text(r: &AtlasReport) -> String {
         r.engine,
         r.grasps.len(),
         r.regions.len(),
-        r.segments.len()
+        r.segments.len(),
+        r.segments.iter().map(|s| s.pair).max().unwrap_or(0)
     );
     for w in &r.warnings {
         s.push_str(&format!("  warning: {w}\n"));

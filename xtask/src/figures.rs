@@ -3,7 +3,7 @@
 use grasp::fem_linear::Material;
 use grasp::geom::{FrictionCone, Vec2};
 use grasp::plot::{self, AtlasScene, ContactMark, DeformScene, Point, SegmentPairScene};
-use grasp::synth::{ArcSpan, GraspAtlas};
+use grasp::synth::{ArcInterval, GraspAtlas};
 
 use crate::XtaskError;
 use crate::study::Fixture;
@@ -24,7 +24,7 @@ pub fn outline(fx: &Fixture) -> Vec<Point> {
         .collect()
 }
 
-fn arc_points(fx: &Fixture, arc: &ArcSpan) -> Vec<Point> {
+fn arc_points(fx: &Fixture, arc: &ArcInterval) -> Vec<Point> {
     let k = 40;
     (0..=k)
         .map(|i| {
@@ -39,21 +39,9 @@ fn arc_points(fx: &Fixture, arc: &ArcSpan) -> Vec<Point> {
 
 /// Numbering of segment pairs: a pair and its mirror image (q and p swapped, which the
 /// `Clamped` model makes a grasp too) share a colour and a number.
+/// The library's [`GraspAtlas::mirror_groups`], which the `grasp synth` command uses too.
 pub fn pair_groups(atlas: &GraspAtlas) -> Vec<usize> {
-    let window = 3.0 * atlas.perimeter / atlas.params.fingers as f64;
-    let mut groups: Vec<usize> = Vec::with_capacity(atlas.segments.len());
-    let mut next = 0;
-    for k in 0..atlas.segments.len() {
-        let mirror = (0..k).find(|&j| crate::study::is_mirror(atlas, k, j, window));
-        match mirror {
-            Some(j) => groups.push(groups[j]),
-            None => {
-                groups.push(next);
-                next += 1;
-            }
-        }
-    }
-    groups
+    atlas.mirror_groups()
 }
 
 /// Table I, rows 1–2, for one atlas.

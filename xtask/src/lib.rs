@@ -29,8 +29,8 @@ pub enum XtaskError {
     /// A fixture's geometry is invalid.
     #[error("geometry: {0}")]
     Geom(#[from] grasp_geom::GeomError),
-    /// The facade (shape file, plotting) failed.
-    #[error("{0}")]
+    /// The facade (shape file, plotting) failed; its whole source chain is printed.
+    #[error("{}", .0.line())]
     Grasp(#[from] grasp::Error),
     /// The linear layer failed.
     #[error("linear mechanics: {0}")]

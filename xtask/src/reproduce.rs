@@ -382,7 +382,7 @@ fn fig4_section(run: &mut Run<'_>, fx: &Fixture) -> Result<(Section, (f64, f64))
          p to p̃ along the segment pq.",
     );
     let n = run.sizes.fig4;
-    let atlas = study::atlas(fx, Engine::Exact, ContactModel::Clamped, n)?;
+    let atlas = study::atlas(fx, Engine::EXACT, ContactModel::Clamped, n)?;
     let (s_q, s_p) = study::fig4_grasp(&atlas)
         .ok_or_else(|| XtaskError::Missing("the Fig. 4 shape has no traced grasp".into()))?;
     let lin = study::linear_squeeze(fx, ContactModel::Clamped, s_q, s_p, PAPER_FORCE, 400)?;
@@ -481,13 +481,13 @@ fn table1_section(
         let n = run.sizes.table[k];
         let mut runs = Vec::new();
         for model in [ContactModel::Clamped, ContactModel::Point] {
-            for engine in [Engine::Exact, Engine::FemUniform] {
+            for engine in [Engine::EXACT, Engine::FEM_UNIFORM] {
                 runs.push(study::atlas(fx, engine, model, n)?);
             }
         }
         // The library's default FEM after the four runs above (runs[4], runs[5]).
         for model in [ContactModel::Clamped, ContactModel::Point] {
-            runs.push(study::atlas(fx, Engine::FemC1, model, n)?);
+            runs.push(study::atlas(fx, Engine::FEM_C1, model, n)?);
         }
         for r in &runs {
             let key = format!(
@@ -619,11 +619,7 @@ fn table1_section(
 }
 
 fn key_of(e: Engine) -> &'static str {
-    match e {
-        Engine::Exact => "exact",
-        Engine::FemUniform => "fem_uniform",
-        Engine::FemC1 => "fem_c1",
-    }
+    e.key()
 }
 
 /// Segment pairs traced through at most this many roots count as short.
@@ -655,7 +651,7 @@ fn fig5_section(run: &mut Run<'_>, fx: &Fixture) -> Result<Section, XtaskError> 
     let (n1, n2) = run.sizes.fig5;
     let mut rows = Vec::new();
     let mut atlases = Vec::new();
-    for engine in [Engine::FemUniform, Engine::Exact] {
+    for engine in [Engine::FEM_UNIFORM, Engine::EXACT] {
         for n in [n1, n2] {
             let r = study::atlas(fx, engine, ContactModel::Clamped, n)?;
             let key = format!("fig5.{}.{}", key_of(engine), n);
@@ -1177,7 +1173,7 @@ fn symmetry_checks(run: &mut Run<'_>, sec: &mut Section, fig4: &Fixture) -> Resu
     for fx in [&ring, &ellipse] {
         let l = fx.contour.perimeter();
         for model in [ContactModel::Clamped, ContactModel::Point] {
-            let r = study::atlas(fx, Engine::Exact, model, n)?;
+            let r = study::atlas(fx, Engine::EXACT, model, n)?;
             let a = &r.atlas;
             // Antipode distance (circle) and axis alignment of the chord (ellipse).
             let antipode = a

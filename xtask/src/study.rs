@@ -9,10 +9,10 @@ use std::time::Instant;
 
 use grasp::fem_linear::exact::ExactEngine;
 use grasp::fem_linear::fem::{FemEngine, SweepSpace};
-use grasp::fem_linear::{ContactModel, FemError, FixedFinger, LinearEngine, Material};
+use grasp::fem_linear::{ContactModel, EngineKind, FemError, FixedFinger, LinearEngine, Material};
 use grasp::fem_nonlinear::{GraspCheck, GraspParams, NewtonParams, NonlinearModel, Support};
 use grasp::geom::{Circle, Contour, Vec2};
-use grasp::synth::{AtlasParams, EngineKind, GraspAtlas};
+use grasp::synth::{AtlasParams, GraspAtlas};
 
 use crate::XtaskError;
 
@@ -59,26 +59,50 @@ impl Fixture {
     }
 }
 
-/// Which linear engine, as the report names it.
+/// Which linear engine a report row uses: the library's [`EngineKind`], and for the FEM the
+/// space of its mesh.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Engine {
-    /// The exact curved-beam engine.
-    Exact,
-    /// The paper's literal discretisation: uniform C² cubic B-spline mesh, N elements, the
-    /// fixed finger factorised once per q (`FemEngine::fixed_finger`).
-    FemUniform,
-    /// The library's default FEM: C¹ cubics with a double knot at every node
-    /// (`SweepSpace::Hermite`), fourth order in both contact models, its own error bound.
-    FemC1,
+pub struct Engine {
+    /// The engine.
+    pub kind: EngineKind,
+    /// The FEM's space (ignored by the exact engine).
+    pub space: SweepSpace,
 }
 
 impl Engine {
+    /// The exact curved-beam engine.
+    pub const EXACT: Engine = Engine {
+        kind: EngineKind::Exact,
+        space: SweepSpace::Hermite,
+    };
+    /// The paper's literal discretisation: uniform C² cubic B-spline mesh, N elements, the
+    /// fixed finger factorised once per q (`FemEngine::fixed_finger`).
+    pub const FEM_UNIFORM: Engine = Engine {
+        kind: EngineKind::Fem,
+        space: SweepSpace::Spline,
+    };
+    /// The library's default FEM: C¹ cubics with a double knot at every node
+    /// (`SweepSpace::Hermite`), fourth order in both contact models, its own error bound.
+    pub const FEM_C1: Engine = Engine {
+        kind: EngineKind::Fem,
+        space: SweepSpace::Hermite,
+    };
+
     /// Name in tables.
     pub fn name(self) -> &'static str {
-        match self {
-            Engine::Exact => "exact",
-            Engine::FemUniform => "FEM, uniform C² mesh",
-            Engine::FemC1 => "FEM, C¹ cubics (default)",
+        match (self.kind, self.space) {
+            (EngineKind::Exact, _) => "exact",
+            (EngineKind::Fem, SweepSpace::Spline) => "FEM, uniform C² mesh",
+            (EngineKind::Fem, SweepSpace::Hermite) => "FEM, C¹ cubics (default)",
+        }
+    }
+
+    /// Key in report.json.
+    pub fn key(self) -> &'static str {
+        match (self.kind, self.space) {
+            (EngineKind::Exact, _) => "exact",
+            (EngineKind::Fem, SweepSpace::Spline) => "fem_uniform",
+            (EngineKind::Fem, SweepSpace::Hermite) => "fem_c1",
         }
     }
 }
@@ -109,15 +133,16 @@ pub fn atlas(
     n: usize,
 ) -> Result<AtlasRun, XtaskError> {
     let mut params = AtlasParams::with_fingers(n);
-    params.friction = fx.friction;
     let t = Instant::now();
-    let atlas = match engine {
-        Engine::Exact => GraspAtlas::compute(&fx.contour, &fx.material, model, &params)?,
-        Engine::FemC1 => {
-            params.engine = EngineKind::Fem { elements: None };
-            GraspAtlas::compute(&fx.contour, &fx.material, model, &params)?
+    let atlas = match (engine.kind, engine.space) {
+        (EngineKind::Exact, _) => {
+            GraspAtlas::compute(&fx.contour, &fx.material, fx.friction, model, &params)?
         }
-        Engine::FemUniform => {
+        (EngineKind::Fem, SweepSpace::Hermite) => {
+            params.engine = EngineKind::Fem;
+            GraspAtlas::compute(&fx.contour, &fx.material, fx.friction, model, &params)?
+        }
+        (EngineKind::Fem, SweepSpace::Spline) => {
             let fem = FemEngine::with_space(
                 fx.contour.clone(),
                 fx.material,
@@ -125,7 +150,7 @@ pub fn atlas(
                 n,
                 SweepSpace::Spline,
             )?;
-            GraspAtlas::from_engine(&SignChangesOnly(fem), &params)?
+            GraspAtlas::from_engine(&SignChangesOnly(fem), fx.friction, &params)?
         }
     };
     Ok(AtlasRun {
@@ -152,8 +177,8 @@ impl LinearEngine for SignChangesOnly {
     fn contact_model(&self) -> ContactModel {
         self.0.contact_model()
     }
-    fn name(&self) -> &'static str {
-        "fem"
+    fn kind(&self) -> EngineKind {
+        EngineKind::Fem
     }
     fn g2_sine_error_bound(&self) -> f64 {
         0.0
@@ -164,7 +189,7 @@ impl LinearEngine for SignChangesOnly {
 }
 
 /// Seconds to build and invert the paper's dense bordered system for one q (Section V-C taken
-/// literally, `grasp_fem_linear::fem::dense::DenseReference`), on the uniform N-element mesh.
+/// literally, `grasp_fem_linear::fem::low_level::dense::DenseReference`), on the uniform N-element mesh.
 ///
 /// # Errors
 /// The linear layer's error.
@@ -177,7 +202,7 @@ pub fn dense_seconds_per_q(fx: &Fixture, model: ContactModel, n: usize) -> Resul
         SweepSpace::Spline,
     )?;
     let t = Instant::now();
-    let dense = grasp::fem_linear::fem::dense::DenseReference::new(&fem, 0.0)?;
+    let dense = grasp::fem_linear::fem::low_level::dense::DenseReference::new(&fem, 0.0)?;
     let seconds = t.elapsed().as_secs_f64();
     // One query, so the inverse is used and checked finite.
     dense.compliance(0.5 * fx.contour.perimeter())?;
@@ -317,26 +342,6 @@ pub fn segment_presence(a: &GraspAtlas, k: usize, b: &GraspAtlas, window: f64) -
         })
         .count();
     near as f64 / pts.len() as f64
-}
-
-/// Whether segment `k` of `a` is the mirror image (q and p swapped) of segment `j`: at least
-/// half of k's chart points, swapped, lie within `window` of j's.
-pub fn is_mirror(a: &GraspAtlas, k: usize, j: usize, window: f64) -> bool {
-    let l = a.perimeter;
-    let pts = &a.segments[k].omega;
-    let other = &a.segments[j].omega;
-    if pts.is_empty() || other.is_empty() {
-        return false;
-    }
-    let near = pts
-        .iter()
-        .filter(|p| {
-            other
-                .iter()
-                .any(|c| arc_distance(c.s_q, p.s_p, l).max(arc_distance(c.s_p, p.s_q, l)) <= window)
-        })
-        .count();
-    2 * near >= pts.len()
 }
 
 /// The placement shown in Fig. 4: among the grasps on traced segment pairs whose friction

@@ -16,4 +16,7 @@ pub mod exact;
 pub mod fem;
 mod model;
 
-pub use model::{Compliance, ContactModel, FemError, FixedFinger, LinearEngine, Material};
+pub use model::{
+    Compliance, ContactModel, EngineKind, FemError, FixedFinger, LinearEngine, MIN_SEPARATION,
+    Material,
+};

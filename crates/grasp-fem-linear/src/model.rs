@@ -3,10 +3,25 @@
 use grasp_geom::{Contour, GeomError, Vec2, cross};
 use nalgebra::Matrix2;
 
+/// Contacts closer than this fraction of the perimeter (in arc length) are coincident for
+/// both engines ([`FemError::CoincidentContacts`]): below it the positions themselves, rounded
+/// to f64, keep few digits of the arc between them, and no mesh resolves it.
+pub const MIN_SEPARATION: f64 = 1e-9;
+
 /// How the fingers hold the loop.
+///
+/// The one contact-model vocabulary of every layer: the nonlinear model's supports extend it,
+/// the synthesis takes it, and the `grasp` command parses it (with the `clap` feature).
+///
+/// ```
+/// use grasp_fem_linear::ContactModel;
+/// assert_eq!(ContactModel::default(), ContactModel::Clamped);
+/// assert_eq!(ContactModel::Point.name(), "point");
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum ContactModel {
     /// The paper's (C1)+(C2): q fixed, the tangents at q and at p do not rotate.
     #[default]
@@ -22,6 +37,41 @@ impl ContactModel {
         match self {
             ContactModel::Clamped => "clamped",
             ContactModel::Point => "point",
+        }
+    }
+}
+
+/// Which linear engine answers the compliance queries: the one engine vocabulary of every
+/// layer (the synthesis parameters, the `grasp` command with the `clap` feature, the report).
+///
+/// ```
+/// use grasp_fem_linear::{ContactModel, EngineKind, LinearEngine, Material};
+/// use grasp_fem_linear::exact::ExactEngine;
+/// use grasp_geom::{Circle, Contour, Vec2};
+/// let ring = Contour::new(Circle::new(Vec2::zeros(), 0.01)?)?;
+/// let engine = ExactEngine::new(ring, Material::new(1e6, 1e-4, 1e-4)?, ContactModel::Point)?;
+/// assert_eq!(engine.kind(), EngineKind::Exact);
+/// assert_eq!(EngineKind::Fem.name(), "fem");
+/// # Ok::<(), grasp_fem_linear::FemError>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum EngineKind {
+    /// The exact curved-beam solution (module `exact`): no mesh, no discretisation error.
+    #[default]
+    Exact,
+    /// Cubic B-spline finite elements (module `fem`).
+    Fem,
+}
+
+impl EngineKind {
+    /// Lower-case name, as used in files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            EngineKind::Exact => "exact",
+            EngineKind::Fem => "fem",
         }
     }
 }
@@ -148,8 +198,8 @@ pub trait LinearEngine: Send + Sync {
     fn material(&self) -> &Material;
     /// The contact model.
     fn contact_model(&self) -> ContactModel;
-    /// A short name ("exact", "fem").
-    fn name(&self) -> &'static str;
+    /// Which engine this is.
+    fn kind(&self) -> EngineKind;
     /// Bound on the error of [`Compliance::g2_sine`] that this engine guarantees (used to tell a
     /// root from an identically vanishing residual).
     fn g2_sine_error_bound(&self) -> f64;

@@ -2,7 +2,7 @@
 //! B, rigid-motion, mirror and scale invariance, swap symmetry in `Clamped`, moment balance of
 //! the reaction couples, the O(N) sweep against the paper's dense inverse, and typed errors.
 
-use grasp_fem_linear::fem::dense::DenseReference;
+use grasp_fem_linear::fem::low_level::dense::DenseReference;
 use grasp_fem_linear::fem::{FemEngine, SweepSpace};
 use grasp_fem_linear::{Compliance, ContactModel, FemError, LinearEngine, Material};
 use grasp_geom::{Contour, CubicBSpline, Curve, Ellipse, RigidMotion, Vec2, cross};

@@ -121,6 +121,24 @@ impl Squeeze {
     /// # Errors
     /// [`NonlinearError::InvalidParameter`] for a bad friction coefficient or tolerance; the
     /// solver's errors.
+    ///
+    /// ```
+    /// use grasp_fem_linear::Material;
+    /// use grasp_fem_nonlinear::{GraspParams, NonlinearModel, Support};
+    /// use grasp_geom::{Ellipse, Contour, Vec2};
+    /// let oval = Contour::new(Ellipse::new(Vec2::zeros(), 6e-3, 4e-3)?)?;
+    /// let material = Material::new(1e6, 1e-4, 1e-4)?;
+    /// let model = NonlinearModel::new(oval, material, 96, Support::Point)?;
+    /// let l = model.contour().perimeter();
+    /// let params = GraspParams { friction: 0.5, ..GraspParams::default() };
+    /// let force = 0.5 * material.bending_stiffness() / (6e-3f64).powi(2);
+    /// // The major axis is a grasp (mirror symmetry) ...
+    /// assert!(model.squeeze(0.0, 0.5 * l)?.check_grasp(force, &params)?.is_grasp);
+    /// // ... the chord from its end to an end of the minor axis is not: it leaves the cones.
+    /// let check = model.squeeze(0.0, 0.25 * l)?.check_grasp(force, &params)?;
+    /// assert!(!check.is_grasp && check.g1_margin_p.min(check.g1_margin_q) < 0.0);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn check_grasp(
         &self,
         force: f64,

@@ -3,10 +3,10 @@
 //! Geometry: the periodic cubic B-spline with N control points through N points of the user's
 //! curve evenly spaced in arc length (`docs/mechanics.md` §2.1), scaled by 1/L with the origin at σ(0); node k
 //! sits at u = k, so arc length s maps to u ≈ s N / L. Displacements live in the periodic cubic
-//! spline space of `grasp_fem_linear::fem::basis` with a double knot at every contact whose
+//! spline space of `grasp_fem_linear::fem::low_level::basis` with a double knot at every contact whose
 //! tangent is held, so the bending moment may jump there (the holding couple).
 
-use grasp_fem_linear::fem::basis::{BasisEval, PeriodicBasis};
+use grasp_fem_linear::fem::low_level::basis::{BasisEval, PeriodicBasis};
 use grasp_geom::quadrature::gauss_legendre_on;
 use grasp_geom::{Contour, CubicBSpline, CurveJet, ParametricCurve, Vec2};
 

@@ -129,6 +129,29 @@ impl Squeeze {
     /// [`NonlinearError::LimitPoint`] when the equilibrium path stops being a stable minimum or
     /// cannot be continued; [`NonlinearError::NoConvergence`] and
     /// [`NonlinearError::SingularTangent`] otherwise. Each failure keeps the last iterate.
+    ///
+    /// ```
+    /// use grasp_fem_linear::{ContactModel, Material};
+    /// use grasp_fem_nonlinear::{NewtonParams, NonlinearError, NonlinearModel, Support};
+    /// use grasp_geom::{Circle, Contour, Vec2};
+    /// let ring = Contour::new(Circle::new(Vec2::zeros(), 4e-3)?)?;
+    /// let material = Material::new(1e6, 1e-4, 1e-4)?;
+    /// let model = NonlinearModel::new(ring, material, 64, ContactModel::Clamped.into())?;
+    /// let l = model.contour().perimeter();
+    /// let squeeze = model.squeeze(0.0, 0.5 * l)?;
+    /// // A small load: the ring answers as linear theory says, (π/4 − 2/π) P R³ / EI.
+    /// let force = 1e-2 * material.bending_stiffness() / (4e-3f64).powi(2);
+    /// let sol = squeeze.solve(force, &NewtonParams::default())?;
+    /// let linear = (std::f64::consts::FRAC_PI_4 - 2.0 / std::f64::consts::PI) * 1e-2 * 4e-3;
+    /// assert!(((sol.p_tilde - sol.p).norm() / linear - 1.0).abs() < 1e-2);
+    /// // Too few iterations: a typed error that keeps the last iterate.
+    /// let starved = NewtonParams { max_total_iterations: 1, ..NewtonParams::default() };
+    /// match squeeze.solve(100.0 * force, &starved) {
+    ///     Err(NonlinearError::NoConvergence { last, .. }) => assert!(!last.info.converged),
+    ///     other => panic!("{other:?}"),
+    /// }
+    /// # Ok::<(), NonlinearError>(())
+    /// ```
     pub fn solve(&self, force: f64, params: &NewtonParams) -> Result<Solution, NonlinearError> {
         let zero = self.rest_solution();
         self.solve_from(&zero, force, params)

@@ -12,42 +12,95 @@ use crate::kkt::Layout;
 use crate::mesh::Mesh;
 use crate::strain::Bending;
 
-/// How the fingers hold the loop in the nonlinear model.
+/// How the fingers hold the loop in the nonlinear model: one of the linear layer's
+/// [`ContactModel`]s, or the paper's Fig. 6 support that only the nonlinear model offers.
 ///
-/// Every variant fixes q (two scalar constraints, δ(q) = 0) and removes the rigid rotation with
-/// one more scalar constraint; `Clamped` adds a fourth.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+/// Every support fixes q (two scalar constraints, δ(q) = 0) and removes the rigid rotation with
+/// one more scalar constraint; `Clamped` adds a fourth. In the nonlinear model:
+/// - [`ContactModel::Clamped`], the paper's (C1)+(C2): the tangents at q and at p do not
+///   rotate, r'(q) × t(q) = 0 and r'(p) × t(p) = 0 (both exactly linear in δ);
+/// - [`ContactModel::Point`], physical point contact: q's tangent is held (r'(q) × t(q) = 0),
+///   p's is free. The holding couple at q is the (G2) residual.
+///
+/// [`Support::Clamped`] and [`Support::Point`] name the first two (and match them in patterns).
+///
+/// ```
+/// use grasp_fem_linear::ContactModel;
+/// use grasp_fem_nonlinear::Support;
+/// assert_eq!(Support::from(ContactModel::Point), Support::Point);
+/// assert_eq!(Support::Point.contact_model(), Some(ContactModel::Point));
+/// assert_eq!(Support::MeanRotation.contact_model(), None);
+/// assert_eq!(Support::MeanRotation.name(), "mean_rotation");
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Support {
-    /// The paper's (C1)+(C2): the tangents at q and at p do not rotate, r'(q) × t(q) = 0 and
-    /// r'(p) × t(p) = 0 (both exactly linear in δ).
-    #[default]
-    Clamped,
-    /// Physical point contact: q's tangent is held (r'(q) × t(q) = 0), p's is free. The holding
-    /// couple at q is the (G2) residual.
-    Point,
+    /// A contact model shared with the linear layer.
+    Contact(ContactModel),
     /// Footnote 5 of the paper (its Fig. 6): both contact tangents free; rotation is removed by
     /// the mean-rotation (Tisserand) condition ∫ (σ − q) × δ ds = 0 about q.
     MeanRotation,
 }
 
+#[allow(non_upper_case_globals)]
+impl Support {
+    /// [`ContactModel::Clamped`]: both contact tangents held (the paper's).
+    pub const Clamped: Support = Support::Contact(ContactModel::Clamped);
+    /// [`ContactModel::Point`]: q's tangent held, p's free.
+    pub const Point: Support = Support::Contact(ContactModel::Point);
+}
+
+impl Default for Support {
+    fn default() -> Self {
+        Support::Contact(ContactModel::default())
+    }
+}
+
 impl From<ContactModel> for Support {
     fn from(m: ContactModel) -> Self {
-        match m {
-            ContactModel::Clamped => Support::Clamped,
-            ContactModel::Point => Support::Point,
-        }
+        Support::Contact(m)
     }
 }
 
 impl Support {
-    /// Lower-case name, as used in files and on the command line.
+    /// Lower-case name, as used in files and on the command line (the contact model's name
+    /// for a contact model).
     pub fn name(self) -> &'static str {
         match self {
-            Support::Clamped => "clamped",
-            Support::Point => "point",
+            Support::Contact(m) => m.name(),
             Support::MeanRotation => "mean_rotation",
+        }
+    }
+
+    /// The linear layer's contact model this support is, if it is one.
+    pub fn contact_model(self) -> Option<ContactModel> {
+        match self {
+            Support::Contact(m) => Some(m),
+            Support::MeanRotation => None,
+        }
+    }
+}
+
+/// Serialised by name (`clamped`, `point`, `mean_rotation`), as before the contact models
+/// were shared.
+#[cfg(feature = "serde")]
+impl serde::Serialize for Support {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.name())
+    }
+}
+
+#[cfg(feature = "serde")]
+impl<'de> serde::Deserialize<'de> for Support {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let name = <std::borrow::Cow<'de, str>>::deserialize(d)?;
+        match name.as_ref() {
+            "clamped" => Ok(Support::Clamped),
+            "point" => Ok(Support::Point),
+            "mean_rotation" => Ok(Support::MeanRotation),
+            other => Err(serde::de::Error::unknown_variant(
+                other,
+                &["clamped", "point", "mean_rotation"],
+            )),
         }
     }
 }
@@ -210,8 +263,8 @@ impl Squeeze {
             return Err(NonlinearError::CoincidentContacts { s_q, s_p });
         }
         let held: Vec<f64> = match model.support {
-            Support::Clamped => vec![sq, sp],
-            Support::Point => vec![sq],
+            Support::Contact(ContactModel::Clamped) => vec![sq, sp],
+            Support::Contact(ContactModel::Point) => vec![sq],
             Support::MeanRotation => vec![],
         };
         let mesh = Mesh::new(contour, model.elements, &held)?;

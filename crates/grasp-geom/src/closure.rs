@@ -74,7 +74,8 @@ impl ForceClosure {
     }
 }
 
-/// The force-closure test (G1) for fingers at arc lengths `s_p` and `s_q`.
+/// The force-closure test (G1) for the still finger q at arc length `s_q` and the squeezing
+/// finger p at `s_p` (the order of every pair function: q first, as in `compliance(s_q, s_p)`).
 ///
 /// When p and q coincide the chord has no direction; the margins are then their limit as p → q,
 /// atan μ − π/2 (the chord becomes tangent), and (G1) does not hold.
@@ -84,25 +85,43 @@ impl ForceClosure {
 /// [`GeomError::NonFiniteArgument`] for a non-finite arc length.
 ///
 /// ```
-/// use grasp_geom::{Circle, Contour, Vec2, force_closure};
+/// use grasp_geom::{Circle, Contour, Vec2, force_closure_at};
 /// let c = Contour::new(Circle::new(Vec2::zeros(), 1.0)?)?;
 /// let l = c.perimeter();
 /// // Antipodal points of a circle: the chord is along both normals.
-/// let fc = force_closure(&c, 0.0, 0.5 * l, 0.2)?;
+/// let fc = force_closure_at(&c, 0.5 * l, 0.0, 0.2)?;
 /// assert!(fc.holds && (fc.margin_p - 0.2f64.atan()).abs() < 1e-12);
-/// assert!(!force_closure(&c, 0.0, 0.1 * l, 0.2)?.holds);
+/// assert!(!force_closure_at(&c, 0.1 * l, 0.0, 0.2)?.holds);
 /// # Ok::<(), grasp_geom::GeomError>(())
 /// ```
-pub fn force_closure(
+pub fn force_closure_at(
     contour: &Contour,
-    s_p: f64,
     s_q: f64,
+    s_p: f64,
     mu: f64,
 ) -> Result<ForceClosure, GeomError> {
     let alpha = half_angle_of(mu)?;
     let p = contour.try_at(s_p)?;
     let q = contour.try_at(s_q)?;
     Ok(closure_of(&p, &q, alpha, contour.perimeter()))
+}
+
+/// [`force_closure_at`] with the two arc lengths in the other order, `(s_p, s_q)`.
+///
+/// # Errors
+/// As [`force_closure_at`].
+#[deprecated(
+    since = "0.1.0",
+    note = "takes (s_p, s_q); use force_closure_at(contour, s_q, s_p, mu), the order of every \
+            other pair function"
+)]
+pub fn force_closure(
+    contour: &Contour,
+    s_p: f64,
+    s_q: f64,
+    mu: f64,
+) -> Result<ForceClosure, GeomError> {
+    force_closure_at(contour, s_q, s_p, mu)
 }
 
 /// (G1) margins of two curve points for cone half-angle `alpha`.
@@ -176,6 +195,88 @@ impl ArcInterval {
         (self.start + 0.5 * self.length).rem_euclid(perimeter)
     }
 
+    /// The whole loop as an arc: from 0 over `perimeter`.
+    pub fn full(perimeter: f64) -> Self {
+        Self {
+            start: 0.0,
+            length: perimeter,
+        }
+    }
+
+    /// Whether the two arcs share a point (either covering the whole loop counts).
+    ///
+    /// ```
+    /// use grasp_geom::ArcInterval;
+    /// let a = ArcInterval { start: 9.0, length: 2.0 }; // 9 to 11, past s = 0
+    /// assert!(a.overlaps(&ArcInterval { start: 0.5, length: 1.0 }, 10.0));
+    /// assert!(!a.overlaps(&ArcInterval { start: 2.0, length: 1.0 }, 10.0));
+    /// ```
+    pub fn overlaps(&self, other: &ArcInterval, perimeter: f64) -> bool {
+        self.length >= perimeter
+            || other.length >= perimeter
+            || other.contains(self.start, perimeter)
+            || self.contains(other.start, perimeter)
+    }
+
+    /// The smallest arc containing every arc of `arcs` (the whole loop when they leave no gap;
+    /// an empty list gives the whole loop too).
+    ///
+    /// ```
+    /// use grasp_geom::ArcInterval;
+    /// let arcs = [
+    ///     ArcInterval { start: 9.0, length: 2.0 }, // 9 to 1
+    ///     ArcInterval { start: 0.5, length: 1.5 }, // 0.5 to 2
+    /// ];
+    /// let hull = ArcInterval::hull(&arcs, 10.0);
+    /// assert_eq!((hull.start, hull.length), (9.0, 3.0));
+    /// ```
+    pub fn hull(arcs: &[ArcInterval], perimeter: f64) -> ArcInterval {
+        let l = perimeter;
+        if arcs.iter().any(|a| a.length >= l) {
+            return Self::full(l);
+        }
+        // Split at s = 0, merge on [0, L), then the hull is the complement of the widest gap.
+        let mut pieces: Vec<(f64, f64)> = Vec::new();
+        for a in arcs {
+            let (s, e) = (a.start, a.start + a.length);
+            if e > l {
+                pieces.push((s, l));
+                pieces.push((0.0, e - l));
+            } else {
+                pieces.push((s, e));
+            }
+        }
+        pieces.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut merged: Vec<(f64, f64)> = Vec::new();
+        for (s, e) in pieces {
+            match merged.last_mut() {
+                Some(last) if s <= last.1 => last.1 = last.1.max(e),
+                _ => merged.push((s, e)),
+            }
+        }
+        let m = merged.len();
+        let (mut gap, mut after) = (-1.0, 0);
+        for k in 0..m {
+            let end = merged[k].1;
+            let next = if k + 1 == m {
+                merged[0].0 + l
+            } else {
+                merged[k + 1].0
+            };
+            if next - end > gap {
+                gap = next - end;
+                after = (k + 1) % m;
+            }
+        }
+        if gap <= 0.0 {
+            return Self::full(l);
+        }
+        ArcInterval {
+            start: merged[after].0,
+            length: l - gap,
+        }
+    }
+
     /// `n` arc lengths evenly spaced from start to end inclusive, wrapped into
     /// `[0, perimeter)` (just the midpoint when `n == 1`).
     pub fn points(&self, n: usize, perimeter: f64) -> impl Iterator<Item = f64> + '_ {
@@ -188,6 +289,17 @@ impl ArcInterval {
             (self.start + f * self.length).rem_euclid(perimeter)
         })
     }
+}
+
+/// `s` wrapped into `[0, perimeter)` (`rem_euclid` alone may round up to the perimeter itself).
+///
+/// ```
+/// assert_eq!(grasp_geom::wrap_arc_length(-1.0, 10.0), 9.0);
+/// assert_eq!(grasp_geom::wrap_arc_length(-1e-18, 10.0), 0.0);
+/// ```
+pub fn wrap_arc_length(s: f64, perimeter: f64) -> f64 {
+    let w = s.rem_euclid(perimeter);
+    if w >= perimeter { 0.0 } else { w }
 }
 
 /// Every maximal arc of p such that G(p, q) satisfies (G1), for q at arc length `s_q`.
@@ -589,7 +701,7 @@ mod tests {
                 Err(GeomError::InvalidFriction { .. })
             ));
             assert!(matches!(
-                force_closure(&c, 0.0, 1.0, mu),
+                force_closure_at(&c, 1.0, 0.0, mu),
                 Err(GeomError::InvalidFriction { .. })
             ));
         }
@@ -598,7 +710,7 @@ mod tests {
             Err(GeomError::NonFiniteArgument { .. })
         ));
         assert!(matches!(
-            force_closure(&c, f64::INFINITY, 0.0, 0.5),
+            force_closure_at(&c, 0.0, f64::INFINITY, 0.5),
             Err(GeomError::NonFiniteArgument { .. })
         ));
     }
@@ -606,9 +718,9 @@ mod tests {
     #[test]
     fn coincident_fingers_take_the_tangent_limit() {
         let c = circle(1.0);
-        let fc = force_closure(&c, 1.0, 1.0, 0.5).unwrap();
+        let fc = force_closure_at(&c, 1.0, 1.0, 0.5).unwrap();
         assert!(!fc.holds);
-        let near = force_closure(&c, 1.0, 1.0 + 1e-7, 0.5).unwrap();
+        let near = force_closure_at(&c, 1.0 + 1e-7, 1.0, 0.5).unwrap();
         assert!((fc.margin_p - near.margin_p).abs() < 1e-6);
         assert!((fc.margin_q - near.margin_q).abs() < 1e-6);
     }
@@ -625,12 +737,12 @@ mod tests {
             assert!(!arcs.is_empty());
             for a in &arcs {
                 for s in [a.start, a.end()] {
-                    let fc = force_closure(&c, s, s_q, mu).unwrap();
+                    let fc = force_closure_at(&c, s_q, s, mu).unwrap();
                     // At an end point the active margin is zero: one of the paper's
                     // (q − p) × e(p) = 0 (or the same at q).
                     assert!(fc.margin().abs() < 1e-11, "margin {}", fc.margin());
                 }
-                let mid = force_closure(&c, a.midpoint(l), s_q, mu).unwrap();
+                let mid = force_closure_at(&c, s_q, a.midpoint(l), mu).unwrap();
                 assert!(mid.holds);
             }
         }
@@ -654,7 +766,7 @@ mod tests {
                 let arcs = solver.arcs(s_q).unwrap();
                 for i in 0..2000 {
                     let s = l * (i as f64 + 0.5) / 2000.0;
-                    let fc = force_closure(&c, s, s_q, mu).unwrap();
+                    let fc = force_closure_at(&c, s_q, s, mu).unwrap();
                     let inside = arcs.iter().any(|a| a.contains(s, l));
                     let near_end = arcs.iter().any(|a| {
                         let d0 = (s - a.start).rem_euclid(l);

@@ -64,6 +64,31 @@ pub struct CurvePoint {
 /// Arc length s starts at parameter u = 0 and increases with u, whatever the orientation; the
 /// normal always points into the enclosed region. Construction validates the curve (finite,
 /// regular, non-zero length, not self-intersecting).
+///
+/// ```
+/// use grasp_geom::{Contour, CubicBSpline, GeomError, Vec2};
+/// // A loop through eight points of your own (periodic cubic interpolation).
+/// let points: Vec<Vec2> = (0..8)
+///     .map(|k| {
+///         let t = std::f64::consts::TAU * k as f64 / 8.0;
+///         Vec2::new(2.0 * t.cos(), t.sin())
+///     })
+///     .collect();
+/// let c = Contour::new(CubicBSpline::interpolating(&points)?)?;
+/// let l = c.perimeter();
+/// // s = 0 is the first point; the normal points inward whatever the orientation.
+/// let start = c.at(0.0);
+/// assert!((start.position - Vec2::new(2.0, 0.0)).norm() < 1e-12);
+/// assert!(start.normal.x < -0.99);
+/// assert!((c.wrap(l + 0.25) - 0.25).abs() < 1e-12);
+/// // Two coincident points are refused with their indices.
+/// let bad = [Vec2::zeros(), Vec2::zeros(), Vec2::new(1.0, 0.0), Vec2::new(0.0, 1.0)];
+/// assert!(matches!(
+///     CubicBSpline::interpolating(&bad).and_then(Contour::new),
+///     Err(GeomError::RepeatedPoint { index: 0, next: 1 })
+/// ));
+/// # Ok::<(), GeomError>(())
+/// ```
 #[derive(Debug, Clone)]
 pub struct Contour {
     curve: Curve,

@@ -34,7 +34,11 @@ pub mod resample;
 pub mod strategies;
 
 pub use bspline::CubicBSpline;
-pub use closure::{ArcInterval, ForceClosure, G1Solver, force_closure, g1_arcs};
+#[allow(deprecated)]
+pub use closure::force_closure;
+pub use closure::{
+    ArcInterval, ForceClosure, G1Solver, force_closure_at, g1_arcs, wrap_arc_length,
+};
 pub use cone::FrictionCone;
 pub use conic::{Circle, Ellipse};
 pub use contour::{Contour, CurvePoint, Orientation, Piece};

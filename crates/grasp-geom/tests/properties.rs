@@ -2,7 +2,7 @@
 //! reversal, arc-length round trips, and (G1) arcs against a dense brute-force check.
 
 use grasp_geom::strategies::{perturbed_ellipse, random_blob, random_blob_spline, rigid_motion};
-use grasp_geom::{ArcInterval, Contour, G1Solver, ParametricCurve, force_closure, inflections};
+use grasp_geom::{ArcInterval, Contour, G1Solver, ParametricCurve, force_closure_at, inflections};
 use proptest::prelude::*;
 
 /// Arc-length agreement of (G1) end points between two computations of the same arcs: each is
@@ -127,7 +127,7 @@ proptest! {
             prop_assert!(a.start >= 0.0 && a.start < l && a.length > 0.0 && a.length <= l);
             prop_assert!(!a.contains(s_q, l));
             for s in [a.start, a.end()] {
-                let fc = force_closure(&c, s, s_q, mu).unwrap();
+                let fc = force_closure_at(&c, s_q, s, mu).unwrap();
                 prop_assert!(fc.margin().abs() < 1e-9, "end margin {}", fc.margin());
             }
         }
@@ -144,7 +144,7 @@ proptest! {
             if near_end {
                 continue;
             }
-            let holds = force_closure(&c, s, s_q, mu).unwrap().holds;
+            let holds = force_closure_at(&c, s_q, s, mu).unwrap().holds;
             let inside = arcs.iter().any(|a| a.contains(s, l));
             prop_assert_eq!(holds, inside, "s = {} (q at {}): {:?}", s, s_q, arcs);
         }
@@ -161,9 +161,9 @@ proptest! {
         let arcs = G1Solver::new(&c, mu).unwrap().arcs(s_q).unwrap();
         for a in &arcs {
             for s in [a.start, a.end()] {
-                prop_assert!(force_closure(&c, s, s_q, mu).unwrap().margin().abs() < 1e-9);
+                prop_assert!(force_closure_at(&c, s_q, s, mu).unwrap().margin().abs() < 1e-9);
             }
-            prop_assert!(force_closure(&c, a.midpoint(l), s_q, mu).unwrap().holds);
+            prop_assert!(force_closure_at(&c, s_q, a.midpoint(l), mu).unwrap().holds);
         }
     }
 }

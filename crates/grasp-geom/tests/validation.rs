@@ -3,8 +3,8 @@
 use std::f64::consts::{PI, TAU};
 
 use grasp_geom::{
-    Circle, Contour, CubicBSpline, Ellipse, FrictionCone, GeomError, Vec2, force_closure, g1_arcs,
-    resample,
+    Circle, Contour, CubicBSpline, Ellipse, FrictionCone, GeomError, Vec2, force_closure_at,
+    g1_arcs, resample,
 };
 
 fn pts(v: &[(f64, f64)]) -> Vec<Vec2> {
@@ -143,7 +143,7 @@ fn bad_friction_coefficients() {
         assert!(want(
             &FrictionCone::new(Vec2::zeros(), Vec2::new(0.0, 1.0), mu).unwrap_err()
         ));
-        assert!(want(&force_closure(&c, 0.0, PI, mu).unwrap_err()));
+        assert!(want(&force_closure_at(&c, PI, 0.0, mu).unwrap_err()));
         assert!(want(&g1_arcs(&c, 0.0, mu).unwrap_err()));
     }
 }

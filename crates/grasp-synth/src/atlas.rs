@@ -1,7 +1,7 @@
 //! The result of a synthesis: every grasp, degenerate region and graspable segment of a shape.
 
-use grasp_fem_linear::{ContactModel, LinearEngine, Material};
-use grasp_geom::{Contour, Vec2};
+use grasp_fem_linear::{ContactModel, EngineKind, LinearEngine, Material};
+use grasp_geom::{ArcInterval, Contour, GeomError, Vec2};
 use rayon::prelude::*;
 
 use grasp_fem_linear::exact::{ExactEngine, ExactGrid};
@@ -13,25 +13,7 @@ use crate::sweep::{
     Counters, FingerProbe, FingerSweep, GridFrames, Probe, SweepContext, sweep_finger,
 };
 use crate::trace::{FingerSamples, StripLinks, strip_links};
-use crate::{AtlasParams, EngineKind, SynthError};
-
-/// An arc of the boundary: arc lengths from `start` (in `[0, L)`) to `start + length`, going
-/// the way s increases (it may pass s = L and continue from 0).
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub struct ArcSpan {
-    /// Arc length where the arc begins.
-    pub start: f64,
-    /// Length of the arc (at most L).
-    pub length: f64,
-}
-
-impl ArcSpan {
-    /// Whether the arc contains arc length `s` on a loop of perimeter `perimeter`.
-    pub fn contains(&self, s: f64, perimeter: f64) -> bool {
-        self.length >= perimeter || (s - self.start).rem_euclid(perimeter) <= self.length
-    }
-}
+use crate::{AtlasParams, SynthError};
 
 /// One squeeze grasp G(p, q): (G1) and (G2) hold, p refined in continuous arc length.
 #[derive(Debug, Clone, PartialEq)]
@@ -61,8 +43,6 @@ pub struct Grasp {
     /// Slope d(g2_sine)/d(s_p / L) of the residual across the root: its conditioning. The
     /// root's position is uncertain by about the engine's error bound over this slope (times L).
     pub residual_slope: f64,
-    /// Name of the engine that produced it ("exact", "fem").
-    pub engine: String,
     /// The contact model.
     pub model: ContactModel,
 }
@@ -83,7 +63,7 @@ pub struct RegionRow {
     /// Arc length of q.
     pub s_q: f64,
     /// The p where the residual vanishes identically (bounds to the root tolerance).
-    pub p_arc: ArcSpan,
+    pub p_arc: ArcInterval,
 }
 
 /// A degenerate graspable region: a connected set of placements where the (G2) residual
@@ -92,9 +72,9 @@ pub struct RegionRow {
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct GraspRegion {
     /// Arc of the still fingers involved.
-    pub q_arc: ArcSpan,
+    pub q_arc: ArcInterval,
     /// Smallest arc holding every p of the region.
-    pub p_arc: ArcSpan,
+    pub p_arc: ArcInterval,
     /// The region's rows, one per still finger, by finger index.
     pub rows: Vec<RegionRow>,
 }
@@ -124,10 +104,10 @@ pub struct ChartPoint {
 pub struct SegmentPair {
     /// The still finger's segment [t_a, t_b]: the arc the curve covers in s_q (grid resolution
     /// L / N); the whole loop if the curve winds around it.
-    pub q_arc: ArcSpan,
+    pub q_arc: ArcInterval,
     /// The squeezing finger's segment: the arc the curve covers in s_p (unwrapped along the
     /// curve); the whole loop if it winds around it.
-    pub p_arc: ArcSpan,
+    pub p_arc: ArcInterval,
     /// The grasps of the curve (one per crossing of a still finger's grid row), in order along
     /// the curve. A curve without folds runs in order of increasing s_q; otherwise its first
     /// step between fingers increases s_q.
@@ -169,8 +149,10 @@ pub struct SynthInfo {
 pub struct GraspAtlas {
     /// The parameters used.
     pub params: AtlasParams,
-    /// Name of the engine ("exact", "fem").
-    pub engine: String,
+    /// The friction coefficient μ at both contacts.
+    pub friction: f64,
+    /// The engine that produced it.
+    pub engine: EngineKind,
     /// The contact model.
     pub model: ContactModel,
     /// Perimeter L of the shape.
@@ -232,12 +214,13 @@ impl std::fmt::Display for AtlasWarning {
 }
 
 impl GraspAtlas {
-    /// Every grasp of `contour` made of `material`, in contact model `model`, with the engine
-    /// chosen by `params.engine`.
+    /// Every grasp of `contour` made of `material` with friction coefficient `friction` (μ at
+    /// both contacts), in contact model `model`, with the engine chosen by `params.engine`.
     ///
     /// # Errors
-    /// [`SynthError::InvalidParameter`] for bad parameters, [`SynthError::Fem`] when the engine
-    /// cannot be built or fails, [`SynthError::RootNotConverged`] if a refinement stalls.
+    /// [`SynthError::InvalidParameter`] for bad parameters, [`SynthError::Geom`] for a negative
+    /// or non-finite μ, [`SynthError::Fem`] when the engine cannot be built or fails,
+    /// [`SynthError::RootNotConverged`] if a refinement stalls.
     ///
     /// ```
     /// use grasp_fem_linear::{ContactModel, Material};
@@ -247,7 +230,7 @@ impl GraspAtlas {
     /// let material = Material::new(1e6, 1e-4, 1e-4)?;
     /// let params = AtlasParams::with_fingers(64);
     /// // Point contacts on a ring: the only grasps are the antipodal pairs ...
-    /// let atlas = GraspAtlas::compute(&ring, &material, ContactModel::Point, &params)?;
+    /// let atlas = GraspAtlas::compute(&ring, &material, 1.0, ContactModel::Point, &params)?;
     /// let l = ring.perimeter();
     /// assert_eq!(atlas.grasps.len(), 64);
     /// for g in &atlas.grasps {
@@ -256,18 +239,20 @@ impl GraspAtlas {
     /// // ... and they form one graspable segment pair covering the whole loop.
     /// assert!(atlas.segments.len() == 1 && atlas.segments[0].closed);
     /// // Clamped contacts: every force-closure chord of a ring is a grasp, one region.
-    /// let atlas = GraspAtlas::compute(&ring, &material, ContactModel::Clamped, &params)?;
+    /// let atlas = GraspAtlas::compute(&ring, &material, 1.0, ContactModel::Clamped, &params)?;
     /// assert!(atlas.grasps.is_empty() && atlas.regions.len() == 1);
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn compute(
         contour: &Contour,
         material: &Material,
+        friction: f64,
         model: ContactModel,
         params: &AtlasParams,
     ) -> Result<Self, SynthError> {
         params.validate()?;
         material.validate()?;
+        check_friction(friction)?;
         match params.engine {
             EngineKind::Exact => {
                 let engine = ExactEngine::new(contour.clone(), *material, model)?;
@@ -278,13 +263,13 @@ impl GraspAtlas {
                 } else {
                     None
                 };
-                Self::sweep(&engine, grid.as_ref(), &engine, params)
+                Self::sweep(&engine, grid.as_ref(), &engine, friction, params)
             }
-            EngineKind::Fem { elements } => {
-                let n = elements.unwrap_or(params.fingers);
+            EngineKind::Fem => {
+                let n = params.elements.unwrap_or(params.fingers);
                 let engine = FemEngine::new(contour.clone(), *material, model, n)?;
                 let oracle = ExactEngine::new(contour.clone(), *material, model)?;
-                let mut atlas = Self::sweep(&engine, None, &oracle, params)?;
+                let mut atlas = Self::sweep(&engine, None, &oracle, friction, params)?;
                 if engine.rounding_dominates() {
                     atlas.warnings.push(AtlasWarning::FemRoundingDominates {
                         elements: n,
@@ -298,23 +283,45 @@ impl GraspAtlas {
         }
     }
 
-    /// Every grasp found with a given engine (its shape, material and contact model); every
-    /// sample goes through the engine's [`LinearEngine::fixed_finger`]. `params.engine` is
-    /// ignored.
+    /// Every grasp found with a given engine (its shape, material and contact model) and
+    /// friction coefficient `friction`; every sample goes through the engine's
+    /// [`LinearEngine::fixed_finger`]. `params.engine` and `params.elements` are ignored.
     ///
     /// # Errors
     /// As [`GraspAtlas::compute`].
+    ///
+    /// ```
+    /// use grasp_fem_linear::fem::FemEngine;
+    /// use grasp_fem_linear::{ContactModel, EngineKind, Material};
+    /// use grasp_geom::{Contour, Ellipse, Vec2};
+    /// use grasp_synth::{AtlasParams, GraspAtlas};
+    /// let oval = Contour::new(Ellipse::new(Vec2::zeros(), 6e-3, 4e-3)?)?;
+    /// let m = Material::new(1e6, 1e-4, 1e-4)?;
+    /// // A FEM engine of your choice (here the default space on 100 elements).
+    /// let fem = FemEngine::new(oval, m, ContactModel::Clamped, 100)?;
+    /// let atlas = GraspAtlas::from_engine(&fem, 1.0, &AtlasParams::with_fingers(100))?;
+    /// assert_eq!((atlas.engine, atlas.friction), (EngineKind::Fem, 1.0));
+    /// // On an ellipse the grasps are the chords perpendicular to an axis.
+    /// assert!(!atlas.grasps.is_empty());
+    /// for g in &atlas.grasps {
+    ///     let d = (g.q - g.p).normalize();
+    ///     assert!(d.x.abs() < 1e-3 || d.y.abs() < 1e-3, "{g:?}");
+    /// }
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn from_engine(
         engine: &dyn LinearEngine,
+        friction: f64,
         params: &AtlasParams,
     ) -> Result<Self, SynthError> {
         params.validate()?;
+        check_friction(friction)?;
         let oracle = ExactEngine::new(
             engine.contour().clone(),
             *engine.material(),
             engine.contact_model(),
         )?;
-        Self::sweep(engine, None, &oracle, params)
+        Self::sweep(engine, None, &oracle, friction, params)
     }
 
     /// Section IV-A for every still finger in parallel, then Section IV-B. Candidate regions
@@ -323,6 +330,7 @@ impl GraspAtlas {
         engine: &dyn LinearEngine,
         grid: Option<&ExactGrid>,
         oracle: &ExactEngine,
+        friction: f64,
         params: &AtlasParams,
     ) -> Result<Self, SynthError> {
         let contour = engine.contour();
@@ -341,7 +349,7 @@ impl GraspAtlas {
         let ctx = SweepContext {
             contour,
             fingers: n,
-            friction: params.friction,
+            friction,
             force,
             tolerance: params.root_tolerance * l,
             max_iterations: params.max_root_iterations,
@@ -349,19 +357,19 @@ impl GraspAtlas {
             zero_threshold: params.region_factor * bound,
             confirm_threshold: params.region_factor * oracle.g2_sine_error_bound(),
             min_region_samples: params.min_region_samples,
-            engine: engine.name(),
+            engine: engine.kind(),
             model: engine.contact_model(),
         };
         let m = n * params.samples_per_cell;
         // Frames from the contour (the screen of the (G1) runs needs κ and κ' too).
-        let frames = GridFrames::from_contour(contour, m, params.friction);
+        let frames = GridFrames::from_contour(contour, m, friction);
         // The certified (G1) arcs are needed only to bound degenerate regions exactly, which
         // most atlases never meet: the solver's scan table is built on first use (serial work
         // before the sweep otherwise). Its only error, a bad friction coefficient, was already
-        // refused by `params.validate()`.
+        // refused by `check_friction`.
         let g1 = std::sync::OnceLock::new();
         let g1_solver = || -> Result<&G1Solver<'_>, SynthError> {
-            match g1.get_or_init(|| G1Solver::new(contour, params.friction)) {
+            match g1.get_or_init(|| G1Solver::new(contour, friction)) {
                 Ok(solver) => Ok(solver),
                 Err(e) => Err(e.clone().into()),
             }
@@ -435,7 +443,8 @@ impl GraspAtlas {
         let regions = crate::trace::merge_regions(&acc.rows, params.fingers, l);
         Ok(Self {
             params: *params,
-            engine: ctx.engine.to_owned(),
+            friction,
+            engine: ctx.engine,
             model: ctx.model,
             perimeter: l,
             force: ctx.force,
@@ -448,6 +457,64 @@ impl GraspAtlas {
         })
     }
 
+    /// The number (from 0) of each segment pair in pictures and reports: a pair whose chart is
+    /// an earlier pair's with the fingers swapped (at least half of its points within three
+    /// grid cells L / N of that pair's swapped points; the `Clamped` model makes G(q, p) a
+    /// grasp whenever G(p, q) is) shares that pair's number. One entry per segment.
+    ///
+    /// ```
+    /// use grasp_fem_linear::{ContactModel, Material};
+    /// use grasp_geom::{Contour, Ellipse, Vec2};
+    /// use grasp_synth::{AtlasParams, GraspAtlas};
+    /// let oval = Contour::new(Ellipse::new(Vec2::zeros(), 6e-3, 4e-3)?)?;
+    /// let m = Material::new(1e6, 1e-4, 1e-4)?;
+    /// let params = AtlasParams::with_fingers(120);
+    /// let atlas = GraspAtlas::compute(&oval, &m, 1.0, ContactModel::Clamped, &params)?;
+    /// let groups = atlas.mirror_groups();
+    /// assert_eq!(groups.len(), atlas.segments.len());
+    /// // Numbers are given in order of first appearance, and every segment has a twin.
+    /// assert_eq!(groups.first(), Some(&0));
+    /// let pictures = groups.iter().max().map_or(0, |g| g + 1);
+    /// assert!(2 * pictures <= atlas.segments.len(), "{groups:?}");
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn mirror_groups(&self) -> Vec<usize> {
+        let l = self.perimeter;
+        let window = 3.0 * l / self.params.fingers as f64;
+        let cyclic = |a: f64, b: f64| {
+            let d = (a - b).rem_euclid(l);
+            d.min(l - d)
+        };
+        // Whether at least half of segment k's chart lies near segment j's, fingers swapped.
+        let is_mirror = |k: usize, j: usize| {
+            let (pts, other) = (&self.segments[k].omega, &self.segments[j].omega);
+            if pts.is_empty() || other.is_empty() {
+                return false;
+            }
+            let near = pts
+                .iter()
+                .filter(|p| {
+                    other
+                        .iter()
+                        .any(|c| cyclic(c.s_q, p.s_p).max(cyclic(c.s_p, p.s_q)) <= window)
+                })
+                .count();
+            2 * near >= pts.len()
+        };
+        let mut groups: Vec<usize> = Vec::with_capacity(self.segments.len());
+        let mut next = 0;
+        for k in 0..self.segments.len() {
+            match (0..k).find(|&j| is_mirror(k, j)) {
+                Some(j) => groups.push(groups[j]),
+                None => {
+                    groups.push(next);
+                    next += 1;
+                }
+            }
+        }
+        groups
+    }
+
     /// The chart: every (s_q, s_p) of an isolated grasp, grouped by segment.
     pub fn chart(&self) -> impl Iterator<Item = (usize, ChartPoint)> + '_ {
         self.segments
@@ -457,16 +524,21 @@ impl GraspAtlas {
     }
 }
 
+/// μ must be finite and non-negative.
+fn check_friction(mu: f64) -> Result<(), SynthError> {
+    if mu.is_finite() && mu >= 0.0 {
+        Ok(())
+    } else {
+        Err(GeomError::InvalidFriction { mu }.into())
+    }
+}
+
 /// The (G1) arcs of p for q at `s_q`, as spans.
-fn g1_arcs(solver: &G1Solver<'_>, s_q: f64) -> Result<Vec<ArcSpan>, SynthError> {
+fn g1_arcs(solver: &G1Solver<'_>, s_q: f64) -> Result<Vec<ArcInterval>, SynthError> {
     Ok(solver
         .arcs(s_q)?
         .into_iter()
         .filter(|a| a.length > 0.0)
-        .map(|a| ArcSpan {
-            start: a.start,
-            length: a.length,
-        })
         .collect())
 }
 

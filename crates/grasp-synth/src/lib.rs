@@ -23,8 +23,11 @@ mod sweep;
 mod trace;
 
 pub use atlas::{
-    ArcSpan, AtlasWarning, ChartPoint, Grasp, GraspAtlas, GraspRegion, RegionRow, SegmentPair,
-    SynthInfo,
+    AtlasWarning, ChartPoint, Grasp, GraspAtlas, GraspRegion, RegionRow, SegmentPair, SynthInfo,
 };
 pub use error::SynthError;
-pub use params::{AtlasParams, EngineKind, MIN_FINGERS};
+pub use grasp_fem_linear::EngineKind;
+pub use grasp_geom::ArcInterval;
+/// The arc type of earlier versions: the geometry layer's [`ArcInterval`], under its old name.
+pub type ArcSpan = ArcInterval;
+pub use params::{AtlasParams, MIN_FINGERS};

@@ -1,41 +1,32 @@
 //! Parameters of a grasp atlas, with documented defaults and validation.
 
-use crate::SynthError;
+use grasp_fem_linear::EngineKind;
 
-/// Which linear engine answers the compliance queries.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(tag = "kind", rename_all = "snake_case"))]
-pub enum EngineKind {
-    /// The exact curved-beam engine (`grasp_fem_linear::exact`): no discretisation error.
-    #[default]
-    Exact,
-    /// The cubic B-spline finite element engine (`grasp_fem_linear::fem`).
-    Fem {
-        /// Number of elements; `None` uses one element per still-finger placement, so that every
-        /// placement s_q = i L / N is a mesh node as in the paper.
-        elements: Option<usize>,
-    },
-}
+use crate::SynthError;
 
 /// Parameters of [`crate::GraspAtlas::compute`].
 ///
 /// Every length is relative to the perimeter L, every force relative to EI / L², so the same
-/// parameters mean the same thing for a shape given in millimetres or in metres.
+/// parameters mean the same thing for a shape given in millimetres or in metres. The friction
+/// coefficient μ is not a parameter of the method but of the object: it is an explicit
+/// argument of [`crate::GraspAtlas::compute`], never defaulted.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct AtlasParams {
     /// N: the still finger is placed at s_q = i L / N, i = 0..N−1, and p is sampled at least at
     /// the same resolution L / N. Default 500 (the paper's coarser setting). At least 8.
     pub fingers: usize,
-    /// Friction coefficient μ at both contacts. Default 1.0 (the paper's).
-    pub friction: f64,
     /// Dimensionless squeezing force f L² / EI. It only sets the reported displacement
     /// p̃ − p (Theorem 2: the grasps themselves do not depend on it) and rejects placements
     /// where p would pass q, which is outside the linear range. Default 1e-3.
     pub load: f64,
     /// The linear engine. Default [`EngineKind::Exact`].
     pub engine: EngineKind,
+    /// Elements of the FEM mesh with [`EngineKind::Fem`]; `None` (the default) uses one element
+    /// per still-finger placement, so that every placement s_q = i L / N is a mesh node as in
+    /// the paper. Ignored by the exact engine. At least 8.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub elements: Option<usize>,
     /// Roots of the (G2) residual are refined in continuous arc length to this fraction of L.
     /// Default 1e-9.
     pub root_tolerance: f64,
@@ -61,9 +52,9 @@ impl Default for AtlasParams {
     fn default() -> Self {
         Self {
             fingers: 500,
-            friction: 1.0,
             load: 1e-3,
             engine: EngineKind::Exact,
+            elements: None,
             root_tolerance: 1e-9,
             max_root_iterations: 100,
             samples_per_cell: 1,
@@ -94,7 +85,7 @@ impl AtlasParams {
     /// ```
     /// let mut p = grasp_synth::AtlasParams::default();
     /// assert!(p.validate().is_ok());
-    /// p.friction = -1.0;
+    /// p.load = -1.0;
     /// assert!(p.validate().is_err());
     /// ```
     pub fn validate(&self) -> Result<(), SynthError> {
@@ -107,9 +98,6 @@ impl AtlasParams {
         };
         if self.fingers < MIN_FINGERS {
             return bad("fingers", self.fingers as f64, "at least 8 placements");
-        }
-        if !(self.friction.is_finite() && self.friction >= 0.0) {
-            return bad("friction", self.friction, "finite and non-negative");
         }
         if !(self.load.is_finite() && self.load > 0.0) {
             return bad("load", self.load, "finite and positive");
@@ -143,10 +131,10 @@ impl AtlasParams {
         if !(self.trace_window.is_finite() && self.trace_window >= 1.0) {
             return bad("trace_window", self.trace_window, "finite and at least 1");
         }
-        if let EngineKind::Fem { elements: Some(n) } = self.engine {
-            if n < MIN_FINGERS {
-                return bad("engine.elements", n as f64, "at least 8 elements");
-            }
+        if let Some(n) = self.elements
+            && n < MIN_FINGERS
+        {
+            return bad("elements", n as f64, "at least 8 elements");
         }
         Ok(())
     }
@@ -159,18 +147,11 @@ mod tests {
     #[test]
     fn default_is_valid_and_each_bad_field_is_named() {
         assert!(AtlasParams::default().validate().is_ok());
-        let cases: [(&str, AtlasParams); 8] = [
+        let cases: [(&str, AtlasParams); 7] = [
             (
                 "fingers",
                 AtlasParams {
                     fingers: 3,
-                    ..Default::default()
-                },
-            ),
-            (
-                "friction",
-                AtlasParams {
-                    friction: f64::NAN,
                     ..Default::default()
                 },
             ),
@@ -210,9 +191,10 @@ mod tests {
                 },
             ),
             (
-                "engine.elements",
+                "elements",
                 AtlasParams {
-                    engine: EngineKind::Fem { elements: Some(2) },
+                    engine: EngineKind::Fem,
+                    elements: Some(2),
                     ..Default::default()
                 },
             ),

@@ -5,13 +5,13 @@
 //! become a degenerate graspable region; every other sign change is refined by Brent's method
 //! in continuous arc length. See `docs/mechanics.md`, section 5.
 
-use grasp_fem_linear::{Compliance, ContactModel, FemError, FixedFinger};
-use grasp_geom::{Contour, Vec2};
+use grasp_fem_linear::{Compliance, ContactModel, EngineKind, FemError, FixedFinger};
+use grasp_geom::{ArcInterval, Contour, Vec2};
 use rayon::prelude::*;
 
 use crate::root::{RootFailure, brent};
 use crate::trace::{Crossing, FingerSamples, SampleRun, non_negative};
-use crate::{ArcSpan, Grasp, RegionRow, SynthError};
+use crate::{Grasp, RegionRow, SynthError};
 
 /// Everything a single still finger needs to know, shared by all of them.
 #[derive(Debug, Clone, Copy)]
@@ -31,7 +31,7 @@ pub(crate) struct SweepContext<'a> {
     /// is declared only where the confirming (exact) engine's residual stays below it.
     pub confirm_threshold: f64,
     pub min_region_samples: usize,
-    pub engine: &'static str,
+    pub engine: EngineKind,
     pub model: ContactModel,
 }
 
@@ -234,7 +234,7 @@ pub(crate) fn sweep_finger(
     finger: usize,
     s_q: f64,
     runs: &[(usize, usize)],
-    exact_arcs: &dyn Fn() -> Result<Vec<ArcSpan>, SynthError>,
+    exact_arcs: &dyn Fn() -> Result<Vec<ArcInterval>, SynthError>,
 ) -> Result<FingerSweep, SynthError> {
     let l = ctx.contour.perimeter();
     let m = ctx.fingers * ctx.samples_per_cell;
@@ -477,13 +477,13 @@ fn regions_on_run(
     s_q: f64,
     s: &[f64],
     r: &[f64],
-    exact_arcs: &dyn Fn() -> Result<Vec<ArcSpan>, SynthError>,
+    exact_arcs: &dyn Fn() -> Result<Vec<ArcInterval>, SynthError>,
     out: &mut FingerSweep,
 ) -> Result<Vec<bool>, SynthError> {
     let l = ctx.contour.perimeter();
     let small: Vec<bool> = r.iter().map(|x| x.abs() <= ctx.zero_threshold).collect();
     let mut in_region = vec![false; s.len()];
-    let mut arcs: Option<Vec<ArcSpan>> = None;
+    let mut arcs: Option<Vec<ArcInterval>> = None;
     let mut k = 0;
     while k < s.len() {
         if !small[k] {
@@ -553,7 +553,7 @@ fn regions_on_run(
                         out.rows.push(RegionRow {
                             finger,
                             s_q,
-                            p_arc: ArcSpan {
+                            p_arc: ArcInterval {
                                 start: ctx.contour.wrap(x),
                                 length: y - x,
                             },
@@ -616,7 +616,7 @@ fn push_grasp(
     out: &mut FingerSweep,
 ) -> Result<Option<usize>, SynthError> {
     let s_p = ctx.contour.wrap(s_p);
-    let closure = grasp_geom::force_closure(ctx.contour, s_p, s_q, ctx.friction)?;
+    let closure = grasp_geom::force_closure_at(ctx.contour, s_q, s_p, ctx.friction)?;
     if !closure.holds {
         out.counters.rejected_friction += 1;
         return Ok(None);
@@ -641,7 +641,6 @@ fn push_grasp(
         margin_p: closure.margin_p,
         margin_q: closure.margin_q,
         residual_slope,
-        engine: ctx.engine.to_owned(),
         model: ctx.model,
     });
     Ok(Some(out.grasps.len() - 1))
@@ -715,7 +714,7 @@ mod tests {
             zero_threshold: 8e-13,
             confirm_threshold: 8e-13,
             min_region_samples: 4,
-            engine: "mock",
+            engine: EngineKind::Exact,
             model: ContactModel::Point,
         }
     }
@@ -729,15 +728,8 @@ mod tests {
     ) -> Result<FingerSweep, SynthError> {
         let frames = GridFrames::from_contour(c, n, 1.0);
         let s_q = finger as f64 * c.perimeter() / n as f64;
-        let exact = || -> Result<Vec<ArcSpan>, SynthError> {
-            Ok(grasp_geom::g1_arcs(c, s_q, 1.0)?
-                .into_iter()
-                .map(|a| ArcSpan {
-                    start: a.start,
-                    length: a.length,
-                })
-                .collect())
-        };
+        let exact =
+            || -> Result<Vec<ArcInterval>, SynthError> { Ok(grasp_geom::g1_arcs(c, s_q, 1.0)?) };
         sweep_finger(
             &context(c, n),
             probe,
@@ -765,7 +757,7 @@ mod tests {
             turn: &turn,
             lambda: (2.0, 1.0),
         };
-        let arc = ArcSpan {
+        let arc = ArcInterval {
             start: 0.25 * l,
             length: 0.5 * l,
         };

@@ -9,13 +9,9 @@
 //! in s_p on the way) or back through another crossing of finger i (a fold). Connected curves
 //! become segment pairs. See `docs/mechanics.md`, section 5.4.
 
-use crate::{ArcSpan, ChartPoint, Grasp, GraspRegion, RegionRow, SegmentPair};
+use grasp_geom::{ArcInterval, wrap_arc_length as wrap};
 
-/// `s` wrapped into `[0, L)` (rem_euclid may round up to L itself).
-fn wrap(s: f64, l: f64) -> f64 {
-    let w = s.rem_euclid(l);
-    if w >= l { 0.0 } else { w }
-}
+use crate::{ChartPoint, Grasp, GraspRegion, RegionRow, SegmentPair};
 
 /// The sign convention of the zero set: a sample counts as positive iff r ≥ 0, so an exact zero
 /// is positive and every crossing edge joins a negative sample to a non-negative one.
@@ -475,11 +471,11 @@ pub(crate) fn trace_with_strips(
 
 fn single_point(g: &Grasp, k: usize) -> SegmentPair {
     SegmentPair {
-        q_arc: ArcSpan {
+        q_arc: ArcInterval {
             start: g.s_q,
             length: 0.0,
         },
-        p_arc: ArcSpan {
+        p_arc: ArcInterval {
             start: g.s_p,
             length: 0.0,
         },
@@ -548,24 +544,24 @@ fn segment_from_curve(
         return None;
     }
     let q_arc = if q_winds || q_hi - q_lo >= fingers as i64 {
-        ArcSpan {
+        ArcInterval {
             start: grasps[first].s_q,
             length: l,
         }
     } else {
         // As the sweep computes s_q = i L / N, so that the arc starts exactly at its finger.
-        ArcSpan {
+        ArcInterval {
             start: q_lo.rem_euclid(fingers as i64) as f64 * l / fingers as f64,
             length: (q_hi - q_lo) as f64 * h_q,
         }
     };
     let p_arc = if p_winds || p_hi - p_lo >= l {
-        ArcSpan {
+        ArcInterval {
             start: 0.0,
             length: l,
         }
     } else {
-        ArcSpan {
+        ArcInterval {
             start: wrap(p_lo, l),
             length: p_hi - p_lo,
         }
@@ -587,65 +583,6 @@ fn segment_from_curve(
     })
 }
 
-/// Whether two cyclic arcs share a point.
-fn arcs_overlap(a: &ArcSpan, b: &ArcSpan, l: f64) -> bool {
-    let inside = |x: f64, arc: &ArcSpan| (x - arc.start).rem_euclid(l) <= arc.length;
-    a.length >= l || b.length >= l || inside(a.start, b) || inside(b.start, a)
-}
-
-/// Smallest cyclic arc containing all the given arcs.
-pub(crate) fn cyclic_hull(arcs: &[ArcSpan], l: f64) -> ArcSpan {
-    if arcs.iter().any(|a| a.length >= l) {
-        return ArcSpan {
-            start: 0.0,
-            length: l,
-        };
-    }
-    // Split at s = 0, merge on [0, L), then the hull is the complement of the widest gap.
-    let mut pieces: Vec<(f64, f64)> = Vec::new();
-    for a in arcs {
-        let (s, e) = (a.start, a.start + a.length);
-        if e > l {
-            pieces.push((s, l));
-            pieces.push((0.0, e - l));
-        } else {
-            pieces.push((s, e));
-        }
-    }
-    pieces.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let mut merged: Vec<(f64, f64)> = Vec::new();
-    for (s, e) in pieces {
-        match merged.last_mut() {
-            Some(last) if s <= last.1 => last.1 = last.1.max(e),
-            _ => merged.push((s, e)),
-        }
-    }
-    let m = merged.len();
-    let (mut gap, mut after) = (-1.0, 0);
-    for k in 0..m {
-        let end = merged[k].1;
-        let next = if k + 1 == m {
-            merged[0].0 + l
-        } else {
-            merged[k + 1].0
-        };
-        if next - end > gap {
-            gap = next - end;
-            after = (k + 1) % m;
-        }
-    }
-    if gap <= 0.0 {
-        return ArcSpan {
-            start: 0.0,
-            length: l,
-        };
-    }
-    ArcSpan {
-        start: merged[after].0,
-        length: l - gap,
-    }
-}
-
 /// Groups region rows of consecutive still fingers whose p-arcs overlap into regions.
 pub(crate) fn merge_regions(rows: &[RegionRow], fingers: usize, l: f64) -> Vec<GraspRegion> {
     let mut parent: Vec<usize> = (0..rows.len()).collect();
@@ -664,7 +601,7 @@ pub(crate) fn merge_regions(rows: &[RegionRow], fingers: usize, l: f64) -> Vec<G
         let j = (i + 1) % fingers;
         for &a in &by_finger[i] {
             for &b in &by_finger[j] {
-                if arcs_overlap(&rows[a].p_arc, &rows[b].p_arc, l) {
+                if rows[a].p_arc.overlaps(&rows[b].p_arc, l) {
                     let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
                     if ra != rb {
                         // The smaller index is the root, so the grouping is deterministic.
@@ -688,24 +625,24 @@ pub(crate) fn merge_regions(rows: &[RegionRow], fingers: usize, l: f64) -> Vec<G
             let mut fingers_hit: Vec<usize> = members.iter().map(|r| r.finger).collect();
             fingers_hit.dedup();
             let q_arc = if fingers_hit.len() == fingers {
-                ArcSpan {
+                ArcInterval {
                     start: 0.0,
                     length: l,
                 }
             } else {
-                let points: Vec<ArcSpan> = fingers_hit
+                let points: Vec<ArcInterval> = fingers_hit
                     .iter()
-                    .map(|&i| ArcSpan {
+                    .map(|&i| ArcInterval {
                         start: i as f64 * h,
                         length: 0.0,
                     })
                     .collect();
-                cyclic_hull(&points, l)
+                ArcInterval::hull(&points, l)
             };
-            let p_arcs: Vec<ArcSpan> = members.iter().map(|r| r.p_arc).collect();
+            let p_arcs: Vec<ArcInterval> = members.iter().map(|r| r.p_arc).collect();
             GraspRegion {
                 q_arc,
-                p_arc: cyclic_hull(&p_arcs, l),
+                p_arc: ArcInterval::hull(&p_arcs, l),
                 rows: members,
             }
         })
@@ -743,7 +680,6 @@ mod tests {
             margin_p: 0.1,
             margin_q: 0.1,
             residual_slope: 1.0,
-            engine: "synthetic".to_owned(),
             model: ContactModel::Point,
         }
     }
@@ -1062,42 +998,42 @@ mod tests {
     fn cyclic_hull_handles_wrap_and_full_cover() {
         let l = 10.0;
         let a = [
-            ArcSpan {
+            ArcInterval {
                 start: 9.0,
                 length: 2.0,
             },
-            ArcSpan {
+            ArcInterval {
                 start: 0.5,
                 length: 1.0,
             },
         ];
-        let h = cyclic_hull(&a, l);
+        let h = ArcInterval::hull(&a, l);
         assert!(
             (h.start - 9.0).abs() < 1e-15 && (h.length - 2.5).abs() < 1e-12,
             "{h:?}"
         );
         let b = [
-            ArcSpan {
+            ArcInterval {
                 start: 0.0,
                 length: 6.0,
             },
-            ArcSpan {
+            ArcInterval {
                 start: 5.0,
                 length: 5.5,
             },
         ];
-        assert_eq!(cyclic_hull(&b, l).length, l);
+        assert_eq!(ArcInterval::hull(&b, l).length, l);
         let pts = [
-            ArcSpan {
+            ArcInterval {
                 start: 1.0,
                 length: 0.0,
             },
-            ArcSpan {
+            ArcInterval {
                 start: 3.0,
                 length: 0.0,
             },
         ];
-        let h = cyclic_hull(&pts, l);
+        let h = ArcInterval::hull(&pts, l);
         assert!(
             (h.start - 1.0).abs() < 1e-15 && (h.length - 2.0).abs() < 1e-12,
             "{h:?}"
@@ -1107,21 +1043,19 @@ mod tests {
     #[test]
     fn overlap_is_cyclic() {
         let l = 1.0;
-        let a = ArcSpan {
+        let a = ArcInterval {
             start: 0.9,
             length: 0.2,
         };
-        assert!(arcs_overlap(
-            &a,
-            &ArcSpan {
+        assert!(a.overlaps(
+            &ArcInterval {
                 start: 0.05,
                 length: 0.1
             },
             l
         ));
-        assert!(!arcs_overlap(
-            &a,
-            &ArcSpan {
+        assert!(!a.overlaps(
+            &ArcInterval {
                 start: 0.2,
                 length: 0.1
             },

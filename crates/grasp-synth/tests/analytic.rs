@@ -4,7 +4,7 @@ mod common;
 
 use common::*;
 use grasp_fem_linear::ContactModel;
-use grasp_geom::{Contour, Curve, force_closure, strategies};
+use grasp_geom::{Contour, Curve, force_closure_at, strategies};
 use grasp_synth::{EngineKind, GraspAtlas};
 use proptest::prelude::*;
 
@@ -30,7 +30,7 @@ fn circle_clamped_is_one_region_bounded_by_the_friction_cones() {
     assert_eq!(region.rows.len(), 96);
     assert!((region.q_arc.length - l).abs() < 1e-12 * l);
     // Each row is the whole (G1) arc: central angle within 2 atan μ of the antipode.
-    let half = 2.0 * r * p.friction.atan();
+    let half = 2.0 * r * MU.atan();
     for row in &region.rows {
         let start = row.s_q + 0.5 * l - half;
         assert!(cyclic(row.p_arc.start, start, l) < 1e-12 * l, "{row:?}");
@@ -42,7 +42,7 @@ fn circle_clamped_is_one_region_bounded_by_the_friction_cones() {
 fn circle_point_grasps_exactly_the_antipodes() {
     let c = circle(0.008);
     let l = c.perimeter();
-    for engine in [EngineKind::Exact, EngineKind::Fem { elements: None }] {
+    for engine in [EngineKind::Exact, EngineKind::Fem] {
         let a = atlas(&c, ContactModel::Point, &params(64, engine));
         assert!(a.regions.is_empty(), "{engine:?}: {:?}", a.regions.len());
         assert_eq!(a.grasps.len(), 64, "{engine:?}");
@@ -92,7 +92,7 @@ fn check_ellipse(c: &Contour, n: usize) -> Result<(), TestCaseError> {
             if cyclic(partner, s_q, l) < 1e-6 * l {
                 continue;
             }
-            let fc = force_closure(c, partner, s_q, 1.0).unwrap();
+            let fc = force_closure_at(c, s_q, partner, 1.0).unwrap();
             if fc.margin() > 1e-6 {
                 expected += 1;
                 let found = nearest(&a, i, partner);
@@ -159,7 +159,7 @@ fn one_and_four_threads_give_identical_atlases() {
             .unwrap();
         pool.install(|| atlas(&c, ContactModel::Clamped, &params(100, engine)))
     };
-    for engine in [EngineKind::Exact, EngineKind::Fem { elements: None }] {
+    for engine in [EngineKind::Exact, EngineKind::Fem] {
         let (one, four) = (run(1, engine), run(4, engine));
         assert!(!one.grasps.is_empty());
         assert_eq!(one, four, "{engine:?}");
@@ -169,14 +169,20 @@ fn one_and_four_threads_give_identical_atlases() {
 #[test]
 fn bad_parameters_are_typed_errors() {
     let c = circle(0.01);
-    let mut p = params(100, EngineKind::Exact);
-    p.friction = f64::NAN;
+    let p = params(100, EngineKind::Exact);
+    for mu in [f64::NAN, -0.5, f64::INFINITY] {
+        match GraspAtlas::compute(&c, &material(), mu, ContactModel::Point, &p) {
+            Err(grasp_synth::SynthError::Geom(grasp_geom::GeomError::InvalidFriction {
+                mu: got,
+            })) => assert!(got.to_bits() == mu.to_bits(), "{got} for {mu}"),
+            other => panic!("μ = {mu}: {other:?}"),
+        }
+    }
+    let mut bad = p;
+    bad.load = f64::NAN;
     assert!(matches!(
-        GraspAtlas::compute(&c, &material(), ContactModel::Point, &p),
-        Err(grasp_synth::SynthError::InvalidParameter {
-            name: "friction",
-            ..
-        })
+        GraspAtlas::compute(&c, &material(), 1.0, ContactModel::Point, &bad),
+        Err(grasp_synth::SynthError::InvalidParameter { name: "load", .. })
     ));
 }
 
@@ -190,15 +196,13 @@ fn atlas_round_trips_through_json() {
     let b: GraspAtlas = serde_json::from_str(&text).unwrap();
     assert_eq!(a.params.fingers, b.params.fingers);
     assert_eq!(a.params.engine, b.params.engine);
+    assert_eq!((a.engine, a.friction), (b.engine, b.friction));
     assert_eq!(
         (a.grasps.len(), a.segments.len()),
         (b.grasps.len(), b.segments.len())
     );
     for (x, y) in a.grasps.iter().zip(&b.grasps) {
-        assert_eq!(
-            (x.finger, x.model, &x.engine),
-            (y.finger, y.model, &y.engine)
-        );
+        assert_eq!((x.finger, x.model), (y.finger, y.model));
         assert!((x.s_p - y.s_p).abs() <= 4.0 * f64::EPSILON * a.perimeter);
     }
 }
@@ -225,11 +229,8 @@ fn a_g1_arc_shorter_than_a_cell_keeps_its_grasp() {
         "a sample lies in {arc:?}"
     );
     for model in [ContactModel::Clamped, ContactModel::Point] {
-        let p = grasp_synth::AtlasParams {
-            friction: mu,
-            ..params(n, EngineKind::Exact)
-        };
-        let a = atlas(&c, model, &p);
+        let p = params(n, EngineKind::Exact);
+        let a = atlas_mu(&c, mu, model, &p);
         let (g, d) = nearest(&a, 0, 0.5 * l).expect("a grasp of finger 0");
         assert!(d <= 2e-9 * l, "{model:?}: nearest grasp {g:?} is {d} away");
         assert!(g.margin_p >= 0.0 && g.margin_q >= 0.0, "{g:?}");

@@ -128,7 +128,7 @@ fn a_pair_of_roots_0_002_l_apart_inside_one_cell_is_found_at_n_240() {
                 continue;
             }
             let margins_hold = [a, b].iter().all(|&s| {
-                grasp_geom::force_closure(&c, s.rem_euclid(lc), s_q, 1.0)
+                grasp_geom::force_closure_at(&c, s_q, s.rem_euclid(lc), 1.0)
                     .is_ok_and(|f| f.holds && f.margin_p.min(f.margin_q) > 1e-3)
             });
             if !margins_hold {
@@ -143,13 +143,8 @@ fn a_pair_of_roots_0_002_l_apart_inside_one_cell_is_found_at_n_240() {
                     "{model:?}: root {root} of finger {finger} missed (nearest {d:e})"
                 );
             }
-            let fem = GraspAtlas::compute(
-                &c,
-                &material(),
-                model,
-                &params(n, EngineKind::Fem { elements: None }),
-            )
-            .unwrap();
+            let fem = GraspAtlas::compute(&c, &material(), 1.0, model, &params(n, EngineKind::Fem))
+                .unwrap();
             eprintln!(
                 "{model:?}: pair at finger {finger}, s_p {a:.6} / {b:.6}; FEM finds {} of 2",
                 [a, b]

@@ -37,8 +37,8 @@ fn a_mirror_symmetric_shape_has_a_mirror_symmetric_chart() {
     for (engine, model) in [
         (EngineKind::Exact, ContactModel::Clamped),
         (EngineKind::Exact, ContactModel::Point),
-        (EngineKind::Fem { elements: None }, ContactModel::Clamped),
-        (EngineKind::Fem { elements: None }, ContactModel::Point),
+        (EngineKind::Fem, ContactModel::Clamped),
+        (EngineKind::Fem, ContactModel::Point),
     ] {
         let a = atlas(&c, model, &params(n, engine));
         let count = assert_mapped(&a, &a, |i| (n - i) % n, |s| l - s, 1e-8 * l).unwrap();
@@ -101,7 +101,7 @@ fn fem_roots_match_exact(c: &grasp_geom::Contour, model: ContactModel, n: usize)
     let l = c.perimeter();
     let h = l / n as f64;
     let exact = atlas(c, model, &params(n, EngineKind::Exact));
-    let fem = atlas(c, model, &params(n, EngineKind::Fem { elements: None }));
+    let fem = atlas(c, model, &params(n, EngineKind::Fem));
     let bound = fem.zero_threshold / fem.params.region_factor;
     let mut checked = 0;
     for g in exact
@@ -248,7 +248,7 @@ fn segments_partition_the_grasps_into_curves() {
                     "{model:?} {n}: {turns} turns, {seg:?}"
                 );
                 // On the arcs, to rounding of their end points.
-                let on = |arc: &grasp_synth::ArcSpan, s: f64| {
+                let on = |arc: &grasp_synth::ArcInterval, s: f64| {
                     arc.contains(s, l)
                         || cyclic(s, arc.start, l).min(cyclic(s, arc.start + arc.length, l))
                             <= 1e-12 * l

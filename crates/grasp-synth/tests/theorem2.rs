@@ -18,7 +18,7 @@ fn shape() -> impl Strategy<Value = Contour> {
 }
 
 fn engine_kinds() -> [(EngineKind, ContactModel); 4] {
-    let fem = EngineKind::Fem { elements: None };
+    let fem = EngineKind::Fem;
     [
         (EngineKind::Exact, ContactModel::Clamped),
         (EngineKind::Exact, ContactModel::Point),

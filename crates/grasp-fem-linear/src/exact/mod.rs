@@ -22,15 +22,13 @@ use grasp_geom::quadrature::gauss_legendre_on;
 use grasp_geom::{Contour, ParametricCurve, Vec2};
 use nalgebra::Matrix2;
 
-use crate::{Compliance, ContactModel, FemError, FixedFinger, LinearEngine, Material};
+use crate::{Compliance, ContactModel, EngineKind, FemError, FixedFinger, LinearEngine, Material};
 use moments::{DdMoments, Moments, Sym3};
 
 pub use grid::ExactGrid;
 pub use solution::ExactSolution;
 
-/// Contacts closer than this fraction of the perimeter (in arc length) are treated as
-/// coincident: below it the positions themselves, rounded to f64, no longer resolve the arc.
-pub const MIN_SEPARATION: f64 = 1e-10;
+pub use crate::MIN_SEPARATION;
 
 /// Relative rounding error (in units of f64 ε) assumed for B by [`ExactEngine::g2_sine_error_bound`];
 /// see `docs/mechanics.md`, section 3.6.
@@ -416,8 +414,8 @@ impl LinearEngine for ExactEngine {
         self.model
     }
 
-    fn name(&self) -> &'static str {
-        "exact"
+    fn kind(&self) -> EngineKind {
+        EngineKind::Exact
     }
 
     /// 512 ε × 64: [`ExactEngine::g2_sine_error_estimate`] for every pair whose squeeze

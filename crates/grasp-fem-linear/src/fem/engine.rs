@@ -6,12 +6,15 @@ use std::sync::OnceLock;
 
 use nalgebra::{Matrix2, SMatrix};
 
-use super::assembly::{PeriodicBandMatrix, assemble_stiffness};
-use super::basis::PeriodicBasis;
-use super::constraint::{BorderRow, ConstrainedSystem};
-use super::element::strains;
-use super::mesh::{ContactKnot, Discretisation, Mesh, RotationRow, ValueRow};
-use crate::{Compliance, ContactModel, FemError, FixedFinger, LinearEngine, Material};
+use super::low_level::assembly::{PeriodicBandMatrix, assemble_stiffness};
+use super::low_level::basis::PeriodicBasis;
+use super::low_level::constraint::{BorderRow, ConstrainedSystem};
+use super::low_level::element::strains;
+use super::low_level::mesh::{ContactKnot, Discretisation, Mesh, RotationRow, ValueRow};
+use crate::{
+    Compliance, ContactModel, EngineKind, FemError, FixedFinger, LinearEngine, MIN_SEPARATION,
+    Material,
+};
 
 /// Largest |ε| up to which a solution is reported as inside linear theory's range.
 pub const LINEAR_STRAIN_LIMIT: f64 = 1e-2;
@@ -22,8 +25,6 @@ pub const LINEAR_ROTATION_LIMIT: f64 = 0.1;
 const DISCRETISATION_CONSTANT: f64 = 4.0;
 /// Smallest element count [`FemEngine::accurate_elements`] reports.
 const MIN_ACCURATE_SEARCH: usize = 8;
-/// Contacts closer than this fraction of the perimeter are coincident.
-pub const MIN_SEPARATION: f64 = 1e-9;
 
 /// The displacement space of the fixed-finger sweep ([`LinearEngine::fixed_finger`],
 /// [`FemEngine::sweep`]), on the N-element mesh of the resampled curve.
@@ -435,6 +436,25 @@ impl FemEngine {
     /// # Errors
     /// [`FemError::InvalidForce`], [`FemError::NonFinite`], [`FemError::CoincidentContacts`],
     /// [`FemError::Singular`].
+    ///
+    /// ```
+    /// use grasp_fem_linear::exact::ExactEngine;
+    /// use grasp_fem_linear::fem::FemEngine;
+    /// use grasp_fem_linear::{ContactModel, FemError, Material};
+    /// use grasp_geom::{Contour, Ellipse, Vec2};
+    /// let oval = Contour::new(Ellipse::new(Vec2::zeros(), 6e-3, 4e-3)?)?;
+    /// let m = Material::new(1e6, 1e-4, 1e-4)?;
+    /// let l = oval.perimeter();
+    /// let (s_q, s_p, f) = (0.1 * l, 0.55 * l, 1e-7);
+    /// let fem = FemEngine::new(oval.clone(), m, ContactModel::Clamped, 128)?;
+    /// let exact = ExactEngine::new(oval, m, ContactModel::Clamped)?;
+    /// let d_fem = fem.solve(s_q, s_p, f)?.displacement_p();
+    /// let d_exact = exact.solve(s_q, s_p, f)?.displacement_p();
+    /// // The mesh converges to the exact curved beam (fourth order; 128 elements here).
+    /// assert!((d_fem - d_exact).norm() < 1e-5 * d_exact.norm());
+    /// assert!(matches!(fem.solve(s_q, s_q, f), Err(FemError::CoincidentContacts { .. })));
+    /// # Ok::<(), FemError>(())
+    /// ```
     pub fn solve(&self, s_q: f64, s_p: f64, force: f64) -> Result<FemSolution<'_>, FemError> {
         if !(force.is_finite() && force > 0.0) {
             return Err(FemError::InvalidForce { value: force });
@@ -657,8 +677,8 @@ impl LinearEngine for FemEngine {
         self.model
     }
 
-    fn name(&self) -> &'static str {
-        "fem"
+    fn kind(&self) -> EngineKind {
+        EngineKind::Fem
     }
 
     /// The bound of the fixed finger, from the convergence study of `docs/mechanics.md` §2:

@@ -53,8 +53,17 @@ pub fn params(n: usize, engine: EngineKind) -> AtlasParams {
     }
 }
 
+/// The paper's friction coefficient, μ = 1.
+pub const MU: f64 = 1.0;
+
+/// The atlas with the paper's μ.
 pub fn atlas(c: &Contour, model: ContactModel, p: &AtlasParams) -> GraspAtlas {
-    GraspAtlas::compute(c, &material(), model, p).unwrap()
+    atlas_mu(c, MU, model, p)
+}
+
+/// The atlas with friction coefficient `mu`.
+pub fn atlas_mu(c: &Contour, mu: f64, model: ContactModel, p: &AtlasParams) -> GraspAtlas {
+    GraspAtlas::compute(c, &material(), mu, model, p).unwrap()
 }
 
 /// Cyclic distance between two arc lengths.

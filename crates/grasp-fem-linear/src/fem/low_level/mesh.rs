@@ -45,7 +45,7 @@ impl Mesh {
     /// spline is rejected (e.g. self-intersecting on a very coarse mesh).
     ///
     /// ```
-    /// use grasp_fem_linear::fem::mesh::Mesh;
+    /// use grasp_fem_linear::fem::low_level::mesh::Mesh;
     /// use grasp_geom::{Contour, Ellipse, Vec2};
     /// let user = Contour::new(Ellipse::new(Vec2::zeros(), 2.0, 1.0)?)?;
     /// let mesh = Mesh::new(&user, 64)?;

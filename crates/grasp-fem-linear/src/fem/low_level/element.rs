@@ -70,8 +70,8 @@ pub fn point_stiffness(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fem::assembly::assemble_stiffness;
-    use crate::fem::mesh::{ContactKnot, Mesh};
+    use crate::fem::low_level::assembly::assemble_stiffness;
+    use crate::fem::low_level::mesh::{ContactKnot, Mesh};
     use grasp_geom::{Contour, CubicBSpline};
 
     fn mesh() -> Mesh {

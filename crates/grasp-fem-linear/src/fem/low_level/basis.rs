@@ -119,7 +119,7 @@ impl PeriodicBasis {
     /// on the interval to the right of `u` (right-continuous at knots).
     ///
     /// ```
-    /// use grasp_fem_linear::fem::basis::PeriodicBasis;
+    /// use grasp_fem_linear::fem::low_level::basis::PeriodicBasis;
     /// let b = PeriodicBasis::uniform(8).eval(3.0);
     /// assert_eq!(b.first, 2);
     /// assert!((b.ders[0][1] - 4.0 / 6.0).abs() < 1e-15);

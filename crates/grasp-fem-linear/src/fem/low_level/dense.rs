@@ -6,7 +6,7 @@ use faer::Mat;
 use faer::linalg::solvers::DenseSolveCore;
 use nalgebra::{DMatrix, SMatrix};
 
-use super::engine::FemEngine;
+use crate::fem::FemEngine;
 use crate::{Compliance, FemError};
 
 /// The dense inverse of `[[K, Cᵀ], [C, 0]]` on the uniform mesh for one q (faer LU).
