@@ -14,7 +14,7 @@
 //!
 //! Main entry points: [`Contour`] (validated curve with its arc-length parametrisation),
 //! [`force_closure`] and [`g1_arcs`] / [`G1Solver`] (condition (G1) and, for a fixed finger q,
-//! the arcs of p that satisfy it), [`inflections`] and [`monotone_pieces`], [`resample`] (the
+//! the arcs of p that satisfy it), [`inflections`] and [`monotone_pieces`], [`resample()`] (the
 //! FEM mesh), and, behind the `proptest` feature, bounded shape strategies in `strategies`.
 
 pub mod bspline;

@@ -355,7 +355,7 @@ impl Discretisation {
         self.value_row(u).apply(dofs)
     }
 
-    /// Row giving δ(u) = Σ coeffs[r] δ_{first+r}.
+    /// Row giving δ(u) = Σ coeffs\[r\] δ_{first+r}.
     pub fn value_row(&self, u: f64) -> ValueRow {
         let e = self.basis.eval(u);
         ValueRow {
@@ -406,7 +406,7 @@ fn arc_length_derivatives(e: &BasisEval, v: f64, dv: f64) -> [[f64; 4]; 3] {
     ]
 }
 
-/// Value row at a curve point: δ(u) = Σ_r coeffs[r] δ_{(first + r) mod n_blocks}.
+/// Value row at a curve point: δ(u) = Σ_r coeffs\[r\] δ_{(first + r) mod n_blocks}.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ValueRow {
     /// First dof block.
@@ -441,7 +441,7 @@ impl ValueRow {
     }
 }
 
-/// Tangent-rotation row at a curve point: φ = Σ_r coeffs[r] · δ_{(first + r) mod n_blocks}.
+/// Tangent-rotation row at a curve point: φ = Σ_r coeffs\[r\] · δ_{(first + r) mod n_blocks}.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RotationRow {
     /// First dof block.
