@@ -333,6 +333,12 @@ fn bad_deform_arguments() {
         assert!(line.contains(needle), "{args:?}: {line}");
     }
     grasp(&["frobnicate"]).fails_with(2);
+    // A layer's refusal is printed as its source chain, after the option that set the value.
+    let line = grasp(&["deform", &circle, "--q", "3", "--p", "3", "--force", "1e-9"]).fails_with(2);
+    assert!(
+        line.starts_with("grasp: argument --q/--p: linear engine: contacts coincide: s_q = "),
+        "{line}"
+    );
 }
 
 #[test]

@@ -386,6 +386,39 @@ impl From<Error> for Failure {
 /// [`Error::Nonlinear`] for a placement or force the layer refuses, or when a solver fails
 /// (the nonlinear solver cannot follow the force, a singular system), with the report of the
 /// last iterate when the solver kept one.
+///
+/// ```
+/// use std::path::Path;
+/// use grasp::commands::deform::{DEFAULT_G2_TOLERANCE, DeformRequest, Model, deform};
+/// use grasp::fem_linear::{ContactModel, EngineKind, FemError};
+/// use grasp::{Error, Shape, ShapeFile};
+/// let text = r#"{"units": "mm", "curve": {"type": "circle", "radius": 5},
+///     "material": {"youngs_modulus": 1e6, "width": 0.1, "height": 0.1}, "friction": 1}"#;
+/// let path = Path::new("ring.json");
+/// let shape = Shape::from_file(ShapeFile::from_json(text, path)?, path)?;
+/// let l = std::f64::consts::TAU * 5.0; // mm, the file's units
+/// let mut req = DeformRequest {
+///     s_q: 0.0,
+///     s_p: 0.5 * l,
+///     force: 1e-9,
+///     model: Model::Linear,
+///     engine: EngineKind::Exact,
+///     contact: ContactModel::Point,
+///     elements: None,
+///     g2_tolerance: DEFAULT_G2_TOLERANCE,
+///     max_iterations: 100,
+///     squeeze: None,
+/// };
+/// // A diametral squeeze of a ring is a grasp.
+/// let report = deform(&shape, &req).map_err(|f| f.error)?;
+/// assert!(report.is_grasp && report.g2.holds);
+/// // The engine's refusal comes back typed, as the source of the facade's error.
+/// req.s_p = 0.0;
+/// let failure = deform(&shape, &req).unwrap_err();
+/// assert!(matches!(failure.error, Error::Fem(FemError::CoincidentContacts { .. })));
+/// assert_eq!(failure.error.exit_code(), grasp::error::EXIT_BAD_INPUT);
+/// # Ok::<(), Error>(())
+/// ```
 pub fn deform(shape: &Shape, req: &DeformRequest) -> Result<DeformReport, Failure> {
     let (s_q, s_p) = check_request(shape, req)?;
     let u = shape.units;
