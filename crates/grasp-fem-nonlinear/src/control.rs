@@ -94,6 +94,27 @@ impl Squeeze {
     /// not shorter than |pq|, or bad `params`; [`NonlinearError::NoStableEquilibrium`] when the
     /// displacement path itself loses stability (the last stable state is kept);
     /// [`NonlinearError::NoConvergence`] when a step cannot be converged.
+    ///
+    /// ```
+    /// use grasp_fem_linear::Material;
+    /// use grasp_fem_nonlinear::{NewtonParams, NonlinearModel, Support};
+    /// use grasp_geom::{Circle, Contour, Vec2};
+    /// let r = 4e-3;
+    /// let ring = Contour::new(Circle::new(Vec2::zeros(), r)?)?;
+    /// let material = Material::new(1e6, 1e-4, 1e-4)?;
+    /// let model = NonlinearModel::new(ring, material, 64, Support::Point)?;
+    /// let squeeze = model.squeeze(0.0, 0.5 * model.contour().perimeter())?;
+    /// // Move p by 1 % of R toward q: a small approach, so the force is linear theory's,
+    /// // P = d EI / ((π/4 − 2/π) R³) for a thin ring squeezed across a diameter.
+    /// let d = 0.01 * r;
+    /// let ctl = squeeze.solve_squeeze(d, &NewtonParams::default())?;
+    /// let k = std::f64::consts::FRAC_PI_4 - 2.0 / std::f64::consts::PI;
+    /// let linear = d * material.bending_stiffness() / (k * r.powi(3));
+    /// assert!((ctl.solution.force / linear - 1.0).abs() < 2e-2, "{}", ctl.solution.force);
+    /// let moved = ctl.solution.p_tilde - ctl.solution.p;
+    /// assert!((moved.norm() / d - 1.0).abs() < 1e-6);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn solve_squeeze(
         &self,
         approach: f64,
