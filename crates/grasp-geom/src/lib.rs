@@ -14,7 +14,7 @@
 //!
 //! Main entry points: [`Contour`] (validated curve with its arc-length parametrisation),
 //! [`force_closure`] and [`g1_arcs`] / [`G1Solver`] (condition (G1) and, for a fixed finger q,
-//! the arcs of p that satisfy it), [`inflections`] and [`monotone_pieces`], [`resample`] (the
+//! the arcs of p that satisfy it), [`inflections`] and [`monotone_pieces`], [`resample()`] (the
 //! FEM mesh), and, behind the `proptest` feature, bounded shape strategies in `strategies`.
 
 pub mod bspline;
@@ -34,7 +34,11 @@ pub mod resample;
 pub mod strategies;
 
 pub use bspline::CubicBSpline;
-pub use closure::{ArcInterval, ForceClosure, G1Solver, force_closure, g1_arcs};
+#[allow(deprecated)]
+pub use closure::force_closure;
+pub use closure::{
+    ArcInterval, ForceClosure, G1Solver, force_closure_at, g1_arcs, wrap_arc_length,
+};
 pub use cone::FrictionCone;
 pub use conic::{Circle, Ellipse};
 pub use contour::{Contour, CurvePoint, Orientation, Piece};
