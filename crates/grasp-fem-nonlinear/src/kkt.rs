@@ -221,6 +221,18 @@ impl Kkt {
             .saturating_sub(self.constraints)
     }
 
+    /// (H + shift I) v for displacement unknowns `v` in natural order (the Hessian block of the
+    /// factorised matrix; for v in the null space of the constraints, vᵀ(H + shift I)v is the
+    /// reduced Hessian's quadratic form).
+    pub(crate) fn hessian_times(&self, v: &[f64]) -> Vec<f64> {
+        let mut b = vec![0.0; self.slot.len()];
+        for (i, &vi) in v.iter().enumerate() {
+            b[self.slot[i]] = vi;
+        }
+        let y = self.matrix.mul(&b);
+        (0..self.dofs).map(|i| y[self.slot[i]]).collect()
+    }
+
     /// Solves K [dx; μ] = [r_x; r_c] for natural-order right-hand sides, where the constraint
     /// part is in unscaled units; returns dx and the (unscaled) multipliers λ. One step of
     /// iterative refinement recovers the digits that an unpivoted factorisation loses.

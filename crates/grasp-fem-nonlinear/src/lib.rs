@@ -13,6 +13,7 @@
 //! same shape in mm or in m gives the same answer. The mathematics is in `docs/mechanics.md`,
 //! section 4.
 
+mod arclength;
 mod banded;
 mod cg;
 mod control;
@@ -26,6 +27,7 @@ mod solution;
 mod squeeze;
 pub mod strain;
 
+pub use arclength::{PathLimit, PathPoint, TracedPath};
 pub use cg::CgParams;
 pub use control::{ContactReaction, ControlledSolution};
 pub use error::NonlinearError;

@@ -101,10 +101,45 @@ const SWITCH_MARGIN: f64 = 0.01;
 /// a critical point.
 const CRITICAL_DROP: f64 = 0.05;
 
+/// Pseudo-arclength steps allowed on a stable branch after a switch.
+const PATH_STEPS: usize = 200;
+
+/// Pseudo-arclength steps allowed when switching onto a secondary branch.
+const BRANCH_STEPS: usize = 40;
+
+/// Fraction of the extrapolated distance to a fold that a trial state goes.
+const FOLD_AIM: f64 = 0.9;
+
+/// Inverse-iteration solves allowed for the critical mode.
+const MODE_ITERATIONS: usize = 30;
+
+/// Relative change of the Rayleigh quotient at which inverse iteration stops.
+const MODE_TOLERANCE: f64 = 1e-8;
+
 /// Why one load step failed.
 enum StepFailure {
     NoConvergence,
     Singular,
+}
+
+/// A converged state on the branch being searched for its critical point.
+struct BranchPoint {
+    x: Vec<f64>,
+    f: f64,
+    tan: Vec<f64>,
+    /// |μ| of the eigenvalue nearest zero.
+    mu: f64,
+    phi: Vec<f64>,
+    kkt: Kkt,
+}
+
+/// Euclidean distance.
+fn dist(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).powi(2))
+        .sum::<f64>()
+        .sqrt()
 }
 
 /// Running record of a solve.
@@ -450,9 +485,47 @@ impl Squeeze {
         params: &NewtonParams,
         rec: &mut Record,
     ) -> Result<(Vec<f64>, f64, Option<Vec<f64>>, f64), NonlinearError> {
+        let events_before = rec.events.len();
         let (x_new, f_new, kkt) = self.cross_critical(x, forces.0, tan, forces.1, params, rec)?;
-        let lam = ((f_new - span.0) / (span.1 - span.0)).min(1.0);
+        let mut lam = ((f_new - span.0) / (span.1 - span.0)).min(1.0);
         rec.load_steps += 1;
+        // Past a bifurcation, go on along the new branch by pseudo-arclength steps (a plain
+        // corrector, no line search) as long as it stays stable with the force rising; else
+        // (or if it fails) load stepping takes over from the switched state.
+        let switched = rec.events.len() > events_before
+            && rec
+                .events
+                .last()
+                .is_some_and(|e| e.kind == PathEventKind::Bifurcation);
+        if switched && lam < 1.0 {
+            let psi2 = self.path_metric();
+            let dir = self.load_tangent(&kkt).and_then(|b| {
+                let norm = (dot(&b, &b) + psi2?).sqrt();
+                Some((b.iter().map(|v| v / norm).collect::<Vec<_>>(), 1.0 / norm))
+            });
+            if let (Some(psi2), Some(dir)) = (psi2, dir) {
+                let mut its = rec.iterations;
+                let r = self.follow_to_force(
+                    (x_new.clone(), f_new, kkt.clone()),
+                    dir,
+                    span.1,
+                    psi2,
+                    PATH_STEPS,
+                    true,
+                    params,
+                    &mut its,
+                );
+                rec.iterations = its;
+                if let Some((x_end, k_end, res)) = r {
+                    if k_end.negative_eigenvalues() == 0 {
+                        self.record_state(rec, &x_end, span.1, res);
+                        rec.load_steps += 1;
+                        lam = 1.0;
+                        return Ok((x_end, lam, None, params.min_load_step));
+                    }
+                }
+            }
+        }
         let tangent = (lam < 1.0).then(|| self.load_tangent(&kkt)).flatten();
         let step = params.initial_load_step.min(0.05).max(params.min_load_step);
         Ok((x_new, lam, tangent, step))
@@ -467,64 +540,143 @@ impl Squeeze {
         params: &NewtonParams,
         rec: &mut Record,
     ) -> Result<(Vec<f64>, f64, Kkt), NonlinearError> {
-        let stable_near = |xs: &[f64], f: f64, x0: &[f64], t: &[f64], f0: f64, rec: &mut Record| {
-            let pred: Vec<f64> = x0.iter().zip(t).map(|(a, b)| a + (f - f0) * b).collect();
+        // The branch through a converged state: plain Newton at force `f` from the tangent
+        // predictor of `from`, accepted when it stays near the predictor (else it left the
+        // branch).
+        let branch_at = |from: &BranchPoint, f: f64, rec: &mut Record| {
+            let pred: Vec<f64> = from
+                .x
+                .iter()
+                .zip(&from.tan)
+                .map(|(a, b)| a + (f - from.f) * b)
+                .collect();
             let (xn, kkt) = self.newton_plain(pred.clone(), f, params, rec)?;
-            let jump = xn
-                .iter()
-                .zip(&pred)
-                .map(|(a, b)| (a - b).powi(2))
-                .sum::<f64>()
-                .sqrt();
-            let step = xs
-                .iter()
-                .zip(&pred)
-                .map(|(a, b)| (a - b).powi(2))
-                .sum::<f64>()
-                .sqrt();
-            (kkt.negative_eigenvalues() == 0 && jump <= step.max(1e-300)).then_some((xn, kkt))
+            let jump = dist(&xn, &pred);
+            let step = dist(&from.x, &pred);
+            (jump <= step.max(1e-300)).then_some((xn, kkt))
         };
-        let mut lo = (x.to_vec(), f_lo, tan.to_vec());
-        if let Some((xn, kkt)) = stable_near(x, f_hi, x, tan, f_lo, rec) {
-            return Ok((xn, f_hi, kkt));
+        let singular = |x: &[f64], f: f64, rec: &Record| NonlinearError::SingularTangent {
+            force: f * self.force_unit,
+            last: Box::new(self.record_solution(x.to_vec(), f, None, rec, true)),
+        };
+        let kkt0 = self
+            .factor_kkt(x, 0.0)
+            .ok_or_else(|| singular(x, f_lo, rec))?;
+        let (phi0, mu0) = self.critical_mode(&kkt0, None);
+        let mut lo = BranchPoint {
+            x: x.to_vec(),
+            f: f_lo,
+            tan: tan.to_vec(),
+            mu: mu0.abs(),
+            phi: phi0,
+            kkt: kkt0,
+        };
+        let mu_start = lo.mu;
+        // The end beyond the critical point: its force, and the signed eigenvalue there when
+        // the branch still exists (a bifurcation; none past a fold).
+        let (mut hi, mut hi_mu) = (f_hi, None);
+        if let Some((xn, kkt)) = branch_at(&lo, f_hi, rec) {
+            if kkt.negative_eigenvalues() == 0 {
+                return Ok((xn, f_hi, kkt));
+            }
+            hi_mu = Some(-self.critical_mode(&kkt, Some(&lo.phi)).1.abs());
         }
-        let mut hi = f_hi;
-        let mut lo_kkt = None;
+        // Locate the critical force where the eigenvalue μ nearest zero vanishes, from the
+        // bracketing states: regula falsi on μ(f) (Illinois: the end kept twice has its value
+        // halved) while the branch exists on both sides; past a fold, where μ² ≈ c (f_c − f),
+        // the linear extrapolation of μ² from the last two stable states, aimed a little short
+        // so that the next state is still on the branch; bisection otherwise.
+        let tol = params.critical_tolerance;
+        let (mut w_lo, mut w_hi, mut kept) = (1.0f64, 1.0f64, 0i8);
+        let mut prev_lo: Option<(f64, f64)> = None;
+        let mut f_c = f_lo;
+        let mut last_trial = f64::NAN;
         for _ in 0..200 {
-            if hi - lo.1 <= params.critical_tolerance * hi.abs() {
+            let width = hi - lo.f;
+            if width <= tol * hi.abs() {
+                f_c = match hi_mu {
+                    Some(mh) => lo.f + width * lo.mu / (lo.mu - mh),
+                    None => lo.f,
+                };
                 break;
             }
-            let mid = 0.5 * (lo.1 + hi);
-            match stable_near(&lo.0, mid, &lo.0, &lo.2, lo.1, rec) {
-                Some((xn, kkt)) => {
-                    let t = self.load_tangent(&kkt).unwrap_or_else(|| lo.2.clone());
-                    lo = (xn, mid, t);
-                    lo_kkt = Some(kkt);
+            let mid = 0.5 * (lo.f + hi);
+            let trial = match (hi_mu, prev_lo) {
+                (Some(mh), _) => {
+                    let (a, b) = (w_lo * lo.mu, w_hi * mh);
+                    lo.f + width * a / (a - b)
                 }
-                None => hi = mid,
+                (None, Some((f1, m1))) if m1 > lo.mu => {
+                    let est = lo.f + lo.mu * lo.mu * (lo.f - f1) / (m1 * m1 - lo.mu * lo.mu);
+                    if est - lo.f <= tol * hi.abs() {
+                        f_c = est.min(hi);
+                        break;
+                    }
+                    if est < hi {
+                        lo.f + FOLD_AIM * (est - lo.f)
+                    } else {
+                        mid
+                    }
+                }
+                _ => mid,
+            };
+            let guard = 0.25 * tol * hi.abs();
+            let trial = trial.clamp(lo.f + guard, hi - guard);
+            if (trial - last_trial).abs() <= tol * hi.abs() {
+                f_c = trial;
+                break;
+            }
+            last_trial = trial;
+            match branch_at(&lo, trial, rec) {
+                Some((xn, kkt)) if kkt.negative_eigenvalues() == 0 => {
+                    let (phi, mu) = self.critical_mode(&kkt, Some(&lo.phi));
+                    let t = self.load_tangent(&kkt).unwrap_or_else(|| lo.tan.clone());
+                    prev_lo = Some((lo.f, lo.mu));
+                    lo = BranchPoint {
+                        x: xn,
+                        f: trial,
+                        tan: t,
+                        mu: mu.abs(),
+                        phi,
+                        kkt,
+                    };
+                    if kept == -1 {
+                        w_hi *= 0.5;
+                    }
+                    (w_lo, kept) = (1.0, -1);
+                }
+                Some((_, kkt)) => {
+                    let mu = self.critical_mode(&kkt, Some(&lo.phi)).1;
+                    hi = trial;
+                    hi_mu = Some(-mu.abs());
+                    if kept == 1 {
+                        w_lo *= 0.5;
+                    }
+                    (w_hi, kept) = (1.0, 1);
+                }
+                None => {
+                    hi = trial;
+                    hi_mu = None;
+                    kept = 0;
+                }
             }
         }
-        let (x_c, f_c, _) = lo;
-        let kkt = match lo_kkt {
-            Some(k) => k,
-            None => self
-                .factor_kkt(&x_c, 0.0)
-                .ok_or_else(|| NonlinearError::SingularTangent {
-                    force: f_c * self.force_unit,
-                    last: Box::new(self.record_solution(x_c.clone(), f_c, None, rec, true)),
-                })?,
-        };
-        let last = |rec: &Record| self.record_solution(x_c.clone(), f_c, None, rec, true);
+        let BranchPoint {
+            x: x_c,
+            f: f_lo_end,
+            mu: mu_c,
+            mut phi,
+            kkt,
+            ..
+        } = lo;
+        let last = |rec: &Record| self.record_solution(x_c.clone(), f_lo_end, None, rec, true);
         // A critical point has a (near-)zero eigenvalue; if the smallest one at the end of the
-        // bisection is not much smaller than at its start, the step was merely too long for
+        // search is not much smaller than at its start, the step was merely too long for
         // Newton: continue from there as a regular point.
-        let (mut phi, mu_c) = self.lowest_mode(&kkt);
-        let mu_0 = self
-            .factor_kkt(x, 0.0)
-            .map_or(f64::INFINITY, |k| self.lowest_mode(&k).1);
-        if mu_c > CRITICAL_DROP * mu_0 {
-            return Ok((x_c, f_c, kkt));
+        if mu_c > CRITICAL_DROP * mu_start {
+            return Ok((x_c, f_lo_end, kkt));
         }
+        let f_c = f_c.max(f_lo_end);
         let (dp, _) = self.mesh.displacement(&phi, self.u_p);
         let (dir, normal) = (
             self.direction,
@@ -556,7 +708,37 @@ impl Squeeze {
         let mut descent = *params;
         descent.max_iterations = params.max_iterations.max(200);
         let mut best: Option<(Vec<f64>, Kkt, f64)> = None;
+        // At a bifurcation, follow the secondary branch itself: pseudo-arclength steps from
+        // the critical state along the mode (the hyperplanes normal to it cut that branch,
+        // not the primary one) up to the switching force. Much cheaper than descending from
+        // the saddle, and the same equilibrium when it is stable there.
+        if kind == PathEventKind::Bifurcation {
+            if let Some(psi2) = self.path_metric() {
+                let start = (x_c.clone(), f_lo_end, kkt.clone());
+                let mut its = rec.iterations;
+                let r = self.follow_to_force(
+                    start,
+                    (phi.clone(), 0.0),
+                    f_s,
+                    psi2,
+                    BRANCH_STEPS,
+                    false,
+                    params,
+                    &mut its,
+                );
+                rec.iterations = its;
+                if let Some((xs, k, res)) = r {
+                    if k.negative_eigenvalues() == 0 {
+                        let e = self.record_state(rec, &xs, f_s, res);
+                        best = Some((xs, k, e));
+                    }
+                }
+            }
+        }
         for sign in [1.0, -1.0] {
+            if best.is_some() && kind == PathEventKind::Bifurcation {
+                break;
+            }
             descent.max_total_iterations = rec.iterations + 400;
             let start: Vec<f64> = x_c
                 .iter()
@@ -625,8 +807,8 @@ impl Squeeze {
     }
 
     /// The eigenvector of the reduced Hessian whose eigenvalue is smallest in magnitude, and
-    /// that magnitude, by inverse iteration (the KKT solve keeps iterates in the null space of
-    /// the constraints) from a fixed generic vector.
+    /// that magnitude, by fifteen steps of inverse iteration from a fixed generic vector (see
+    /// [`Self::critical_mode`]).
     pub(crate) fn lowest_mode(&self, kkt: &Kkt) -> (Vec<f64>, f64) {
         let zeros = vec![0.0; self.constraint_count()];
         let mut phi: Vec<f64> = (0..self.dof_count())
@@ -642,6 +824,38 @@ impl Squeeze {
             // φ has unit norm after the first pass, so 1/|K⁻¹φ| estimates |μ|.
             mu = dot(&phi, &phi).sqrt() / norm;
             phi = v.iter().map(|a| a / norm).collect();
+        }
+        (phi, mu)
+    }
+
+    /// The unit eigenvector φ of the reduced Hessian whose eigenvalue is smallest in
+    /// magnitude, and that eigenvalue with its sign (the Rayleigh quotient φᵀHφ), by inverse
+    /// iteration: the KKT solve keeps iterates in the null space of the constraints, so it
+    /// applies the inverse of the reduced Hessian. Starts from `start` (the mode of a nearby
+    /// state, which makes it converge in a few solves) or from a fixed generic vector.
+    pub(crate) fn critical_mode(&self, kkt: &Kkt, start: Option<&[f64]>) -> (Vec<f64>, f64) {
+        let zeros = vec![0.0; self.constraint_count()];
+        let mut phi: Vec<f64> = match start {
+            Some(s) if s.len() == self.dof_count() => s.to_vec(),
+            _ => (0..self.dof_count())
+                .map(|i| (1.7 * i as f64 + 0.3).sin())
+                .collect(),
+        };
+        let mut mu = f64::INFINITY;
+        for _ in 0..MODE_ITERATIONS {
+            let (v, _) = kkt.solve(&phi, &zeros);
+            let norm = dot(&v, &v).sqrt();
+            if !(norm.is_finite() && norm > 0.0) {
+                break;
+            }
+            phi = v.iter().map(|a| a / norm).collect();
+            let hv = kkt.hessian_times(&phi);
+            let next = dot(&phi, &hv);
+            let settled = (next - mu).abs() <= MODE_TOLERANCE * next.abs();
+            mu = next;
+            if settled {
+                break;
+            }
         }
         (phi, mu)
     }
@@ -680,8 +894,22 @@ impl Squeeze {
         None
     }
 
+    /// Records a state converged outside `newton_at` as a load level of its own: its
+    /// residual, force residual and energy. Returns the dimensionless energy.
+    fn record_state(&self, rec: &mut Record, x: &[f64], force_hat: f64, res: f64) -> f64 {
+        let g = self.gradient(x, force_hat);
+        let (_, r) = self.project(&g);
+        let load_norm = self.load_norm() * force_hat.abs().max(f64::MIN_POSITIVE);
+        rec.residuals.push(res);
+        rec.force_residuals.push(dot(&r, &r).sqrt() / load_norm);
+        let e = self.energy(x, force_hat);
+        rec.step_starts.push(rec.energies.len());
+        rec.energies.push(e * self.energy_unit);
+        e
+    }
+
     /// The generalised unit load F (W = −f̂ F·x).
-    fn unit_load(&self) -> Vec<f64> {
+    pub(crate) fn unit_load(&self) -> Vec<f64> {
         let mut f = vec![0.0; self.dof_count()];
         for &(i, c) in &self.load {
             f[i] += c;
