@@ -277,8 +277,21 @@ impl Squeeze {
                 }
             };
             let (next, taken) = next;
+            let turned = here.t_f > 0.0 && next.t_f <= 0.0 || here.t_f < 0.0 && next.t_f >= 0.0;
+            // Stability changes by one mode at a fold (where dF/ds turns) and by a mode at a
+            // bifurcation, which only a short step can cross without landing on another
+            // branch: a longer step that changes it otherwise, or by more than one, is cut.
+            let (n0, n1) = (
+                here.kkt.negative_eigenvalues(),
+                next.kkt.negative_eigenvalues(),
+            );
+            let regular = n0 == n1 || (turned && n0.abs_diff(n1) == 1);
+            if !regular && ds > min_step {
+                ds = (0.5 * ds).max(min_step);
+                continue;
+            }
             // A fold between the two points: dF/ds changed sign.
-            if here.t_f > 0.0 && next.t_f <= 0.0 || here.t_f < 0.0 && next.t_f >= 0.0 {
+            if turned {
                 let fold = self.locate_fold(&here, &next, taken, psi2, params, &mut iterations);
                 folds.push(fold);
             }
