@@ -59,6 +59,10 @@ pub enum PathLimit {
     Approach(f64),
 }
 
+/// Relative residual to which the intermediate points of an internal branch-following run
+/// are converged (its end point gets the caller's tolerance).
+const WAYPOINT_TOLERANCE: f64 = 1e-6;
+
 /// Largest number of continuation steps of one trace.
 const MAX_STEPS: usize = 2000;
 
@@ -118,6 +122,12 @@ impl Squeeze {
             t_x,
             t_f,
         };
+        // Only the end point is wanted to the full tolerance: the points on the way are
+        // predictors for the next step.
+        let loose = NewtonParams {
+            tolerance: params.tolerance.max(WAYPOINT_TOLERANCE),
+            ..*params
+        };
         let mut ds = f64::INFINITY;
         let mut min_step = 0.0;
         for _ in 0..max_steps {
@@ -134,7 +144,7 @@ impl Squeeze {
             if min_step == 0.0 {
                 min_step = params.min_load_step * ds;
             }
-            let Some((next, taken)) = self.arc_step(&here, ds, psi2, params, iterations) else {
+            let Some((next, taken)) = self.arc_step(&here, ds, psi2, &loose, iterations) else {
                 if ds <= min_step || *iterations >= params.max_total_iterations {
                     return None;
                 }

@@ -68,6 +68,34 @@ impl BorderedBand {
         }
     }
 
+    /// Where [`BorderedBand::add`] would put entry (i, j) in the flat storage (band, then
+    /// border, then corner), or `None` for an entry of the triangle that is not stored: the
+    /// symbolic half of `add`, so that a fixed pattern can be refilled by
+    /// [`BorderedBand::add_at`] without re-deciding.
+    pub fn position(&self, i: usize, j: usize) -> Option<usize> {
+        let (n, k) = (self.n, self.k);
+        let (nb, nr) = (self.band.len(), self.border.len());
+        match (i < n, j < n) {
+            (true, true) => (j <= i).then(|| i * (self.bw + 1) + self.bw + j - i),
+            (true, false) => Some(nb + i * k + (j - n)),
+            (false, false) => Some(nb + nr + (i - n) * k + (j - n)),
+            (false, true) => None,
+        }
+    }
+
+    /// Adds `v` at a flat position from [`BorderedBand::position`].
+    #[inline]
+    pub fn add_at(&mut self, pos: usize, v: f64) {
+        let (nb, nr) = (self.band.len(), self.border.len());
+        if pos < nb {
+            self.band[pos] += v;
+        } else if pos < nb + nr {
+            self.border[pos - nb] += v;
+        } else {
+            self.corner[pos - nb - nr] += v;
+        }
+    }
+
     #[inline]
     fn band_at(&self, i: usize, j: usize) -> f64 {
         // j ≤ i, i − j ≤ bw

@@ -27,6 +27,11 @@ pub(crate) struct Layout {
     /// Number of border unknowns.
     pub border: usize,
     pub bandwidth: usize,
+    /// For every quadrature point, an index into `scatter`.
+    pub point_pattern: Vec<usize>,
+    /// Per distinct element pattern: the (row r, column c, flat position) of the stored
+    /// entries of its 8 × 8 Hessian block (the symbolic pass of the assembly).
+    pub scatter: Vec<Vec<(u8, u8, usize)>>,
 }
 
 impl Layout {
@@ -102,11 +107,37 @@ impl Layout {
                 widen(slot[i], slot[dofs + k]);
             }
         }
+        // The assembly pattern of every element block: which of its 64 entries are stored
+        // (one triangle) and where.
+        let probe = BorderedBand::zeros(band, bandwidth, border);
+        let mut point_pattern = Vec::with_capacity(mesh.points().len());
+        let mut scatter: Vec<Vec<(u8, u8, usize)>> = Vec::new();
+        let mut pattern_of: std::collections::HashMap<usize, usize> = Default::default();
+        for qp in mesh.points() {
+            let f = qp.basis.first;
+            let id = *pattern_of.entry(f).or_insert_with(|| {
+                let mut entries = Vec::with_capacity(40);
+                for a in 0..8 {
+                    for b in 0..8 {
+                        let i = 2 * ((f + a / 2) % m) + a % 2;
+                        let j = 2 * ((f + b / 2) % m) + b % 2;
+                        if let Some(pos) = probe.position(slot[i], slot[j]) {
+                            entries.push((a as u8, b as u8, pos));
+                        }
+                    }
+                }
+                scatter.push(entries);
+                scatter.len() - 1
+            });
+            point_pattern.push(id);
+        }
         Self {
             slot,
             band,
             border,
             bandwidth,
+            point_pattern,
+            scatter,
         }
     }
 }
@@ -129,13 +160,13 @@ impl Squeeze {
         let lay = &self.layout;
         let mut a = BorderedBand::zeros(lay.band, lay.bandwidth, lay.border);
         let slot = &lay.slot;
-        self.for_each_point(x, |ds, _, dens, idx, ders| {
+        let mut point = 0usize;
+        self.for_each_point(x, |ds, _, dens, _, ders| {
             let block = element_hessian(dens, ders);
-            for r in 0..8 {
-                for c in 0..8 {
-                    a.add(slot[idx[r]], slot[idx[c]], ds * block[r][c]);
-                }
+            for &(r, c, pos) in &lay.scatter[lay.point_pattern[point]] {
+                a.add_at(pos, ds * block[r as usize][c as usize]);
             }
+            point += 1;
         });
         if shift != 0.0 {
             for i in 0..dofs {

@@ -277,11 +277,15 @@ impl Squeeze {
                     // it. A stable one that merely jumped is first treated by cutting the step.
                     if (!stable || (far && step <= params.min_load_step)) && params.switch_branches
                     {
+                        // The unstable end state, if it stayed near the predictor, is on the
+                        // branch beyond the critical point: the search can start from it.
+                        let beyond = (!far && !stable).then_some(&kkt);
                         (x, lam, tangent, step) = self.restart_past_critical(
                             &x,
                             (f_now, f_next),
                             &tan,
                             (f0, f1),
+                            beyond,
                             params,
                             &mut rec,
                         )?;
@@ -320,6 +324,7 @@ impl Squeeze {
                             (f_now, f_next),
                             &tan,
                             (f0, f1),
+                            None,
                             params,
                             &mut rec,
                         )?;
@@ -482,11 +487,13 @@ impl Squeeze {
         forces: (f64, f64),
         tan: &[f64],
         span: (f64, f64),
+        beyond: Option<&Kkt>,
         params: &NewtonParams,
         rec: &mut Record,
     ) -> Result<(Vec<f64>, f64, Option<Vec<f64>>, f64), NonlinearError> {
         let events_before = rec.events.len();
-        let (x_new, f_new, kkt) = self.cross_critical(x, forces.0, tan, forces.1, params, rec)?;
+        let (x_new, f_new, kkt) =
+            self.cross_critical(x, forces.0, tan, (forces.1, beyond), params, rec)?;
         let mut lam = ((f_new - span.0) / (span.1 - span.0)).min(1.0);
         rec.load_steps += 1;
         // Past a bifurcation, go on along the new branch by pseudo-arclength steps (a plain
@@ -536,10 +543,11 @@ impl Squeeze {
         x: &[f64],
         f_lo: f64,
         tan: &[f64],
-        f_hi: f64,
+        hi_end: (f64, Option<&Kkt>),
         params: &NewtonParams,
         rec: &mut Record,
     ) -> Result<(Vec<f64>, f64, Kkt), NonlinearError> {
+        let (f_hi, beyond) = hi_end;
         // The branch through a converged state: plain Newton at force `f` from the tangent
         // predictor of `from`, accepted when it stays near the predictor (else it left the
         // branch).
@@ -575,7 +583,9 @@ impl Squeeze {
         // The end beyond the critical point: its force, and the signed eigenvalue there when
         // the branch still exists (a bifurcation; none past a fold).
         let (mut hi, mut hi_mu) = (f_hi, None);
-        if let Some((xn, kkt)) = branch_at(&lo, f_hi, rec) {
+        if let Some(kkt) = beyond {
+            hi_mu = Some(-self.critical_mode(kkt, Some(&lo.phi)).1.abs());
+        } else if let Some((xn, kkt)) = branch_at(&lo, f_hi, rec) {
             if kkt.negative_eigenvalues() == 0 {
                 return Ok((xn, f_hi, kkt));
             }
