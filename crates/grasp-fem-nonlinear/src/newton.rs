@@ -480,7 +480,7 @@ impl Squeeze {
     /// Crosses the critical point inside the load step from `forces.0` to `forces.1` (see
     /// [`Self::cross_critical`]) and restarts the path beyond it: the new state, its load
     /// fraction within `span`, its load tangent and a fresh step.
-    #[allow(clippy::type_complexity)]
+    #[allow(clippy::type_complexity, clippy::too_many_arguments)]
     fn restart_past_critical(
         &self,
         x: &[f64],
