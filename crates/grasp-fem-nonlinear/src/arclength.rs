@@ -403,8 +403,8 @@ impl Squeeze {
         let unit_load = self.unit_load();
         let zeros = vec![0.0; self.constraint_count()];
         for _ in 0..=params.max_iterations.min(CORRECTOR_ITERATIONS) {
-            let g = self.gradient(&x, f);
-            let kkt = self.factor_kkt(&x, 0.0)?;
+            let (g, kkt) = self.gradient_and_kkt(&x, f);
+            let kkt = kkt?;
             let neg_g: Vec<f64> = g.iter().map(|v| -v).collect();
             let (a, _) = kkt.solve(&neg_g, &zeros);
             let (b, _) = kkt.solve(&unit_load, &zeros);
@@ -450,8 +450,8 @@ impl Squeeze {
         let unit_load = self.unit_load();
         let zeros = vec![0.0; self.constraint_count()];
         for _ in 0..=params.max_iterations.min(CORRECTOR_ITERATIONS) {
-            let g = self.gradient(&x, f);
-            let kkt = self.factor_kkt(&x, 0.0)?;
+            let (g, kkt) = self.gradient_and_kkt(&x, f);
+            let kkt = kkt?;
             let neg_g: Vec<f64> = g.iter().map(|v| -v).collect();
             let (dx, _) = kkt.solve(&neg_g, &zeros);
             let (b, _) = kkt.solve(&unit_load, &zeros);

@@ -156,15 +156,45 @@ pub(crate) struct Kkt {
 impl Squeeze {
     /// Assembles and factorises the KKT matrix at `x`; `None` when it is singular.
     pub(crate) fn factor_kkt(&self, x: &[f64], shift: f64) -> Option<Kkt> {
+        self.assemble_kkt(x, shift, None)
+    }
+
+    /// The gradient of the energy at `x` and dimensionless force `force_hat`, and the
+    /// factorised KKT matrix there (`None` when singular), from one pass over the
+    /// quadrature points (the strains are computed once for both).
+    pub(crate) fn gradient_and_kkt(&self, x: &[f64], force_hat: f64) -> (Vec<f64>, Option<Kkt>) {
+        let mut g = vec![0.0; x.len()];
+        let kkt = self.assemble_kkt(x, 0.0, Some(&mut g));
+        for &(i, c) in &self.load {
+            g[i] -= force_hat * c;
+        }
+        (g, kkt)
+    }
+
+    /// Assembles and factorises the KKT matrix at `x`, adding the internal-force gradient
+    /// into `gradient` on the same pass when asked.
+    fn assemble_kkt(
+        &self,
+        x: &[f64],
+        shift: f64,
+        mut gradient: Option<&mut Vec<f64>>,
+    ) -> Option<Kkt> {
         let dofs = self.dof_count();
         let lay = &self.layout;
         let mut a = BorderedBand::zeros(lay.band, lay.bandwidth, lay.border);
         let slot = &lay.slot;
         let mut point = 0usize;
-        self.for_each_point(x, |ds, _, dens, _, ders| {
+        self.for_each_point(x, |ds, _, dens, idx, ders| {
             let block = element_hessian(dens, ders);
             for &(r, c, pos) in &lay.scatter[lay.point_pattern[point]] {
                 a.add_at(pos, ds * block[r as usize][c as usize]);
+            }
+            if let Some(g) = gradient.as_deref_mut() {
+                for (k, &i) in idx.iter().enumerate() {
+                    let (r, c) = (k / 2, k % 2);
+                    g[i] +=
+                        ds * (ders[1][r] * dens.gradient[c] + ders[2][r] * dens.gradient[2 + c]);
+                }
             }
             point += 1;
         });

@@ -389,7 +389,7 @@ impl Squeeze {
         let unit_load = self.unit_load();
         let zeros = vec![0.0; self.constraint_count()];
         for _ in 0..=params.max_iterations {
-            let g = self.gradient(&x, force_hat);
+            let (g, mut unshifted) = self.gradient_and_kkt(&x, force_hat);
             let (lambda, r) = self.project(&g);
             rec.force_residuals.push(dot(&r, &r).sqrt() / load_norm);
             // The constraints are linear and every step solves C dx = 0, so iterates stay
@@ -403,7 +403,12 @@ impl Squeeze {
             let mut dir = None;
             let mut res = f64::INFINITY;
             for attempt in 0..30 {
-                if let Some(kkt) = self.factor_kkt(&x, shift) {
+                let factored = if attempt == 0 {
+                    unshifted.take()
+                } else {
+                    self.factor_kkt(&x, shift)
+                };
+                if let Some(kkt) = factored {
                     let (dx, _) = kkt.solve(&neg_g, drift);
                     if attempt == 0 {
                         // Relative residual in the energy norm: ‖r‖_{H⁻¹} / ‖f̂ F‖_{H⁻¹}.
@@ -882,8 +887,8 @@ impl Squeeze {
         let unit_load = self.unit_load();
         let zeros = vec![0.0; self.constraint_count()];
         for _ in 0..=params.max_iterations.min(25) {
-            let g = self.gradient(&x, force_hat);
-            let kkt = self.factor_kkt(&x, 0.0)?;
+            let (g, kkt) = self.gradient_and_kkt(&x, force_hat);
+            let kkt = kkt?;
             let neg_g: Vec<f64> = g.iter().map(|v| -v).collect();
             let (dx, _) = kkt.solve(&neg_g, &zeros);
             let (t, _) = kkt.solve(&unit_load, &zeros);
