@@ -275,7 +275,7 @@ impl Squeeze {
                 Some(p) => p,
                 None => {
                     if ds <= min_step || iterations >= params.max_total_iterations {
-                        let residual = f64::NAN;
+                        let residual = self.residual_at(&here.x, here.f);
                         return Err(NonlinearError::NoConvergence {
                             iterations,
                             residual,
@@ -342,7 +342,7 @@ impl Squeeze {
         }
         Err(NonlinearError::NoConvergence {
             iterations,
-            residual: f64::NAN,
+            residual: self.residual_at(&here.x, here.f),
             last: Box::new(self.arc_solution(here.x, here.f, iterations, folds)),
         })
     }
@@ -548,6 +548,23 @@ impl Squeeze {
         }
     }
 
+    /// The energy-norm relative residual of [`Squeeze::solve`] at (`x`, `f`) (dimensionless);
+    /// `f64::MAX` when the KKT matrix there is singular (so that nothing non-finite is reported).
+    fn residual_at(&self, x: &[f64], f: f64) -> f64 {
+        let (g, kkt) = self.gradient_and_kkt(x, f);
+        let Some(kkt) = kkt else {
+            return f64::MAX;
+        };
+        let zeros = vec![0.0; self.constraint_count()];
+        let neg_g: Vec<f64> = g.iter().map(|v| -v).collect();
+        let (a, _) = kkt.solve(&neg_g, &zeros);
+        let (b, _) = kkt.solve(&self.unit_load(), &zeros);
+        let num = dot(&g, &a).abs().sqrt();
+        let den = f.abs() * dot(&self.unit_load(), &b).abs().sqrt();
+        let res = if den > 0.0 { num / den } else { num };
+        if res.is_finite() { res } else { f64::MAX }
+    }
+
     fn arc_solution(
         &self,
         x: Vec<f64>,
@@ -556,17 +573,18 @@ impl Squeeze {
         folds: Vec<PathEvent>,
     ) -> Solution {
         let energy = self.energy(&x, f) * self.energy_unit;
+        let residual = self.residual_at(&x, f);
         let info = crate::solution::SolveInfo {
             method: crate::solution::Method::Newton,
             iterations,
             load_steps: 0,
-            residual_history: Vec::new(),
+            residual_history: vec![residual],
             force_residual_history: Vec::new(),
             energy_history: vec![energy],
             energy_step_starts: vec![0],
-            relative_residual: 0.0,
+            relative_residual: residual,
             energy,
-            converged: true,
+            converged: residual < f64::MAX,
             events: folds,
         };
         self.make_solution(x, f * self.force_unit, None, info)

@@ -30,6 +30,7 @@ fn traced_path_ends_on_the_load_stepping_equilibrium() {
     let traced = sq.trace_path(PathLimit::Force(force), &params).unwrap();
     let solved = sq.solve(force, &params).unwrap();
     assert!((traced.end.force / force - 1.0).abs() < 1e-14);
+    assert!(traced.end.info.relative_residual <= params.tolerance);
     let dx = traced
         .end
         .dofs
