@@ -34,7 +34,8 @@ pub struct NewtonParams {
     /// critical mode at a bifurcation, by energy descent past a fold. When false, the solve
     /// stops there with [`NonlinearError::LimitPoint`]. Default true.
     pub switch_branches: bool,
-    /// Relative width to which a critical force is located by bisection. Default 1e-6.
+    /// Relative width (or secant step) to which a critical force is located (regula falsi on
+    /// the signed lowest eigenvalue, see `docs/mechanics.md` §4.4). Default 1e-6.
     pub critical_tolerance: f64,
     /// Largest |u · φ(p)| / |φ(p)| of the critical mode φ for which a critical point counts as
     /// a bifurcation (a sway, orthogonal to the load) rather than a fold. Default 1e-3.
@@ -97,7 +98,7 @@ impl NewtonParams {
 /// How far past a critical force (relative) the path switches branch.
 const SWITCH_MARGIN: f64 = 0.01;
 
-/// How much the smallest eigenvalue must have dropped over a bisection for its end to count as
+/// How much the smallest eigenvalue must have dropped over the search for its end to count as
 /// a critical point.
 const CRITICAL_DROP: f64 = 0.05;
 

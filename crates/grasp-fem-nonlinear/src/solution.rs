@@ -31,8 +31,9 @@ pub enum PathEventKind {
 pub struct PathEvent {
     /// Bifurcation or fold.
     pub kind: PathEventKind,
-    /// The critical force (N), located by bisection on the stability of the path to a relative
-    /// width of [`crate::NewtonParams::critical_tolerance`].
+    /// The critical force (N), located on the path (regula falsi on the signed eigenvalue
+    /// nearest zero by `solve`, on dF/ds by `trace_path`) to a relative width of
+    /// [`crate::NewtonParams::critical_tolerance`].
     pub force: f64,
     /// |u · φ(p)| / |φ(p)| of the critical mode φ: 0 for a pure sway, 1 for a mode along the
     /// load. Below [`crate::NewtonParams::bifurcation_alignment`] the event is a bifurcation.
