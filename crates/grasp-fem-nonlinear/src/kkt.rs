@@ -27,6 +27,11 @@ pub(crate) struct Layout {
     /// Number of border unknowns.
     pub border: usize,
     pub bandwidth: usize,
+    /// For every quadrature point, an index into `scatter`.
+    pub point_pattern: Vec<usize>,
+    /// Per distinct element pattern: the (row r, column c, flat position) of the stored
+    /// entries of its 8 × 8 Hessian block (the symbolic pass of the assembly).
+    pub scatter: Vec<Vec<(u8, u8, usize)>>,
 }
 
 impl Layout {
@@ -102,11 +107,37 @@ impl Layout {
                 widen(slot[i], slot[dofs + k]);
             }
         }
+        // The assembly pattern of every element block: which of its 64 entries are stored
+        // (one triangle) and where.
+        let probe = BorderedBand::zeros(band, bandwidth, border);
+        let mut point_pattern = Vec::with_capacity(mesh.points().len());
+        let mut scatter: Vec<Vec<(u8, u8, usize)>> = Vec::new();
+        let mut pattern_of: std::collections::HashMap<usize, usize> = Default::default();
+        for qp in mesh.points() {
+            let f = qp.basis.first;
+            let id = *pattern_of.entry(f).or_insert_with(|| {
+                let mut entries = Vec::with_capacity(40);
+                for a in 0..8 {
+                    for b in 0..8 {
+                        let i = 2 * ((f + a / 2) % m) + a % 2;
+                        let j = 2 * ((f + b / 2) % m) + b % 2;
+                        if let Some(pos) = probe.position(slot[i], slot[j]) {
+                            entries.push((a as u8, b as u8, pos));
+                        }
+                    }
+                }
+                scatter.push(entries);
+                scatter.len() - 1
+            });
+            point_pattern.push(id);
+        }
         Self {
             slot,
             band,
             border,
             bandwidth,
+            point_pattern,
+            scatter,
         }
     }
 }
@@ -125,17 +156,47 @@ pub(crate) struct Kkt {
 impl Squeeze {
     /// Assembles and factorises the KKT matrix at `x`; `None` when it is singular.
     pub(crate) fn factor_kkt(&self, x: &[f64], shift: f64) -> Option<Kkt> {
+        self.assemble_kkt(x, shift, None)
+    }
+
+    /// The gradient of the energy at `x` and dimensionless force `force_hat`, and the
+    /// factorised KKT matrix there (`None` when singular), from one pass over the
+    /// quadrature points (the strains are computed once for both).
+    pub(crate) fn gradient_and_kkt(&self, x: &[f64], force_hat: f64) -> (Vec<f64>, Option<Kkt>) {
+        let mut g = vec![0.0; x.len()];
+        let kkt = self.assemble_kkt(x, 0.0, Some(&mut g));
+        for &(i, c) in &self.load {
+            g[i] -= force_hat * c;
+        }
+        (g, kkt)
+    }
+
+    /// Assembles and factorises the KKT matrix at `x`, adding the internal-force gradient
+    /// into `gradient` on the same pass when asked.
+    fn assemble_kkt(
+        &self,
+        x: &[f64],
+        shift: f64,
+        mut gradient: Option<&mut Vec<f64>>,
+    ) -> Option<Kkt> {
         let dofs = self.dof_count();
         let lay = &self.layout;
         let mut a = BorderedBand::zeros(lay.band, lay.bandwidth, lay.border);
         let slot = &lay.slot;
+        let mut point = 0usize;
         self.for_each_point(x, |ds, _, dens, idx, ders| {
             let block = element_hessian(dens, ders);
-            for r in 0..8 {
-                for c in 0..8 {
-                    a.add(slot[idx[r]], slot[idx[c]], ds * block[r][c]);
+            for &(r, c, pos) in &lay.scatter[lay.point_pattern[point]] {
+                a.add_at(pos, ds * block[r as usize][c as usize]);
+            }
+            if let Some(g) = gradient.as_deref_mut() {
+                for (k, &i) in idx.iter().enumerate() {
+                    let (r, c) = (k / 2, k % 2);
+                    g[i] +=
+                        ds * (ders[1][r] * dens.gradient[c] + ders[2][r] * dens.gradient[2 + c]);
                 }
             }
+            point += 1;
         });
         if shift != 0.0 {
             for i in 0..dofs {
@@ -219,6 +280,18 @@ impl Kkt {
         self.factors
             .negative_eigenvalues()
             .saturating_sub(self.constraints)
+    }
+
+    /// (H + shift I) v for displacement unknowns `v` in natural order (the Hessian block of the
+    /// factorised matrix; for v in the null space of the constraints, vᵀ(H + shift I)v is the
+    /// reduced Hessian's quadratic form).
+    pub(crate) fn hessian_times(&self, v: &[f64]) -> Vec<f64> {
+        let mut b = vec![0.0; self.slot.len()];
+        for (i, &vi) in v.iter().enumerate() {
+            b[self.slot[i]] = vi;
+        }
+        let y = self.matrix.mul(&b);
+        (0..self.dofs).map(|i| y[self.slot[i]]).collect()
     }
 
     /// Solves K [dx; μ] = [r_x; r_c] for natural-order right-hand sides, where the constraint
