@@ -18,7 +18,9 @@
 mod atlas;
 mod error;
 mod params;
+mod rank;
 mod root;
+mod strength;
 mod sweep;
 mod trace;
 
@@ -28,3 +30,10 @@ pub use atlas::{
 };
 pub use error::SynthError;
 pub use params::{AtlasParams, EngineKind, MIN_FINGERS};
+pub use rank::{
+    HeldGrasp, RankParams, RankedGrasp, Ranking, Resistance, placement_tolerance, rank, resistance,
+};
+pub use strength::{
+    FixedTolerance, Strength, StrengthError, StrengthLimit, StrengthParams, StrengthPoint,
+    fixed_tolerance, follow_grasp, strength, strength_map,
+};

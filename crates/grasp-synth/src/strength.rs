@@ -1,0 +1,733 @@
+//! The strength of a linear grasp: how hard it can be squeezed before it is lost under large
+//! deformation (`docs/mechanics.md`, section 8).
+//!
+//! A linear grasp G(p, q) is force-independent; under the nonlinear model the root of the (G2)
+//! offset in s_p moves with the force. [`strength`] follows that root from F = 0 (q held still,
+//! p re-solved at each force step from the previous root) and reports the largest force F* up
+//! to which the grasp exists, is a stable equilibrium of its own load path and satisfies (G1)
+//! on the deformed shape, and what ends it. For the placement held fixed it also reports the
+//! force at which the offset first exceeds a tolerance.
+
+use grasp_fem_nonlinear::{
+    GraspCheck, GraspParams, NewtonParams, NonlinearError, NonlinearModel, PathEventKind,
+};
+use rayon::prelude::*;
+
+use crate::{GraspAtlas, SynthError};
+
+/// Smallest load step (fraction of the target) of a solve along the followed path.
+const PATH_MIN_LOAD_STEP: f64 = 2e-2;
+
+/// Parameters of [`strength`]. Forces are relative to EI / L², lengths to the perimeter L.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StrengthParams {
+    /// Friction coefficient μ at both contacts. Default 1.
+    pub friction: f64,
+    /// Largest dimensionless force F L² / EI searched. Default 200 (the diametral ring buckles
+    /// at 2.785 · 4π² ≈ 110 with both tangents held).
+    pub max_load: f64,
+    /// Equal force steps from 0 to `max_load` along which the root is followed before the end
+    /// is bisected. Default 12.
+    pub steps: usize,
+    /// The end F* is located by bisection until the bracket is narrower than this fraction of
+    /// its lower end. Default 1e-3.
+    pub force_accuracy: f64,
+    /// Largest fibre strain |ε11| + |ζ11| h / 2 accepted; beyond it the quartic energy is no
+    /// longer a fair material model for most elastomers. Default 0.1.
+    pub strain_limit: f64,
+    /// Tolerance on |offset| (the distance of p̃ from the line pq over |pq|) for the placement
+    /// held fixed. Default 1e-3.
+    pub offset_tolerance: f64,
+    /// The root search in s_p stops when |offset| falls below this (the rounding level of a
+    /// converged solve). Default 1e-10.
+    pub root_offset: f64,
+    /// The root search also stops when its step is below this fraction of L. Default 1e-9.
+    pub root_tolerance: f64,
+    /// Farthest the root may move within one force step (fraction of L); a larger move means
+    /// the root was lost (a fold in s_p) and another one caught. Default 0.02.
+    pub max_shift_per_step: f64,
+    /// Secant iterations per root. Default 20.
+    pub max_root_iterations: usize,
+    /// The nonlinear solver.
+    pub newton: NewtonParams,
+}
+
+impl Default for StrengthParams {
+    fn default() -> Self {
+        Self {
+            friction: 1.0,
+            max_load: 200.0,
+            steps: 12,
+            force_accuracy: 1e-3,
+            strain_limit: 0.1,
+            offset_tolerance: 1e-3,
+            root_offset: 1e-10,
+            root_tolerance: 1e-9,
+            max_shift_per_step: 0.02,
+            max_root_iterations: 20,
+            newton: NewtonParams::default(),
+        }
+    }
+}
+
+impl StrengthParams {
+    /// Checks every field.
+    ///
+    /// # Errors
+    /// [`StrengthError::InvalidParameter`] naming the first bad one.
+    pub fn validate(&self) -> Result<(), StrengthError> {
+        let bad = |name, value: f64| Err(StrengthError::InvalidParameter { name, value });
+        let positive = |v: f64| v.is_finite() && v > 0.0;
+        if !(self.friction.is_finite() && self.friction >= 0.0) {
+            return bad("friction", self.friction);
+        }
+        if !positive(self.max_load) {
+            return bad("max_load", self.max_load);
+        }
+        if self.steps == 0 {
+            return bad("steps", 0.0);
+        }
+        if !(positive(self.force_accuracy) && self.force_accuracy < 1.0) {
+            return bad("force_accuracy", self.force_accuracy);
+        }
+        if !positive(self.strain_limit) {
+            return bad("strain_limit", self.strain_limit);
+        }
+        if !positive(self.offset_tolerance) {
+            return bad("offset_tolerance", self.offset_tolerance);
+        }
+        if !(self.root_offset.is_finite() && self.root_offset >= 0.0) {
+            return bad("root_offset", self.root_offset);
+        }
+        if !(positive(self.root_tolerance) && self.root_tolerance < 1e-2) {
+            return bad("root_tolerance", self.root_tolerance);
+        }
+        if !(positive(self.max_shift_per_step) && self.max_shift_per_step <= 0.5) {
+            return bad("max_shift_per_step", self.max_shift_per_step);
+        }
+        if self.max_root_iterations < 2 {
+            return bad("max_root_iterations", self.max_root_iterations as f64);
+        }
+        self.newton.validate()?;
+        Ok(())
+    }
+
+    /// The grasp check along the path: no branch switching, so the first loss of stability
+    /// ends the solve at its last stable force (cheaper than locating and switching).
+    fn grasp_params(&self) -> GraspParams {
+        GraspParams {
+            friction: self.friction,
+            newton: NewtonParams {
+                switch_branches: false,
+                // Past a critical point the load step is cut to this before the solve gives
+                // up; the bisection, not the solver, locates the end.
+                min_load_step: self.newton.min_load_step.max(PATH_MIN_LOAD_STEP),
+                ..self.newton
+            },
+            ..GraspParams::default()
+        }
+    }
+}
+
+/// Everything that can go wrong in a strength computation.
+#[derive(Debug, Clone, thiserror::Error)]
+#[non_exhaustive]
+pub enum StrengthError {
+    /// A parameter is out of its documented range.
+    #[error("strength parameter {name} is invalid: {value}")]
+    InvalidParameter {
+        /// Name of the field.
+        name: &'static str,
+        /// The value given.
+        value: f64,
+    },
+    /// The nonlinear layer refused the input (a bad placement or parameter).
+    #[error(transparent)]
+    Nonlinear(#[from] NonlinearError),
+    /// The linear layer failed.
+    #[error(transparent)]
+    Synth(#[from] SynthError),
+}
+
+/// What ends the range of forces of a grasp.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum StrengthLimit {
+    /// Still a grasp at the largest force searched.
+    None,
+    /// (G1) fails on the undeformed shape: not a grasp at any force.
+    ForceClosure,
+    /// The root of the offset in s_p disappears (a fold of the root curve in s_p).
+    RootFold,
+    /// The equilibrium path of the placement meets a bifurcation (a sway): past it the loop
+    /// leaves the branch on which p̃ stays on the line pq.
+    Bifurcation,
+    /// The equilibrium path meets a limit point in force (a snap), or no stable equilibrium.
+    Instability,
+    /// Segment p̃q leaves a friction cone of the deformed shape.
+    FrictionCone,
+    /// The largest fibre strain passes [`StrengthParams::strain_limit`].
+    StrainLimit,
+    /// p̃ reaches q, or the deformed loop passes through a finger.
+    FingerReached,
+    /// The solver did not converge (no verdict: F* is a lower bound).
+    SolverFailure,
+}
+
+impl StrengthLimit {
+    /// Lower-case name, as used in files and text.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::None => "none",
+            Self::ForceClosure => "force_closure",
+            Self::RootFold => "root_fold",
+            Self::Bifurcation => "bifurcation",
+            Self::Instability => "instability",
+            Self::FrictionCone => "friction_cone",
+            Self::StrainLimit => "strain_limit",
+            Self::FingerReached => "finger_reached",
+            Self::SolverFailure => "solver_failure",
+        }
+    }
+}
+
+/// One force step of the followed grasp.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct StrengthPoint {
+    /// Force (N).
+    pub force: f64,
+    /// Arc length of the root p at that force.
+    pub s_p: f64,
+    /// The (G2) offset there (≈ 0).
+    pub offset: f64,
+    /// (p̃ − p)·u / |pq|.
+    pub along: f64,
+    /// Smaller of the two deformed friction-cone margins (rad).
+    pub deformed_margin: f64,
+    /// Largest fibre strain.
+    pub max_strain: f64,
+}
+
+/// The fixed placement's tolerance force.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct FixedTolerance {
+    /// The force (N) at which |offset| of the placement held fixed reaches
+    /// [`StrengthParams::offset_tolerance`] (to the bisection accuracy), if it does before
+    /// `searched_to`.
+    pub force: Option<f64>,
+    /// Largest force (N) at which the fixed placement's path was solved: the search's end, or
+    /// where the path stopped being stable.
+    pub searched_to: f64,
+}
+
+/// The strength of one grasp.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Strength {
+    /// Arc length of q.
+    pub s_q: f64,
+    /// Arc length of p at F = 0 (the placement given).
+    pub s_p: f64,
+    /// F* (N): the grasp, followed along its root, holds for every force up to it.
+    pub force: f64,
+    /// The force (N) at which it was found lost (F* < `fails_at`; equal to F* for
+    /// [`StrengthLimit::None`] and [`StrengthLimit::ForceClosure`]).
+    pub fails_at: f64,
+    /// What ends it.
+    pub limited_by: StrengthLimit,
+    /// The root p at F*.
+    pub s_p_at_limit: f64,
+    /// Its shift from the given p (arc length, signed).
+    pub shift_at_limit: f64,
+    /// The followed root at each accepted force, in order of force.
+    pub path: Vec<StrengthPoint>,
+    /// The placement held fixed.
+    pub fixed: FixedTolerance,
+    /// Nonlinear solves used.
+    pub solves: usize,
+}
+
+/// The outcome of one force for the followed root.
+enum Verdict {
+    Ok(StrengthPoint),
+    Lost(StrengthLimit),
+}
+
+struct Follower<'a> {
+    model: &'a NonlinearModel,
+    s_q: f64,
+    params: &'a StrengthParams,
+    grasp: GraspParams,
+    l: f64,
+    solves: usize,
+    /// The last stable force of the last placement found unstable.
+    last_critical: Option<f64>,
+}
+
+impl Follower<'_> {
+    /// The check of placement (s_q, s) at force f; solver failures that are physics become
+    /// verdicts.
+    fn check(
+        &mut self,
+        s: f64,
+        f: f64,
+    ) -> Result<Result<GraspCheck, StrengthLimit>, StrengthError> {
+        self.solves += 1;
+        let sq = self.model.squeeze(self.s_q, s)?;
+        match sq.check_grasp(f, &self.grasp) {
+            Ok(c) => Ok(Ok(c)),
+            Err(
+                NonlinearError::LimitPoint { force, .. }
+                | NonlinearError::NoStableEquilibrium { force, .. },
+            ) => {
+                self.last_critical = Some(force);
+                Ok(Err(StrengthLimit::Instability))
+            }
+            Err(NonlinearError::NoConvergence { .. } | NonlinearError::SingularTangent { .. }) => {
+                Ok(Err(StrengthLimit::SolverFailure))
+            }
+            Err(NonlinearError::ForceBeyondModel { .. }) => Ok(Err(StrengthLimit::StrainLimit)),
+            Err(e) => Err(e.into()),
+        }
+    }
+
+    /// The root of the offset in s_p at force f by the secant method from `guess`, within
+    /// `max_shift_per_step` of `from`.
+    fn root(
+        &mut self,
+        from: f64,
+        guess: f64,
+        f: f64,
+    ) -> Result<Result<(f64, GraspCheck), StrengthLimit>, StrengthError> {
+        let p = self.params;
+        let window = p.max_shift_per_step * self.l;
+        let mut a = guess;
+        let mut ca = match self.check(a, f)? {
+            Ok(c) => c,
+            Err(why) => return Ok(Err(why)),
+        };
+        if ca.g2_offset.abs() <= p.root_offset {
+            return Ok(Ok((a, ca)));
+        }
+        let mut b = a + 1e-3 * self.l;
+        for _ in 0..p.max_root_iterations {
+            let cb = match self.check(b, f)? {
+                Ok(c) => c,
+                Err(why) => return Ok(Err(why)),
+            };
+            if cb.g2_offset.abs() <= p.root_offset || (b - a).abs() <= p.root_tolerance * self.l {
+                return Ok(Ok((b, cb)));
+            }
+            let (fa, fb) = (ca.g2_offset, cb.g2_offset);
+            if fa == fb {
+                return Ok(Err(StrengthLimit::RootFold));
+            }
+            let next = b - fb * (b - a) / (fb - fa);
+            if !next.is_finite() || (next - from).abs() > window {
+                return Ok(Err(StrengthLimit::RootFold));
+            }
+            (a, ca, b) = (b, cb, next);
+        }
+        Ok(Err(StrengthLimit::RootFold))
+    }
+
+    /// Follows the root to force f from the last accepted (force, s_p) pair(s).
+    fn at(&mut self, f: f64, path: &[StrengthPoint]) -> Result<Verdict, StrengthError> {
+        let last = path[path.len() - 1];
+        // Secant extrapolation of the root curve s_p(f) from the last two points.
+        let guess = match path.len() {
+            1 => last.s_p,
+            n => {
+                let prev = path[n - 2];
+                let slope = (last.s_p - prev.s_p) / (last.force - prev.force);
+                last.s_p + slope * (f - last.force)
+            }
+        };
+        let (s, c) = match self.root(last.s_p, guess, f)? {
+            Ok(r) => r,
+            Err(why) => return Ok(Verdict::Lost(why)),
+        };
+        if let Some(e) = c.solution.info.events.first() {
+            return Ok(Verdict::Lost(match e.kind {
+                PathEventKind::Bifurcation => StrengthLimit::Bifurcation,
+                PathEventKind::Fold => StrengthLimit::Instability,
+            }));
+        }
+        let sq = self.model.squeeze(self.s_q, s)?;
+        if c.g2_along >= 1.0 || sq.loop_crosses_fingers(&c.solution) {
+            return Ok(Verdict::Lost(StrengthLimit::FingerReached));
+        }
+        if c.deformed_margin_p < 0.0 || c.deformed_margin_q < 0.0 {
+            return Ok(Verdict::Lost(StrengthLimit::FrictionCone));
+        }
+        let strain = sq.max_strain(&c.solution)?;
+        if strain > self.params.strain_limit {
+            return Ok(Verdict::Lost(StrengthLimit::StrainLimit));
+        }
+        let point = StrengthPoint {
+            force: f,
+            s_p: s,
+            offset: c.g2_offset,
+            along: c.g2_along,
+            deformed_margin: c.deformed_margin_p.min(c.deformed_margin_q),
+            max_strain: strain,
+        };
+        Ok(Verdict::Ok(point))
+    }
+}
+
+/// The strength of the grasp (s_q, s_p) of `model` (see the module docs and
+/// `docs/mechanics.md`, section 8). `s_p` should be a linear grasp (a root of the linear (G2)
+/// residual); any placement is accepted, and one that is not a root has its root searched
+/// near it at the first force step.
+///
+/// # Errors
+/// [`StrengthError::InvalidParameter`]; the nonlinear layer's errors for a bad placement
+/// (non-finite, coincident contacts). Solver failures along the path end the range instead
+/// ([`StrengthLimit::SolverFailure`]).
+///
+/// ```
+/// use grasp_fem_linear::Material;
+/// use grasp_fem_nonlinear::{NonlinearModel, Support};
+/// use grasp_geom::{Circle, Contour, Vec2};
+/// use grasp_synth::{StrengthLimit, StrengthParams, strength};
+/// let r = 4e-3;
+/// let ring = Contour::new(Circle::new(Vec2::zeros(), r)?)?;
+/// let material = Material::new(1e6, 1e-4, 1e-4)?;
+/// let model = NonlinearModel::new(ring, material, 48, Support::Point)?;
+/// let l = model.contour().perimeter();
+/// let params = StrengthParams { max_load: 120.0, steps: 4, force_accuracy: 1e-2, ..Default::default() };
+/// let st = strength(&model, 0.0, 0.5 * l, &params)?;
+/// // A diametral grasp of a ring holds until the sway bifurcation, P R² / EI ≈ 1.946.
+/// let load = st.force * r * r / material.bending_stiffness();
+/// assert_eq!(st.limited_by, StrengthLimit::Bifurcation);
+/// assert!((load / 1.946 - 1.0).abs() < 2e-2, "{load}");
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn strength(
+    model: &NonlinearModel,
+    s_q: f64,
+    s_p: f64,
+    params: &StrengthParams,
+) -> Result<Strength, StrengthError> {
+    params.validate()?;
+    let l = model.contour().perimeter();
+    let unit = model.material().bending_stiffness() / (l * l);
+    let f_max = params.max_load * unit;
+    let mut fol = Follower {
+        model,
+        s_q,
+        params,
+        grasp: params.grasp_params(),
+        l,
+        solves: 0,
+        last_critical: None,
+    };
+    // (G1) on the undeformed shape, from the rest state.
+    let rest = match fol.check(s_p, 0.0)? {
+        Ok(c) => c,
+        Err(why) => return Ok(ended(s_q, s_p, 0.0, 0.0, why, Vec::new(), fol.solves)),
+    };
+    if rest.g1_margin_p < 0.0 || rest.g1_margin_q < 0.0 {
+        let fixed = FixedTolerance {
+            force: None,
+            searched_to: 0.0,
+        };
+        return Ok(Strength {
+            fixed,
+            ..ended(
+                s_q,
+                s_p,
+                0.0,
+                0.0,
+                StrengthLimit::ForceClosure,
+                Vec::new(),
+                fol.solves,
+            )
+        });
+    }
+    let mut path = vec![StrengthPoint {
+        force: 0.0,
+        s_p,
+        offset: 0.0,
+        along: 0.0,
+        deformed_margin: rest.deformed_margin_p.min(rest.deformed_margin_q),
+        max_strain: 0.0,
+    }];
+    let mut end = None;
+    for k in 1..=params.steps {
+        let f = f_max * k as f64 / params.steps as f64;
+        fol.last_critical = None;
+        match fol.at(f, &path)? {
+            Verdict::Ok(point) => path.push(point),
+            Verdict::Lost(why) => {
+                end = Some((f, why));
+                break;
+            }
+        }
+    }
+    let (force, fails_at, limited_by) = match end {
+        None => (f_max, f_max, StrengthLimit::None),
+        Some((mut hi, mut why)) => {
+            // Bisect between the last accepted force and the first lost one. Where the path
+            // lost stability, the solver's last stable force f_c of that placement is tried
+            // first, just below and just above (the root moves little over the bracket).
+            let acc = params.force_accuracy;
+            let mut probes: Vec<f64> = Vec::new();
+            let seed = |probes: &mut Vec<f64>, fc: Option<f64>| {
+                if let Some(fc) = fc {
+                    *probes = vec![fc * (1.0 + 0.25 * acc), fc * (1.0 - 0.25 * acc)];
+                }
+            };
+            seed(&mut probes, fol.last_critical);
+            loop {
+                let lo = path[path.len() - 1].force;
+                if hi - lo <= acc * lo.max(1e-3 * f_max) {
+                    break;
+                }
+                let mid = loop {
+                    match probes.pop() {
+                        Some(p) if p > lo && p < hi => break p,
+                        Some(_) => continue,
+                        None => break 0.5 * (lo + hi),
+                    }
+                };
+                fol.last_critical = None;
+                match fol.at(mid, &path)? {
+                    Verdict::Ok(point) => path.push(point),
+                    Verdict::Lost(w) => {
+                        hi = mid;
+                        why = w;
+                        if w == StrengthLimit::Instability {
+                            seed(&mut probes, fol.last_critical);
+                        }
+                    }
+                }
+            }
+            (path[path.len() - 1].force, hi, why)
+        }
+    };
+    let last = path[path.len() - 1];
+    let limited_by = if limited_by == StrengthLimit::Instability {
+        classify_critical(model, s_q, last.s_p, fails_at, params, &mut fol.solves)?
+    } else {
+        limited_by
+    };
+    let fixed = fixed_tolerance(model, s_q, s_p, fails_at, params, &mut fol.solves)?;
+    Ok(Strength {
+        s_q,
+        s_p,
+        force,
+        fails_at,
+        limited_by,
+        s_p_at_limit: model.contour().wrap(last.s_p),
+        shift_at_limit: last.s_p - s_p,
+        path,
+        fixed,
+        solves: fol.solves,
+    })
+}
+
+/// The grasp (s_q, s_p) followed along its root to `force` (N) in `params.steps` equal steps:
+/// the root p at that force, or why the grasp was lost on the way (see [`strength`]).
+///
+/// # Errors
+/// As [`strength`].
+pub fn follow_grasp(
+    model: &NonlinearModel,
+    s_q: f64,
+    s_p: f64,
+    force: f64,
+    params: &StrengthParams,
+) -> Result<Result<StrengthPoint, StrengthLimit>, StrengthError> {
+    params.validate()?;
+    if !(force.is_finite() && force > 0.0) {
+        return Err(StrengthError::InvalidParameter {
+            name: "force",
+            value: force,
+        });
+    }
+    let mut fol = Follower {
+        model,
+        s_q,
+        params,
+        grasp: params.grasp_params(),
+        l: model.contour().perimeter(),
+        solves: 0,
+        last_critical: None,
+    };
+    let mut path = vec![StrengthPoint {
+        force: 0.0,
+        s_p,
+        offset: 0.0,
+        along: 0.0,
+        deformed_margin: 0.0,
+        max_strain: 0.0,
+    }];
+    for k in 1..=params.steps {
+        let f = force * k as f64 / params.steps as f64;
+        match fol.at(f, &path)? {
+            Verdict::Ok(point) => path.push(point),
+            Verdict::Lost(why) => return Ok(Err(why)),
+        }
+    }
+    Ok(Ok(path[path.len() - 1]))
+}
+
+/// Whether the loss of stability of the placement (s_q, s_p) just below `f` is a
+/// bifurcation (a sway) or a fold, from one solve with branch switching, whose critical point
+/// is located to the strength's force accuracy.
+fn classify_critical(
+    model: &NonlinearModel,
+    s_q: f64,
+    s_p: f64,
+    f: f64,
+    params: &StrengthParams,
+    solves: &mut usize,
+) -> Result<StrengthLimit, StrengthError> {
+    let newton = NewtonParams {
+        switch_branches: true,
+        critical_tolerance: params
+            .force_accuracy
+            .min(params.newton.critical_tolerance.max(1e-3)),
+        ..params.newton
+    };
+    *solves += 1;
+    let kind = match model.squeeze(s_q, s_p)?.solve(f, &newton) {
+        Ok(sol) => sol.info.events.first().map(|e| e.kind),
+        Err(_) => None,
+    };
+    Ok(match kind {
+        Some(PathEventKind::Bifurcation) => StrengthLimit::Bifurcation,
+        _ => StrengthLimit::Instability,
+    })
+}
+
+fn ended(
+    s_q: f64,
+    s_p: f64,
+    force: f64,
+    fails_at: f64,
+    why: StrengthLimit,
+    path: Vec<StrengthPoint>,
+    solves: usize,
+) -> Strength {
+    Strength {
+        s_q,
+        s_p,
+        force,
+        fails_at,
+        limited_by: why,
+        s_p_at_limit: s_p,
+        shift_at_limit: 0.0,
+        path,
+        fixed: FixedTolerance {
+            force: None,
+            searched_to: 0.0,
+        },
+        solves,
+    }
+}
+
+/// The force at which the (G2) offset of the placement (s_q, s_p) held fixed first reaches
+/// [`StrengthParams::offset_tolerance`], by continuation of its own load path up to `f_end`
+/// (N) in `params.steps` steps (at least eight), then bisection to
+/// [`StrengthParams::force_accuracy`].
+///
+/// # Errors
+/// As [`strength`].
+pub fn fixed_tolerance(
+    model: &NonlinearModel,
+    s_q: f64,
+    s_p: f64,
+    f_end: f64,
+    params: &StrengthParams,
+    solves: &mut usize,
+) -> Result<FixedTolerance, StrengthError> {
+    params.validate()?;
+    if !(f_end.is_finite() && f_end >= 0.0) {
+        return Err(StrengthError::InvalidParameter {
+            name: "f_end",
+            value: f_end,
+        });
+    }
+    let sq = model.squeeze(s_q, s_p)?;
+    let tol = params.offset_tolerance;
+    let mut good = sq.rest_solution();
+    let steps = params.steps.max(8);
+    let offset = |s: &grasp_fem_nonlinear::Solution| {
+        grasp_fem_nonlinear::g2_offset(s.p, s.q, s.p_tilde).abs()
+    };
+    let mut attempt = |from: &grasp_fem_nonlinear::Solution, f: f64| {
+        *solves += 1;
+        match sq.solve_from(from, f, &params.newton) {
+            Ok(s) if s.info.events.is_empty() => Ok(Some(s)),
+            Ok(_) => Ok(None),
+            Err(
+                NonlinearError::LimitPoint { .. }
+                | NonlinearError::NoStableEquilibrium { .. }
+                | NonlinearError::NoConvergence { .. }
+                | NonlinearError::SingularTangent { .. }
+                | NonlinearError::ForceBeyondModel { .. },
+            ) => Ok(None),
+            Err(e) => Err(StrengthError::from(e)),
+        }
+    };
+    for k in 1..=steps {
+        let f = f_end * k as f64 / steps as f64;
+        let Some(s) = attempt(&good, f)? else {
+            return Ok(FixedTolerance {
+                force: None,
+                searched_to: good.force,
+            });
+        };
+        if offset(&s) < tol {
+            good = s;
+            continue;
+        }
+        let mut hi = f;
+        while hi - good.force > params.force_accuracy * good.force.max(1e-3 * f_end) {
+            let mid = 0.5 * (good.force + hi);
+            match attempt(&good, mid)? {
+                Some(s) if offset(&s) < tol => good = s,
+                _ => hi = mid,
+            }
+        }
+        return Ok(FixedTolerance {
+            force: Some(0.5 * (good.force + hi)),
+            searched_to: hi,
+        });
+    }
+    Ok(FixedTolerance {
+        force: None,
+        searched_to: good.force,
+    })
+}
+
+/// The strength of every grasp of a linear `atlas` (every root, in the atlas's order), in
+/// parallel; the result does not depend on the number of threads. `progress` is called once per
+/// grasp done (from any thread).
+///
+/// # Errors
+/// As [`strength`], for the first grasp (in atlas order) that fails.
+pub fn strength_map(
+    model: &NonlinearModel,
+    atlas: &GraspAtlas,
+    params: &StrengthParams,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Vec<Strength>, StrengthError> {
+    params.validate()?;
+    let all: Vec<Result<Strength, StrengthError>> = atlas
+        .grasps
+        .par_iter()
+        .map(|g| {
+            let r = strength(model, g.s_q, g.s_p, params);
+            progress();
+            r
+        })
+        .collect();
+    all.into_iter().collect()
+}
