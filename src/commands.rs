@@ -4,6 +4,8 @@
 //! here, once. The binary only parses arguments, calls these and writes the results.
 
 pub mod deform;
+pub mod rank;
+pub mod strength;
 pub mod synth;
 
 use grasp_fem_linear::FemError;

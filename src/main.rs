@@ -177,6 +177,67 @@ enum Command {
         #[command(flatten)]
         picture: PictureArgs,
     },
+    /// How hard one grasp can be squeezed before it is lost (large deformation): F* and why.
+    #[command(
+        after_help = "Example:\n  grasp strength bean.json --q 3.2 --p 15 --contact point --json"
+    )]
+    Strength {
+        /// The shape file.
+        shape: PathBuf,
+        /// Arc length of the still finger q (file units).
+        #[arg(long = "q", value_name = "S_Q", allow_negative_numbers = true)]
+        s_q: f64,
+        /// Arc length of the squeezing finger p (file units), a linear grasp.
+        #[arg(long = "p", value_name = "S_P", allow_negative_numbers = true)]
+        s_p: f64,
+        /// Contact model.
+        #[arg(long, value_enum, default_value_t = ContactArg::Clamped)]
+        contact: ContactArg,
+        /// Finite elements of the nonlinear mesh.
+        #[arg(long, value_name = "M", default_value_t = grasp::commands::strength::DEFAULT_ELEMENTS)]
+        elements: usize,
+        /// Largest dimensionless force F L^2 / EI searched.
+        #[arg(long, value_name = "X", default_value_t = grasp::commands::rank::DEFAULT_MAX_LOAD, allow_negative_numbers = true)]
+        max_load: f64,
+        /// Print one JSON document on stdout instead of text.
+        #[arg(long)]
+        json: bool,
+        /// Also write the JSON document to this file.
+        #[arg(short = 'o', long = "output", value_name = "FILE")]
+        output: Option<PathBuf>,
+    },
+    /// Every grasp ordered by robustness: where should a robot grasp this shape?
+    #[command(after_help = "Example:\n  grasp rank bean.json --force 1e-6 --top 5 --svg rank.svg")]
+    Rank {
+        /// The shape file.
+        shape: PathBuf,
+        /// The force (N) the grasp must hold; weaker grasps score 0.
+        #[arg(long, value_name = "F", allow_negative_numbers = true)]
+        force: Option<f64>,
+        /// Grasps listed in the text and drawn.
+        #[arg(long, value_name = "K", default_value_t = 10)]
+        top: usize,
+        /// Still-finger placements N of the linear atlas.
+        #[arg(long, value_name = "N", default_value_t = grasp::commands::rank::DEFAULT_FINGERS)]
+        fingers: usize,
+        /// Finite elements of the nonlinear mesh.
+        #[arg(long, value_name = "M", default_value_t = grasp::commands::rank::DEFAULT_ELEMENTS)]
+        elements: usize,
+        /// Contact model.
+        #[arg(long, value_enum, default_value_t = ContactArg::Clamped)]
+        contact: ContactArg,
+        /// Largest dimensionless force F L^2 / EI searched for each strength.
+        #[arg(long, value_name = "X", default_value_t = grasp::commands::rank::DEFAULT_MAX_LOAD, allow_negative_numbers = true)]
+        max_load: f64,
+        /// Print one JSON document on stdout instead of text.
+        #[arg(long)]
+        json: bool,
+        /// Also write the JSON document to this file.
+        #[arg(short = 'o', long = "output", value_name = "FILE")]
+        output: Option<PathBuf>,
+        #[command(flatten)]
+        picture: PictureArgs,
+    },
 }
 
 fn main() -> ExitCode {
@@ -498,6 +559,86 @@ fn run(cli: Cli) -> Result<(), Error> {
                 synth::atlas_text,
             )
         }
+        Command::Strength {
+            shape,
+            s_q,
+            s_p,
+            contact,
+            elements,
+            max_load,
+            json,
+            output,
+        } => {
+            use grasp::commands::strength as st;
+            check_outputs(&shape, &[("--output", &output)])?;
+            let shape = Shape::load(&shape)?;
+            let req = st::StrengthRequest {
+                s_q,
+                s_p,
+                contact: contact_of(contact),
+                elements,
+                max_load,
+            };
+            let report = {
+                let _progress = Progress::start("following the grasp to its strength");
+                st::strength(&shape, &req)?
+            };
+            let none = PictureArgs {
+                svg: None,
+                png: None,
+            };
+            emit(
+                &report,
+                json,
+                output.as_deref(),
+                &none,
+                || Figure::new(1, 1),
+                st::strength_text,
+            )
+        }
+        Command::Rank {
+            shape,
+            force,
+            top,
+            fingers,
+            elements,
+            contact,
+            max_load,
+            json,
+            output,
+            picture,
+        } => {
+            use grasp::commands::rank as rk;
+            check_outputs(
+                &shape,
+                &[
+                    ("--output", &output),
+                    ("--svg", &picture.svg),
+                    ("--png", &picture.png),
+                ],
+            )?;
+            let shape = Shape::load(&shape)?;
+            let req = rk::RankRequest {
+                fingers,
+                elements,
+                contact: contact_of(contact),
+                force,
+                top,
+                max_load,
+            };
+            let report = {
+                let bar = Progress::counted("ranking grasps");
+                rk::rank(&shape, &req, &|done, total| bar.set(done, total))?
+            };
+            emit(
+                &report,
+                json,
+                output.as_deref(),
+                &picture,
+                || rk::rank_figure(&shape, &report),
+                rk::rank_text,
+            )
+        }
     }
 }
 
@@ -539,6 +680,31 @@ impl Progress {
             }
         });
         Self { bar: Some(bar) }
+    }
+}
+
+impl Progress {
+    /// A bar with percentage and ETA on stderr, only when stderr is a terminal.
+    fn counted(message: &'static str) -> Self {
+        if !std::io::stderr().is_terminal() {
+            return Self { bar: None };
+        }
+        let bar = ProgressBar::with_draw_target(Some(0), ProgressDrawTarget::stderr());
+        if let Ok(style) =
+            ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} {percent}% ETA {eta}")
+        {
+            bar.set_style(style.progress_chars("=> "));
+        }
+        bar.set_message(message);
+        Self { bar: Some(bar) }
+    }
+
+    /// Work done of the total.
+    fn set(&self, done: usize, total: usize) {
+        if let Some(bar) = &self.bar {
+            bar.set_length(total as u64);
+            bar.set_position(done as u64);
+        }
     }
 }
 

@@ -7,6 +7,7 @@ pub mod figures;
 pub mod fixtures;
 pub mod report;
 pub mod reproduce;
+pub mod strength_map;
 pub mod study;
 
 use std::path::{Path, PathBuf};

@@ -132,7 +132,7 @@ impl Run<'_> {
 }
 
 /// Steps of the progress bar.
-const STEPS: u64 = 9;
+const STEPS: u64 = 10;
 
 /// The CPU named in /proc/cpuinfo and the number of hardware threads.
 pub fn machine() -> String {
@@ -244,6 +244,24 @@ pub fn reproduce(settings: &Settings) -> Result<Outcome, XtaskError> {
     {
         Ok(sec) => doc.sections.push(sec),
         Err(e) => failure(&mut doc, "fig6", "Fig. 6", &e),
+    }
+    run.done();
+
+    run.step("beyond the paper: strength");
+    let report_root = run
+        .numbers
+        .get("fig6.mean_rotation.root_s_p_mm")
+        .and_then(Value::as_f64);
+    match placement.ok_or_else(no_placement).and_then(|p| {
+        crate::strength_map::strength_section(&fig4, p, run.sizes.nonlinear, report_root)
+    }) {
+        Ok((sec, numbers)) => {
+            for (k, v) in numbers {
+                run.put(&k, v);
+            }
+            doc.sections.push(sec);
+        }
+        Err(e) => failure(&mut doc, "strength", "Strength", &e),
     }
     run.done();
 

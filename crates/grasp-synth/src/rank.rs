@@ -23,7 +23,7 @@ pub struct RankParams {
     pub strength: StrengthParams,
     /// The force (N) the grasp must hold: grasps with F* below it score 0, and the placement
     /// tolerance is measured at it. `None`: no grasp is excluded and the tolerance is measured
-    /// at EI / L². Default `None`.
+    /// at the median F* of the grasps (a force half of them hold). Default `None`.
     pub force: Option<f64>,
     /// Tolerance on the (G2) offset |cross(u, p̃ − p)| / |pq| that defines the placement
     /// tolerance. Default 1e-3 (as the fixed placement's in [`StrengthParams`]).
@@ -249,9 +249,6 @@ pub fn rank(
     let l = contour.perimeter();
     let engine = ExactEngine::new(contour.clone(), *material, ContactModel::Point)
         .map_err(crate::SynthError::from)?;
-    let force = params
-        .force
-        .unwrap_or(material.bending_stiffness() / (l * l));
     let push = params.push * l;
     let raw: Vec<Result<RankedGrasp, StrengthError>> = atlas
         .grasps
@@ -270,7 +267,7 @@ pub fn rank(
                 p: g.p,
                 strength: st,
                 friction_margin: g.margin_p.min(g.margin_q),
-                placement_tolerance: placement_tolerance(g, l, force, params.offset_tolerance),
+                placement_tolerance: 0.0,
                 stiffness: 1.0 / g.compliance,
                 resistance: res,
                 terms: [0.0; 5],
@@ -279,6 +276,24 @@ pub fn rank(
         })
         .collect();
     let mut grasps: Vec<RankedGrasp> = raw.into_iter().collect::<Result<_, _>>()?;
+    let force = match params.force {
+        Some(f) => f,
+        None => {
+            let mut f: Vec<f64> = grasps
+                .iter()
+                .map(|g| g.strength.force)
+                .filter(|f| *f > 0.0)
+                .collect();
+            f.sort_by(f64::total_cmp);
+            f.get(f.len() / 2)
+                .copied()
+                .unwrap_or(material.bending_stiffness() / (l * l))
+        }
+    };
+    for g in &mut grasps {
+        g.placement_tolerance =
+            placement_tolerance(&atlas.grasps[g.grasp], l, force, params.offset_tolerance);
+    }
     let best = |f: &dyn Fn(&RankedGrasp) -> f64| grasps.iter().map(f).fold(0.0f64, f64::max);
     let max_strength = best(&|g| g.strength.force);
     let max_tol = best(&|g| g.placement_tolerance);

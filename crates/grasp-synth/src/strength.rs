@@ -15,6 +15,9 @@ use rayon::prelude::*;
 
 use crate::{GraspAtlas, SynthError};
 
+/// Dimensionless force of the solve that measures the linear compliance along u.
+const LINEAR_PROBE: f64 = 1e-6;
+
 /// Smallest load step (fraction of the target) of a solve along the followed path.
 const PATH_MIN_LOAD_STEP: f64 = 2e-2;
 
@@ -23,9 +26,11 @@ const PATH_MIN_LOAD_STEP: f64 = 2e-2;
 pub struct StrengthParams {
     /// Friction coefficient μ at both contacts. Default 1.
     pub friction: f64,
-    /// Largest dimensionless force F L² / EI searched. Default 200 (the diametral ring buckles
-    /// at 2.785 · 4π² ≈ 110 with both tangents held).
+    /// Largest dimensionless force F L² / EI searched. Default 1e4.
     pub max_load: f64,
+    /// The search also stops at the force at which linear theory would move p by this
+    /// fraction of |pq| (1 = p̃ at q: the natural scale of a grasp's forces). Default 1.
+    pub max_approach: f64,
     /// Equal force steps from 0 to `max_load` along which the root is followed before the end
     /// is bisected. Default 12.
     pub steps: usize,
@@ -56,7 +61,8 @@ impl Default for StrengthParams {
     fn default() -> Self {
         Self {
             friction: 1.0,
-            max_load: 200.0,
+            max_load: 1e4,
+            max_approach: 1.0,
             steps: 12,
             force_accuracy: 1e-3,
             strain_limit: 0.1,
@@ -83,6 +89,9 @@ impl StrengthParams {
         }
         if !positive(self.max_load) {
             return bad("max_load", self.max_load);
+        }
+        if !positive(self.max_approach) {
+            return bad("max_approach", self.max_approach);
         }
         if self.steps == 0 {
             return bad("steps", 0.0);
@@ -399,7 +408,7 @@ impl Follower<'_> {
 /// let material = Material::new(1e6, 1e-4, 1e-4)?;
 /// let model = NonlinearModel::new(ring, material, 48, Support::Point)?;
 /// let l = model.contour().perimeter();
-/// let params = StrengthParams { max_load: 120.0, steps: 4, force_accuracy: 1e-2, ..Default::default() };
+/// let params = StrengthParams { steps: 4, force_accuracy: 1e-2, ..Default::default() };
 /// let st = strength(&model, 0.0, 0.5 * l, &params)?;
 /// // A diametral grasp of a ring holds until the sway bifurcation, P R² / EI ≈ 1.946.
 /// let load = st.force * r * r / material.bending_stiffness();
@@ -416,7 +425,7 @@ pub fn strength(
     params.validate()?;
     let l = model.contour().perimeter();
     let unit = model.material().bending_stiffness() / (l * l);
-    let f_max = params.max_load * unit;
+    let mut f_max = params.max_load * unit;
     let mut fol = Follower {
         model,
         s_q,
@@ -448,6 +457,16 @@ pub fn strength(
                 fol.solves,
             )
         });
+    }
+    // The linear compliance along u from one solve at a force far inside the linear range.
+    let probe = LINEAR_PROBE * unit;
+    if let Ok(c) = fol.check(s_p, probe)? {
+        let sol = &c.solution;
+        let along = (sol.p_tilde - sol.p).dot(&sol.direction);
+        let pq = (sol.q - sol.p).norm();
+        if along > 0.0 && pq > 0.0 {
+            f_max = f_max.min(params.max_approach * pq * probe / along);
+        }
     }
     let mut path = vec![StrengthPoint {
         force: 0.0,

@@ -22,7 +22,6 @@ fn ring_strength(support: Support, elements: usize) -> (f64, grasp_synth::Streng
     let model = NonlinearModel::new(ring(), material(), elements, support).unwrap();
     let l = model.contour().perimeter();
     let params = StrengthParams {
-        max_load: 160.0,
         steps: 4,
         ..StrengthParams::default()
     };
