@@ -219,16 +219,32 @@ pub fn resistance(
 }
 
 /// How far p can move along the boundary before the linear (G2) offset at `force` exceeds
-/// `tolerance`: Δs = tol |pq| L / (f λ |dsin/d(s/L)|), capped at L / 2.
-pub fn placement_tolerance(g: &Grasp, perimeter: f64, force: f64, tolerance: f64) -> f64 {
-    let pq = (g.q - g.p).norm();
-    let rate = force * g.compliance * g.residual_slope.abs() / (pq * perimeter);
+/// `tolerance`: Δs = tol / (f |d(cross(u, B u) / |pq|)/ds|), the slope by a central difference
+/// (step 1e-6 L) of `engine` (the grasp's contact model), capped at L / 2.
+///
+/// # Errors
+/// The engine's errors at the shifted placements.
+pub fn placement_tolerance(
+    engine: &ExactEngine,
+    g: &Grasp,
+    force: f64,
+    tolerance: f64,
+) -> Result<f64, FemError> {
+    use grasp_fem_linear::LinearEngine as _;
+    let l = engine.contour().perimeter();
+    let h = 1e-6 * l;
+    let offset = |s: f64| -> Result<f64, FemError> {
+        let b = engine.compliance(g.s_q, s)?;
+        let u = b.direction();
+        Ok(grasp_geom::cross(&u, &(b.matrix * u)) / (b.q - b.p).norm())
+    };
+    let rate = force * ((offset(g.s_p + h)? - offset(g.s_p - h)?) / (2.0 * h)).abs();
     let ds = tolerance / rate;
-    if ds.is_finite() {
-        ds.min(0.5 * perimeter)
+    Ok(if ds.is_finite() {
+        ds.min(0.5 * l)
     } else {
-        0.5 * perimeter
-    }
+        0.5 * l
+    })
 }
 
 /// Scores every grasp of `atlas` (computed for `model`'s shape) and orders them. `progress`
@@ -290,9 +306,12 @@ pub fn rank(
                 .unwrap_or(material.bending_stiffness() / (l * l))
         }
     };
+    let own = ExactEngine::new(contour.clone(), *material, atlas.model)
+        .map_err(crate::SynthError::from)?;
     for g in &mut grasps {
         g.placement_tolerance =
-            placement_tolerance(&atlas.grasps[g.grasp], l, force, params.offset_tolerance);
+            placement_tolerance(&own, &atlas.grasps[g.grasp], force, params.offset_tolerance)
+                .map_err(crate::SynthError::from)?;
     }
     let best = |f: &dyn Fn(&RankedGrasp) -> f64| grasps.iter().map(f).fold(0.0f64, f64::max);
     let max_strength = best(&|g| g.strength.force);

@@ -90,3 +90,98 @@ fn fixed_placement_tolerance_force_follows_the_linear_offset_growth() {
         "{gaps:?}: not growing with the force"
     );
 }
+
+fn ellipse_atlas(model: ContactModel) -> (Contour, grasp_synth::GraspAtlas) {
+    let c = Contour::new(grasp_geom::Ellipse::new(Vec2::zeros(), 0.03, 0.02).unwrap()).unwrap();
+    let atlas = grasp_synth::GraspAtlas::compute(
+        &c,
+        &material(),
+        model,
+        &grasp_synth::AtlasParams::with_fingers(32),
+    )
+    .unwrap();
+    (c, atlas)
+}
+
+/// The placement tolerance Δs of the rank is where the linear offset at the ranking force
+/// reaches the tolerance: checked by moving p by ±Δs and evaluating the exact engine there.
+#[test]
+fn placement_tolerance_is_where_the_offset_reaches_the_tolerance() {
+    let (c, atlas) = ellipse_atlas(ContactModel::Point);
+    let engine = ExactEngine::new(c.clone(), material(), ContactModel::Point).unwrap();
+    let l = c.perimeter();
+    let tol = 1e-3;
+    let mut checked = 0;
+    for g in atlas.grasps.iter().step_by(3) {
+        // A force at which Δs is 1e-3 L (Δs ∝ 1/f).
+        let ds0 = grasp_synth::placement_tolerance(&engine, g, 1.0, tol).unwrap();
+        if ds0 >= 0.5 * l {
+            continue;
+        }
+        let f = ds0 / (1e-3 * l);
+        let ds = grasp_synth::placement_tolerance(&engine, g, f, tol).unwrap();
+        for side in [-1.0, 1.0] {
+            let b = engine.compliance(g.s_q, g.s_p + side * ds).unwrap();
+            let u = b.direction();
+            let offset = grasp_geom::cross(&u, &(f * (b.matrix * u))) / (b.q - b.p).norm();
+            // First order in Δs: the offset's curvature over 1e-3 L is well below 2 %.
+            assert!(
+                (offset.abs() / tol - 1.0).abs() < 2e-2,
+                "grasp at s_q = {}: offset {offset:e} at Δs = {ds:e}",
+                g.s_q
+            );
+        }
+        checked += 1;
+    }
+    assert!(checked >= 4, "{checked}");
+}
+
+/// The held grasp's compliance C(r) = G(r,r) − G(r,p) G(p,p)⁻¹ G(p,r) against the same
+/// superposition done the other way round: a force F at r, the reaction R at p that keeps p
+/// still (from the displacement *at p* of a load at r), and the displacement at r of both.
+#[test]
+fn held_grasp_compliance_matches_direct_superposition_and_vanishes_at_p() {
+    let (c, atlas) = ellipse_atlas(ContactModel::Point);
+    let engine = ExactEngine::new(c.clone(), material(), ContactModel::Point).unwrap();
+    let l = c.perimeter();
+    let g = &atlas.grasps[atlas.grasps.len() / 3];
+    let held = grasp_synth::HeldGrasp::new(&engine, g.s_q, g.s_p).unwrap();
+    let g_pp = engine.compliance(g.s_q, g.s_p).unwrap().matrix;
+    for k in 1..8 {
+        let s_r = g.s_q + k as f64 * l / 8.0 + 0.01 * l;
+        if (s_r - g.s_p).abs() < 0.05 * l {
+            continue;
+        }
+        let cm = held.compliance(s_r).unwrap();
+        let f = Vec2::new(0.3, -0.7);
+        let at_p = engine.solve_with_load(g.s_q, s_r, f).unwrap();
+        let d_p = at_p.displacement_at(g.s_p).unwrap();
+        let reaction = -(g_pp.try_inverse().unwrap() * d_p);
+        let from_f = at_p.displacement_at(s_r).unwrap();
+        let from_r = engine
+            .solve_with_load(g.s_q, g.s_p, reaction)
+            .unwrap()
+            .displacement_at(s_r)
+            .unwrap();
+        let direct = from_f + from_r;
+        let ours = cm * f;
+        assert!(
+            (direct - ours).norm() <= 1e-9 * direct.norm(),
+            "{direct} vs {ours}"
+        );
+        // Holding p too can only stiffen the loop (Rayleigh): nᵀCn ≤ nᵀG(r,r)n.
+        let n = c.at(s_r).normal;
+        let free = engine.compliance(g.s_q, s_r).unwrap().matrix;
+        assert!(n.dot(&(cm * n)) < n.dot(&(free * n)));
+        assert!(n.dot(&(cm * n)) > 0.0);
+    }
+    // At p itself nothing moves.
+    let near = held.compliance(g.s_p + 1e-6 * l).unwrap();
+    assert!(near.norm() < 1e-6 * g_pp.norm(), "{near}");
+    // The resistance is the worst push over the boundary.
+    let res = grasp_synth::resistance(&engine, g.s_q, g.s_p, 1e-3 * l, 64).unwrap();
+    let n = c.at(res.s).normal;
+    let cn = n.dot(&(held.compliance(res.s).unwrap() * n));
+    assert!((res.compliance / cn - 1.0).abs() < 1e-12);
+    assert!((res.work - (1e-3 * l).powi(2) / (2.0 * cn)).abs() <= 1e-12 * res.work);
+}
