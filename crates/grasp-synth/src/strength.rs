@@ -615,7 +615,9 @@ fn classify_critical(
         ..params.newton
     };
     *solves += 1;
-    let kind = match model.squeeze(s_q, s_p)?.solve(f, &newton) {
+    // 2 % past the first unstable force, so that the path surely crosses the critical point
+    // by more than the width to which it is located.
+    let kind = match model.squeeze(s_q, s_p)?.solve(1.02 * f, &newton) {
         Ok(sol) => sol.info.events.first().map(|e| e.kind),
         Err(_) => None,
     };
