@@ -253,7 +253,12 @@ pub fn reproduce(settings: &Settings) -> Result<Outcome, XtaskError> {
         .get("fig6.mean_rotation.root_s_p_mm")
         .and_then(Value::as_f64);
     match placement.ok_or_else(no_placement).and_then(|p| {
-        crate::strength_map::strength_section(&fig4, p, run.sizes.nonlinear, report_root)
+        let fingers = if run.settings.quick {
+            16
+        } else {
+            crate::strength_map::MAP_FINGERS
+        };
+        crate::strength_map::strength_section(&fig4, fingers, p, run.sizes.nonlinear, report_root)
     }) {
         Ok((sec, numbers)) => {
             for (k, v) in numbers {

@@ -11,7 +11,7 @@ use crate::report::{Section, num};
 use crate::reproduce::VISIBLE_FRACTION;
 use crate::study::{self, Engine, Fixture};
 
-/// Still-finger placements of the strength map's atlas.
+/// Still-finger placements of the strength map's atlas (a full run; `--quick` uses 16).
 pub const MAP_FINGERS: usize = 40;
 /// Elements of the strength map's nonlinear mesh.
 pub const MAP_ELEMENTS: usize = 48;
@@ -61,6 +61,7 @@ pub fn fig6_readjusted(
 /// Any layer's error.
 pub fn strength_section(
     fx: &Fixture,
+    fingers: usize,
     placement: (f64, f64),
     elements: usize,
     report_root_mm: Option<f64>,
@@ -74,7 +75,7 @@ pub fn strength_section(
     let mut out: Vec<(String, Value)> = Vec::new();
     let u = fx.unit;
     // The map.
-    let run = study::atlas(fx, Engine::Exact, ContactModel::Clamped, MAP_FINGERS)?;
+    let run = study::atlas(fx, Engine::Exact, ContactModel::Clamped, fingers)?;
     let model = NonlinearModel::new(
         fx.contour.clone(),
         fx.material,
@@ -105,7 +106,7 @@ pub fn strength_section(
         out.push(("strength.map_median_N".into(), json!(median)));
         out.push(("strength.map_max_N".into(), json!(hi)));
         sec.text(format!(
-            "Every grasp of the exact `Clamped` atlas of the Fig. 4 shape (N = {MAP_FINGERS}, {} \
+            "Every grasp of the exact `Clamped` atlas of the Fig. 4 shape (N = {fingers}, {} \
              grasps) followed under the nonlinear model ({MAP_ELEMENTS} elements) with p moved \
              along its root as the force grows, to the force F* at which it is lost \
              (docs/mechanics.md, section 8): F* from {} N to {} N, median {} N ({} s).",
