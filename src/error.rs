@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use grasp_fem_linear::FemError;
 use grasp_fem_nonlinear::NonlinearError;
 use grasp_geom::GeomError;
-use grasp_synth::SynthError;
+use grasp_synth::{StrengthError, SynthError};
 
 /// Exit status for bad input (files, arguments) that the user can fix.
 pub const EXIT_BAD_INPUT: i32 = 2;
@@ -82,6 +82,9 @@ pub enum Error {
     /// The synthesis of the atlas failed or refused its parameters.
     #[error("grasp synthesis")]
     Synth(#[from] SynthError),
+    /// The strength search refused its parameters.
+    #[error("grasp strength")]
+    Strength(#[from] StrengthError),
     /// A report could not be serialised.
     #[error("cannot serialise the report")]
     Serialise(#[from] serde_json::Error),
@@ -136,6 +139,7 @@ impl Error {
                 SynthError::InvalidParameter { .. } => true,
                 _ => false,
             },
+            Error::Strength(e) => matches!(e, StrengthError::InvalidParameter { .. }),
         };
         if bad { EXIT_BAD_INPUT } else { EXIT_NUMERICAL }
     }

@@ -18,7 +18,9 @@
 mod atlas;
 mod error;
 mod params;
+mod rank;
 mod root;
+mod strength;
 mod sweep;
 mod trace;
 
@@ -31,3 +33,10 @@ pub use grasp_geom::ArcInterval;
 /// The arc type of earlier versions: the geometry layer's [`ArcInterval`], under its old name.
 pub type ArcSpan = ArcInterval;
 pub use params::{AtlasParams, MIN_FINGERS};
+pub use rank::{
+    HeldGrasp, RankParams, RankedGrasp, Ranking, Resistance, placement_tolerance, rank, resistance,
+};
+pub use strength::{
+    FixedTolerance, Strength, StrengthError, StrengthLimit, StrengthParams, StrengthPoint,
+    fixed_tolerance, follow_grasp, strength, strength_map,
+};
