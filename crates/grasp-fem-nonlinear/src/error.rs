@@ -9,7 +9,7 @@ use crate::solution::Solution;
 ///
 /// Solver failures carry the last iterate (a [`Solution`] whose info says how far it got), so a
 /// caller can inspect it; it is never reported as converged.
-#[derive(Debug, Clone, thiserror::Error)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum NonlinearError {
     /// A geometry error from `grasp-geom`.

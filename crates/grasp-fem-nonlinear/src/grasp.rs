@@ -167,7 +167,11 @@ impl Squeeze {
         })
     }
 
-    pub(crate) fn grasp_of(&self, sol: Solution, params: &GraspParams) -> GraspCheck {
+    /// Checks the placement on an equilibrium `sol` of this squeeze (from [`Squeeze::solve`],
+    /// [`Squeeze::solve_from`] or [`Squeeze::solve_near`]): (G1) at rest and on the deformed
+    /// contact tangents, the (G2) offset against `params.g2_tolerance`, and where p̃ sits
+    /// along pq. `params.newton` is not used.
+    pub fn grasp_of(&self, sol: Solution, params: &GraspParams) -> GraspCheck {
         let mu = params.friction;
         let o = self.mesh.orientation();
         let inward = |ru: Vec2| o * Vec2::new(-ru.y, ru.x);

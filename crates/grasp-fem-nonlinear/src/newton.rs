@@ -810,3 +810,88 @@ pub(crate) fn first_minimiser(c: &[f64; 4], a_max: f64) -> f64 {
     }
     a_max
 }
+
+impl Squeeze {
+    /// Newton at one fixed force (N) from a guess of the unknowns, with no load path: the
+    /// guess is first projected onto the constraints, then corrected by the same
+    /// energy-descending Newton as a load step. Meant for a warm start from the converged
+    /// state of a neighbouring placement (same number of unknowns), which is much closer to
+    /// this squeeze's equilibrium than the rest state when the placements are close.
+    ///
+    /// The result is an equilibrium of this squeeze to `params.tolerance`, but not necessarily
+    /// the one its load path from rest reaches ([`Squeeze::solve`]): where several stable
+    /// equilibria exist, the caller decides which one it wants.
+    ///
+    /// # Errors
+    /// [`NonlinearError::InvalidForce`], [`NonlinearError::ForceBeyondModel`],
+    /// [`NonlinearError::InvalidParameter`] (also for a guess of the wrong length);
+    /// [`NonlinearError::NoConvergence`] when Newton does not converge within
+    /// `params.max_iterations`; [`NonlinearError::LimitPoint`] when it converges to a state
+    /// that is not a stable minimum (with `params.check_stability`).
+    pub fn solve_near(
+        &self,
+        guess: &[f64],
+        force: f64,
+        params: &NewtonParams,
+    ) -> Result<Solution, NonlinearError> {
+        params.validate()?;
+        if !(force.is_finite() && force >= 0.0) {
+            return Err(NonlinearError::InvalidForce { value: force });
+        }
+        let axial = self.ea * self.force_unit;
+        if force > axial {
+            return Err(NonlinearError::ForceBeyondModel {
+                force,
+                limit: axial,
+            });
+        }
+        if guess.len() != self.dof_count() {
+            return Err(NonlinearError::InvalidParameter {
+                name: "guess.len",
+                value: guess.len() as f64,
+            });
+        }
+        if let Some(bad) = guess.iter().find(|v| !v.is_finite()) {
+            return Err(NonlinearError::NonFinite {
+                name: "guess",
+                value: *bad,
+            });
+        }
+        let f_hat = force / self.force_unit;
+        let mut rec = Record {
+            iterations: 0,
+            iterations_here: 0,
+            force_residuals: vec![],
+            step_starts: vec![],
+            load_steps: 0,
+            residuals: vec![],
+            energies: vec![],
+            events: vec![],
+        };
+        // The component of the guess in the null space of the (linear) constraints.
+        let (_, x0) = self.project(guess);
+        match self.newton_at(x0.clone(), f_hat, params, &mut rec) {
+            Ok((x, lambda, kkt)) => {
+                rec.load_steps = 1;
+                let stable = !params.check_stability || kkt.negative_eigenvalues() == 0;
+                let sol = self.record_solution(x, f_hat, Some(lambda), &rec, stable);
+                if stable {
+                    Ok(sol)
+                } else {
+                    Err(NonlinearError::LimitPoint {
+                        force,
+                        last: Box::new(sol),
+                    })
+                }
+            }
+            Err(_) => {
+                let residual = rec.residuals.last().copied().unwrap_or(f64::INFINITY);
+                Err(NonlinearError::NoConvergence {
+                    iterations: rec.iterations,
+                    residual,
+                    last: Box::new(self.record_solution(x0, f_hat, None, &rec, false)),
+                })
+            }
+        }
+    }
+}

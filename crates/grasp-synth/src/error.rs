@@ -1,6 +1,7 @@
 //! The typed error of the synthesis layer.
 
 use grasp_fem_linear::FemError;
+use grasp_fem_nonlinear::NonlinearError;
 use grasp_geom::GeomError;
 
 /// Everything that can go wrong while synthesising the grasps of a shape.
@@ -10,6 +11,10 @@ pub enum SynthError {
     /// An error of a linear engine.
     #[error(transparent)]
     Fem(#[from] FemError),
+    /// An error of the nonlinear model (the atlas at a force) other than a placement without
+    /// a stable equilibrium, which only leaves a gap in the samples.
+    #[error(transparent)]
+    Nonlinear(#[from] NonlinearError),
     /// A geometry error (friction cones, force closure, arc length).
     #[error(transparent)]
     Geom(#[from] GeomError),

@@ -15,6 +15,7 @@
 //! It does not solve large deformations (`grasp-fem-nonlinear` verifies a grasp under a given
 //! force), read files or plot. The method is described in `docs/mechanics.md`, section 5.
 
+mod at_force;
 mod atlas;
 mod error;
 mod params;
@@ -22,6 +23,7 @@ mod root;
 mod sweep;
 mod trace;
 
+pub use at_force::{DEFAULT_P_SAMPLES, ForceAtlas, ForceGrasp, ForceInfo, ForceParams};
 pub use atlas::{
     ArcSpan, AtlasWarning, ChartPoint, Grasp, GraspAtlas, GraspRegion, RegionRow, SegmentPair,
     SynthInfo,

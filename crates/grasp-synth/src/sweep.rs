@@ -388,7 +388,7 @@ const HIDDEN_ROOT_BUDGET: usize = 384;
 
 /// |second difference| of the samples around cell (k, k + 1): the larger of those centred at
 /// k and at k + 1 that lie on the run outside regions (0 if neither does).
-fn cell_curvature(r: &[f64], in_region: &[bool], k: usize) -> f64 {
+pub(crate) fn cell_curvature(r: &[f64], in_region: &[bool], k: usize) -> f64 {
     let usable = |j: usize| j < r.len() && !in_region[j];
     let mut d = 0.0f64;
     for c in [k, k + 1] {
@@ -410,7 +410,7 @@ fn cell_curvature(r: &[f64], in_region: &[bool], k: usize) -> f64 {
 /// parent's, which is what a smooth residual's would be), and each sub-cell is settled the
 /// same way, down to the root tolerance or `HIDDEN_ROOT_LEVELS` levels. Returns the
 /// evaluations spent.
-fn hidden_brackets(
+pub(crate) fn hidden_brackets(
     eval: &dyn Fn(f64) -> Result<f64, SynthError>,
     a: (f64, f64),
     b: (f64, f64),

@@ -1,0 +1,843 @@
+//! The atlas at a force: every grasp of a shape under the nonlinear (large-deformation) model
+//! at one squeezing force F.
+//!
+//! For each still finger q on the grid s_q = i L / N the (G2) offset cross(u, p̃ − p) / |pq| of
+//! the equilibrium at F is sampled on a grid of p over the (G1) arcs of the rest shape, every
+//! sign change is refined by Brent's method in continuous arc length (each evaluation a
+//! nonlinear solve), and a root is a grasp when the equilibrium that the load path from rest
+//! reaches there is stable, p̃ lies on the segment pq before q, the segment lies in both friction
+//! cones of the *deformed* contacts (they turn with the tangents), and the loop does not pass
+//! through a finger. The samples and crossings are traced into segment pairs and the chart with
+//! the tracer of the linear atlas. See `docs/mechanics.md`, section "Grasps at a force".
+//!
+//! Speed: a sample is solved by Newton from the neighbouring sample's converged state at the
+//! same force ([`Squeeze::solve_near`]), not along the whole load path; the full path
+//! ([`Squeeze::solve`]) is the fall-back when that fails or lands on an unstable state, and it
+//! decides every accepted root.
+
+use std::cell::RefCell;
+
+use grasp_fem_linear::{ContactModel, Material};
+use grasp_fem_nonlinear::{
+    GraspParams, NewtonParams, NonlinearError, NonlinearModel, Solution, Squeeze, g2_offset,
+};
+use grasp_geom::{Contour, Vec2};
+use rayon::prelude::*;
+
+use crate::root::{RootFailure, brent};
+use crate::sweep::{GridFrames, cell_curvature, hidden_brackets};
+use crate::trace::{
+    Crossing, FingerSamples, SampleRun, merge_regions, non_negative, strip_links, trace_with_strips,
+};
+use crate::{AtlasParams, EngineKind, Grasp, GraspAtlas, MIN_FINGERS, RegionRow, SynthError};
+
+/// Parameters of [`ForceAtlas::compute`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ForceParams {
+    /// The squeezing force F (N): finite and positive.
+    pub force: f64,
+    /// N: the still finger is placed at s_q = i L / N, i = 0..N−1. Default 200. At least 8.
+    pub fingers: usize,
+    /// Elements of the nonlinear FEM mesh. Default 200. At least 8.
+    pub elements: usize,
+    /// Samples of p around the loop (s_p = k L / M); `None` uses M = min(N,
+    /// [`DEFAULT_P_SAMPLES`]). Sign changes between
+    /// samples are refined in continuous arc length, so M sets which close pairs of roots are
+    /// resolved, not the accuracy of a root. At least 8.
+    pub p_samples: Option<usize>,
+    /// Friction coefficient μ at both contacts. Default 1.
+    pub friction: f64,
+    /// Roots are refined in arc length to this fraction of L. Default 1e-9.
+    pub root_tolerance: f64,
+    /// Iteration cap of the refinement of one root (Brent's method). Default 100.
+    pub max_root_iterations: usize,
+    /// Warm-start each sample from its neighbour's converged state (the full load path is the
+    /// fall-back). Default true; false solves every sample along its whole path (slow; for
+    /// checking).
+    pub warm_start: bool,
+    /// The Newton solver of the full load path. Default [`NewtonParams::default`].
+    pub newton: NewtonParams,
+}
+
+impl Default for ForceParams {
+    fn default() -> Self {
+        Self {
+            force: 0.1,
+            fingers: 200,
+            elements: 200,
+            p_samples: None,
+            friction: 1.0,
+            root_tolerance: 1e-9,
+            max_root_iterations: 100,
+            warm_start: true,
+            newton: NewtonParams::default(),
+        }
+    }
+}
+
+impl ForceParams {
+    /// Default parameters at `force` (N) with `fingers` still-finger placements.
+    pub fn new(force: f64, fingers: usize) -> Self {
+        Self {
+            force,
+            fingers,
+            ..Self::default()
+        }
+    }
+
+    /// M, the number of p samples around the loop.
+    pub fn p_grid(&self) -> usize {
+        self.p_samples
+            .unwrap_or(self.fingers.min(DEFAULT_P_SAMPLES))
+    }
+
+    /// Checks every field against its documented range.
+    ///
+    /// # Errors
+    /// [`SynthError::InvalidParameter`] naming the first bad field;
+    /// [`SynthError::Nonlinear`] for bad Newton parameters.
+    ///
+    /// ```
+    /// let mut p = grasp_synth::ForceParams::new(0.1, 64);
+    /// assert!(p.validate().is_ok());
+    /// p.force = f64::NAN;
+    /// assert!(p.validate().is_err());
+    /// ```
+    pub fn validate(&self) -> Result<(), SynthError> {
+        let bad = |name, value, reason| {
+            Err(SynthError::InvalidParameter {
+                name,
+                value,
+                reason,
+            })
+        };
+        if !(self.force.is_finite() && self.force > 0.0) {
+            return bad("force", self.force, "finite and positive (N)");
+        }
+        if self.fingers < MIN_FINGERS {
+            return bad("fingers", self.fingers as f64, "at least 8 placements");
+        }
+        if self.elements < MIN_FINGERS {
+            return bad("elements", self.elements as f64, "at least 8 elements");
+        }
+        if self.p_grid() < MIN_FINGERS {
+            return bad("p_samples", self.p_grid() as f64, "at least 8 samples");
+        }
+        if !(self.friction.is_finite() && self.friction >= 0.0) {
+            return bad("friction", self.friction, "finite and non-negative");
+        }
+        if !(self.root_tolerance.is_finite() && self.root_tolerance > 0.0) {
+            return bad("root_tolerance", self.root_tolerance, "finite and positive");
+        }
+        if self.root_tolerance > 1.0 / self.p_grid() as f64 {
+            return bad(
+                "root_tolerance",
+                self.root_tolerance,
+                "not coarser than the p grid 1/M",
+            );
+        }
+        if self.max_root_iterations == 0 {
+            return bad("max_root_iterations", 0.0, "at least 1");
+        }
+        self.newton.validate()?;
+        Ok(())
+    }
+}
+
+/// What the nonlinear model says about one grasp of a [`ForceAtlas`] (parallel to its
+/// `atlas.grasps`). Angles in radians; a margin is ≥ 0 inside the cone.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct ForceGrasp {
+    /// (G1) margin at p on the rest shape.
+    pub rest_margin_p: f64,
+    /// (G1) margin at q on the rest shape.
+    pub rest_margin_q: f64,
+    /// Margin of the segment p̃q in the friction cone of the deformed contact p̃.
+    pub deformed_margin_p: f64,
+    /// Margin of the segment qp̃ in the friction cone of the deformed contact q.
+    pub deformed_margin_q: f64,
+    /// (p̃ − p) · u / |pq|: how far along the segment p̃ sits (in (0, 1)).
+    pub along: f64,
+    /// The (G2) offset of the load path's equilibrium at the root (≈ 0).
+    pub offset: f64,
+    /// Critical points (bifurcations, folds) the load path from rest passed.
+    pub path_events: usize,
+    /// Largest fibre strain of the equilibrium.
+    pub max_strain: f64,
+}
+
+/// Counters of an atlas at a force.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct ForceInfo {
+    /// Offset samples (grid points of p on (G1) arcs).
+    pub samples: usize,
+    /// Samples and refinement points solved from a neighbour's state.
+    pub warm_solves: usize,
+    /// Solves along the whole load path (first sample of a run, fall-backs, roots).
+    pub path_solves: usize,
+    /// Samples without a stable equilibrium reachable from rest (a gap in the samples).
+    pub failed_samples: usize,
+    /// Sign changes refined.
+    pub sign_changes: usize,
+    /// Solves spent refining roots and searching cells for hidden pairs of roots.
+    pub refine_solves: usize,
+    /// Of those, solves spent searching cells for hidden pairs of roots.
+    pub hidden_solves: usize,
+    /// Roots outside the rest (G1) arcs.
+    pub rejected_friction: usize,
+    /// Roots where a deformed friction cone does not hold the segment.
+    pub rejected_deformed_cone: usize,
+    /// Roots where p̃ is not between p and q.
+    pub rejected_past_q: usize,
+    /// Roots whose deformed loop passes through a finger.
+    pub rejected_crossing: usize,
+    /// Roots where the load path from rest has no stable equilibrium, or reaches one whose
+    /// offset is not zero (another branch than the warm-started samples followed).
+    pub rejected_path: usize,
+}
+
+/// Every squeeze grasp of one shape at one force under the nonlinear model.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct ForceAtlas {
+    /// The squeezing force F (N).
+    pub force: f64,
+    /// Elements of the nonlinear mesh.
+    pub elements: usize,
+    /// p samples around the loop.
+    pub p_samples: usize,
+    /// The grasps, regions and segment pairs, in the linear atlas's form: engine
+    /// `"nonlinear"`, `force` = F, `params.load` = F L² / EI; each grasp's `displacement` is
+    /// p̃ − p at F, `compliance` the secant (p̃ − p) · u / F, `direction` u, and its margins
+    /// are those of the deformed contacts.
+    pub atlas: GraspAtlas,
+    /// The nonlinear details of each grasp, parallel to `atlas.grasps`.
+    pub details: Vec<ForceGrasp>,
+    /// Counters.
+    pub info: ForceInfo,
+}
+
+/// Newton tolerance (relative residual in the energy norm) of the warm-started grid samples:
+/// only their signs and the brackets they make are used; roots are refined at the solver's own
+/// tolerance.
+const SAMPLE_TOLERANCE: f64 = 1e-7;
+/// Default number of p samples around the loop (fewer when there are fewer fingers).
+pub const DEFAULT_P_SAMPLES: usize = 96;
+/// Consecutive samples whose offset stays within this fraction of the displacement along u
+/// (an angle of δ_p from u below it) form a degenerate region, not roots.
+const REGION_ANGLE: f64 = 1e-7;
+/// Fewest consecutive such samples that make a region.
+const MIN_REGION_SAMPLES: usize = 4;
+/// At an accepted root, the load path's offset must be within this many root tolerances
+/// (times the offset's slope) of zero: otherwise the path reached another equilibrium.
+const PATH_ROOT_SLACK: f64 = 1e3;
+/// ... plus this fraction of the displacement along u (the solver's own tolerance).
+const PATH_OFFSET_FLOOR: f64 = 1e-6;
+
+/// One solved sample: its offset, where p̃ sits along u, and the state.
+#[derive(Clone)]
+struct Sample {
+    offset: f64,
+    along: f64,
+    state: Solution,
+}
+
+impl ForceAtlas {
+    /// Every grasp of `contour` made of `material` in contact model `model` at
+    /// `params.force`.
+    ///
+    /// # Errors
+    /// [`SynthError::InvalidParameter`] for bad parameters, [`SynthError::Fem`] for a bad
+    /// material, [`SynthError::Nonlinear`] when the model cannot be built or a solve fails
+    /// other than by having no stable equilibrium, [`SynthError::RootNotConverged`].
+    ///
+    /// ```
+    /// use grasp_fem_linear::{ContactModel, Material};
+    /// use grasp_geom::{Circle, Contour, Vec2};
+    /// use grasp_synth::{ForceAtlas, ForceParams};
+    /// let ring = Contour::new(Circle::new(Vec2::zeros(), 4e-3)?)?;
+    /// let material = Material::new(1e6, 1e-4, 1e-4)?;
+    /// // P R² / EI = 1: clearly nonlinear, still the antipodes (by symmetry).
+    /// let force = material.bending_stiffness() / 16e-6;
+    /// let mut params = ForceParams::new(force, 16);
+    /// params.elements = 64;
+    /// let atlas = ForceAtlas::compute(&ring, &material, ContactModel::Point, &params)?;
+    /// let l = ring.perimeter();
+    /// assert_eq!(atlas.atlas.grasps.len(), 16);
+    /// for g in &atlas.atlas.grasps {
+    ///     assert!(((g.s_p - g.s_q).rem_euclid(l) - 0.5 * l).abs() < 1e-6 * l);
+    /// }
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn compute(
+        contour: &Contour,
+        material: &Material,
+        model: ContactModel,
+        params: &ForceParams,
+    ) -> Result<Self, SynthError> {
+        params.validate()?;
+        material.validate()?;
+        let nl = NonlinearModel::new(contour.clone(), *material, params.elements, model.into())?;
+        let n = params.fingers;
+        let m = params.p_grid();
+        let l = contour.perimeter();
+        let frames = GridFrames::from_contour(contour, m, params.friction);
+        let ctx = Ctx {
+            contour,
+            model: &nl,
+            contact: model,
+            params,
+            frames: &frames,
+            grasp: GraspParams {
+                friction: params.friction,
+                g2_tolerance: f64::MAX,
+                newton: params.newton,
+            },
+            warm: NewtonParams {
+                switch_branches: false,
+                initial_load_step: 1.0,
+                min_load_step: 1.0,
+                max_iterations: 12,
+                max_total_iterations: 12,
+                ..params.newton
+            },
+            coarse: NewtonParams {
+                switch_branches: false,
+                initial_load_step: 1.0,
+                min_load_step: 1.0,
+                max_iterations: 12,
+                max_total_iterations: 12,
+                tolerance: params.newton.tolerance.max(SAMPLE_TOLERANCE),
+                ..params.newton
+            },
+        };
+        let sweeps: Vec<Result<FingerResult, SynthError>> =
+            (0..n).into_par_iter().map(|i| ctx.finger(i)).collect();
+        let mut info = ForceInfo::default();
+        let mut grasps: Vec<Grasp> = Vec::new();
+        let mut details = Vec::new();
+        let mut rows = Vec::new();
+        let mut samples = Vec::with_capacity(n);
+        for sweep in sweeps {
+            let mut f = sweep?;
+            let offset = grasps.len();
+            for c in &mut f.samples.crossings {
+                c.grasp = c.grasp.map(|g| g + offset);
+            }
+            grasps.extend(f.grasps);
+            details.extend(f.details);
+            rows.extend(f.rows);
+            samples.push(f.samples);
+            add(&mut info, &f.info);
+        }
+        let strips = (0..n)
+            .into_par_iter()
+            .map(|i| {
+                let j = (i + 1) % n;
+                strip_links((i, &samples[i]), (j, &samples[j]), m)
+            })
+            .collect();
+        let segments = trace_with_strips(&grasps, &samples, strips, m, l);
+        let regions = merge_regions(&rows, n, l);
+        let ei = material.bending_stiffness();
+        let atlas = GraspAtlas {
+            params: AtlasParams {
+                fingers: n,
+                friction: params.friction,
+                load: params.force * l * l / ei,
+                engine: EngineKind::Fem {
+                    elements: Some(params.elements),
+                },
+                root_tolerance: params.root_tolerance,
+                max_root_iterations: params.max_root_iterations,
+                ..AtlasParams::default()
+            },
+            engine: "nonlinear".to_owned(),
+            model,
+            perimeter: l,
+            force: params.force,
+            zero_threshold: REGION_ANGLE,
+            grasps,
+            regions,
+            segments,
+            info: crate::SynthInfo {
+                fingers_with_arcs: samples.iter().filter(|s| !s.runs.is_empty()).count(),
+                samples: info.samples,
+                sign_changes: info.sign_changes,
+                refinement_evaluations: info.warm_solves + info.path_solves,
+                rejected_displacement: info.rejected_past_q,
+                rejected_friction: info.rejected_friction,
+            },
+            warnings: Vec::new(),
+        };
+        Ok(Self {
+            force: params.force,
+            elements: params.elements,
+            p_samples: m,
+            atlas,
+            details,
+            info,
+        })
+    }
+}
+
+fn add(a: &mut ForceInfo, b: &ForceInfo) {
+    a.samples += b.samples;
+    a.warm_solves += b.warm_solves;
+    a.path_solves += b.path_solves;
+    a.failed_samples += b.failed_samples;
+    a.sign_changes += b.sign_changes;
+    a.refine_solves += b.refine_solves;
+    a.hidden_solves += b.hidden_solves;
+    a.rejected_friction += b.rejected_friction;
+    a.rejected_deformed_cone += b.rejected_deformed_cone;
+    a.rejected_past_q += b.rejected_past_q;
+    a.rejected_crossing += b.rejected_crossing;
+    a.rejected_path += b.rejected_path;
+}
+
+/// Shared by every still finger.
+struct Ctx<'a> {
+    contour: &'a Contour,
+    model: &'a NonlinearModel,
+    contact: ContactModel,
+    params: &'a ForceParams,
+    frames: &'a GridFrames,
+    grasp: GraspParams,
+    /// Newton at a fixed force from a neighbour's state: no load path, no branch switching.
+    warm: NewtonParams,
+    /// The same to the looser tolerance of grid samples, whose sign is all that is used.
+    coarse: NewtonParams,
+}
+
+/// One still finger's grasps, region rows, samples and counters.
+#[derive(Default)]
+struct FingerResult {
+    grasps: Vec<Grasp>,
+    details: Vec<ForceGrasp>,
+    rows: Vec<RegionRow>,
+    samples: FingerSamples,
+    info: ForceInfo,
+}
+
+/// Whether a solver error only means "no stable equilibrium reachable here".
+fn no_equilibrium(e: &NonlinearError) -> bool {
+    matches!(
+        e,
+        NonlinearError::LimitPoint { .. }
+            | NonlinearError::NoConvergence { .. }
+            | NonlinearError::SingularTangent { .. }
+            | NonlinearError::ForceBeyondModel { .. }
+            | NonlinearError::CoincidentContacts { .. }
+    )
+}
+
+impl Ctx<'_> {
+    /// The squeeze at (s_q, s_p) and its equilibrium at F: from `near` (a neighbour's state)
+    /// when warm starts are on and it lands on a stable state, else along the load path.
+    /// `None` when no stable equilibrium is reachable.
+    fn solve(
+        &self,
+        s_q: f64,
+        s_p: f64,
+        near: Option<&Solution>,
+        coarse: bool,
+        info: &mut ForceInfo,
+    ) -> Result<Option<(Squeeze, Sample)>, SynthError> {
+        let sq = match self.model.squeeze(s_q, self.contour.wrap(s_p)) {
+            Ok(sq) => sq,
+            Err(e) if no_equilibrium(&e) => return Ok(None),
+            Err(e) => return Err(e.into()),
+        };
+        let force = self.params.force;
+        let warm = match near {
+            Some(start) if self.params.warm_start && start.dofs.len() == sq.dof_count() => {
+                info.warm_solves += 1;
+                let params = if coarse { &self.coarse } else { &self.warm };
+                match sq.solve_near(&start.dofs, force, params) {
+                    Ok(s) => Some(s),
+                    Err(e) if no_equilibrium(&e) => None,
+                    Err(e) => return Err(e.into()),
+                }
+            }
+            _ => None,
+        };
+        let state = match warm {
+            Some(s) => s,
+            None => {
+                info.path_solves += 1;
+                match sq.solve(force, &self.params.newton) {
+                    Ok(s) => s,
+                    Err(e) if no_equilibrium(&e) => return Ok(None),
+                    Err(e) => return Err(e.into()),
+                }
+            }
+        };
+        let sample = sample_of(state);
+        if !(sample.offset.is_finite() && sample.along.is_finite()) {
+            return Err(SynthError::NonFiniteResidual { s_q, s_p });
+        }
+        Ok(Some((sq, sample)))
+    }
+
+    /// Still finger `i`: samples on the (G1) arcs, roots, grasps.
+    fn finger(&self, i: usize) -> Result<FingerResult, SynthError> {
+        let n = self.params.fingers;
+        let m = self.params.p_grid();
+        let l = self.contour.perimeter();
+        let h = l / m as f64;
+        let s_q = i as f64 * l / n as f64;
+        let mut out = FingerResult::default();
+        for (a, b) in self.g1_runs(s_q) {
+            let s: Vec<f64> = (a..=b).map(|k| k as f64 * h).collect();
+            // Samples in order, each warm-started from the previous one.
+            let mut states: Vec<Option<Sample>> = Vec::with_capacity(s.len());
+            let mut prev: Option<Solution> = None;
+            for &x in &s {
+                out.info.samples += 1;
+                let got = self.solve(s_q, x, prev.as_ref(), true, &mut out.info)?;
+                prev = got.as_ref().map(|(_, smp)| smp.state.clone());
+                if got.is_none() {
+                    out.info.failed_samples += 1;
+                }
+                states.push(got.map(|(_, smp)| smp));
+            }
+            let r: Vec<f64> = states
+                .iter()
+                .map(|st| st.as_ref().map_or(f64::NAN, |x| x.offset))
+                .collect();
+            let gap: Vec<bool> = r.iter().map(|v| v.is_nan()).collect();
+            let in_region = self.regions(i, s_q, &s, &states, &mut out.rows);
+            let blocked: Vec<bool> = gap.iter().zip(&in_region).map(|(g, r)| *g || *r).collect();
+            let cache = RefCell::new((ForceInfo::default(), Vec::<(f64, Solution)>::new()));
+            for (k, st) in states.iter().enumerate() {
+                if let Some(st) = st {
+                    cache.borrow_mut().1.push((s[k], st.state.clone()));
+                }
+            }
+            // Offset at any p of the run, warm-started from the nearest solved point.
+            let eval = |x: f64| -> Result<f64, SynthError> {
+                let near = {
+                    let c = cache.borrow();
+                    c.1.iter()
+                        .min_by(|a, b| (a.0 - x).abs().total_cmp(&(b.0 - x).abs()))
+                        .map(|(_, st)| st.clone())
+                };
+                let mut c = cache.borrow_mut();
+                c.0.refine_solves += 1;
+                match self.solve(s_q, x, near.as_ref(), false, &mut c.0)? {
+                    Some((_, smp)) => {
+                        c.1.push((x, smp.state));
+                        Ok(smp.offset)
+                    }
+                    None => Err(SynthError::NonFiniteResidual { s_q, s_p: x }),
+                }
+            };
+            // The grasp (if accepted) of an exact zero sample, shared by its two edges.
+            let mut zero: Option<(usize, Option<usize>)> = None;
+            for k in 0..s.len() {
+                if blocked[k] {
+                    continue;
+                }
+                if r[k] == 0.0 && !matches!(zero, Some((j, _)) if j == k) {
+                    out.info.sign_changes += 1;
+                    let g = self.accept(i, s_q, s[k], slope_at(&s, &r, k, l), &mut out)?;
+                    zero = Some((k, g));
+                }
+                if k + 1 == s.len() || blocked[k + 1] {
+                    continue;
+                }
+                if non_negative(r[k]) == non_negative(r[k + 1]) {
+                    if r[k] != 0.0 && r[k + 1] != 0.0 {
+                        let mut brackets = Vec::new();
+                        let found = hidden_brackets(
+                            &eval,
+                            (s[k], r[k]),
+                            (s[k + 1], r[k + 1]),
+                            cell_curvature(&r, &blocked, k),
+                            self.params.root_tolerance * l,
+                            &mut brackets,
+                        );
+                        match found {
+                            Ok(spent) => out.info.hidden_solves += spent,
+                            // A gap inside the cell: no hidden pair can be resolved there.
+                            Err(SynthError::NonFiniteResidual { .. }) => brackets.clear(),
+                            Err(e) => return Err(e),
+                        }
+                        for (lo, hi) in brackets {
+                            out.info.sign_changes += 1;
+                            if let Some(x) = self.refine(&eval, s_q, lo, hi)? {
+                                let slope = l * (hi.1 - lo.1) / (hi.0 - lo.0);
+                                self.accept(i, s_q, x, slope, &mut out)?;
+                            }
+                        }
+                    }
+                    continue;
+                }
+                let grasp = if r[k] == 0.0 {
+                    zero.and_then(|(_, g)| g)
+                } else if r[k + 1] == 0.0 {
+                    out.info.sign_changes += 1;
+                    let g = self.accept(i, s_q, s[k + 1], slope_at(&s, &r, k + 1, l), &mut out)?;
+                    zero = Some((k + 1, g));
+                    g
+                } else {
+                    out.info.sign_changes += 1;
+                    let slope = l * (r[k + 1] - r[k]) / (s[k + 1] - s[k]);
+                    match self.refine(&eval, s_q, (s[k], r[k]), (s[k + 1], r[k + 1]))? {
+                        Some(x) => self.accept(i, s_q, x, slope, &mut out)?,
+                        None => None,
+                    }
+                };
+                out.samples.crossings.push(Crossing {
+                    edge: (a + k) % m,
+                    grasp,
+                });
+            }
+            add(&mut out.info, &cache.borrow().0);
+            let values = r
+                .iter()
+                .zip(&in_region)
+                .map(|(&v, &reg)| if reg { f64::NAN } else { v })
+                .collect();
+            out.samples.runs.push(SampleRun { first: a, values });
+        }
+        // Grasps by s_p; the crossings follow their grasps.
+        let mut order: Vec<usize> = (0..out.grasps.len()).collect();
+        order.sort_by(|&x, &y| out.grasps[x].s_p.total_cmp(&out.grasps[y].s_p));
+        let mut position = vec![0; order.len()];
+        for (new, &old) in order.iter().enumerate() {
+            position[old] = new;
+        }
+        out.grasps = order.iter().map(|&k| out.grasps[k].clone()).collect();
+        out.details = order.iter().map(|&k| out.details[k]).collect();
+        for c in &mut out.samples.crossings {
+            c.grasp = c.grasp.map(|g| position[g]);
+        }
+        out.samples.crossings.sort_by_key(|c| c.edge);
+        Ok(out)
+    }
+
+    /// Runs of p-sample indices (unwrapped, q < a ≤ b < q + L) holding every sample where
+    /// (G1) holds on the rest shape, widened by one sample at both ends so that a root between
+    /// the last sample inside an arc and the arc's end is bracketed (roots outside the exact
+    /// arcs are rejected when accepted).
+    fn g1_runs(&self, s_q: f64) -> Vec<(usize, usize)> {
+        let f = self.frames;
+        let m = f.positions.len();
+        let l = self.contour.perimeter();
+        let cq = self.contour.at(s_q);
+        let (q, nq) = (cq.position, cq.normal);
+        let h = l / m as f64;
+        // First sample strictly after q, and the last strictly before q + L.
+        let lo = (s_q / h).floor() as usize + 1;
+        let hi = lo + m - 2;
+        let holds = |k: usize| {
+            let j = k % m;
+            let d = q - f.positions[j];
+            let len = d.norm();
+            len > 0.0
+                && d.dot(&f.normals[j]) >= len * f.cos_alpha
+                && -d.dot(&nq) >= len * f.cos_alpha
+        };
+        let mut take = vec![false; hi - lo + 1];
+        for k in lo..=hi {
+            if holds(k) {
+                let t = k - lo;
+                take[t.saturating_sub(1)..=(t + 1).min(hi - lo)]
+                    .iter_mut()
+                    .for_each(|x| *x = true);
+            }
+        }
+        let mut runs = Vec::new();
+        let mut k = 0;
+        while k < take.len() {
+            if !take[k] {
+                k += 1;
+                continue;
+            }
+            let a = k;
+            while k < take.len() && take[k] {
+                k += 1;
+            }
+            runs.push((lo + a, lo + k - 1));
+        }
+        runs
+    }
+
+    /// Marks runs of at least `MIN_REGION_SAMPLES` samples whose offset vanishes to
+    /// `REGION_ANGLE` of the displacement along u (a degenerate region, where every p is a
+    /// grasp) and records them as region rows.
+    fn regions(
+        &self,
+        finger: usize,
+        s_q: f64,
+        s: &[f64],
+        states: &[Option<Sample>],
+        rows: &mut Vec<RegionRow>,
+    ) -> Vec<bool> {
+        let small: Vec<bool> = states
+            .iter()
+            .map(|st| {
+                st.as_ref()
+                    .is_some_and(|x| x.offset.abs() <= REGION_ANGLE * x.along.abs())
+            })
+            .collect();
+        let mut in_region = vec![false; s.len()];
+        let mut k = 0;
+        while k < s.len() {
+            if !small[k] {
+                k += 1;
+                continue;
+            }
+            let first = k;
+            while k < s.len() && small[k] {
+                k += 1;
+            }
+            if k - first >= MIN_REGION_SAMPLES {
+                in_region[first..k].iter_mut().for_each(|x| *x = true);
+                rows.push(RegionRow {
+                    finger,
+                    s_q,
+                    p_arc: crate::ArcSpan {
+                        start: self.contour.wrap(s[first]),
+                        length: s[k - 1] - s[first],
+                    },
+                });
+            }
+        }
+        in_region
+    }
+
+    /// Brent's method on a bracket; `None` when a point inside has no stable equilibrium.
+    fn refine(
+        &self,
+        eval: &dyn Fn(f64) -> Result<f64, SynthError>,
+        s_q: f64,
+        lo: (f64, f64),
+        hi: (f64, f64),
+    ) -> Result<Option<f64>, SynthError> {
+        let l = self.contour.perimeter();
+        match brent(
+            eval,
+            lo,
+            hi,
+            self.params.root_tolerance * l,
+            self.params.max_root_iterations,
+        ) {
+            Ok(root) => Ok(Some(root.x)),
+            Err(RootFailure::Function(SynthError::NonFiniteResidual { .. })) => Ok(None),
+            Err(RootFailure::Function(e)) => Err(e),
+            Err(RootFailure::NotConverged {
+                lower,
+                upper,
+                iterations,
+                residual,
+            }) => Err(SynthError::RootNotConverged {
+                s_q,
+                lower,
+                upper,
+                iterations,
+                residual,
+            }),
+        }
+    }
+
+    /// Judges the root at `s_p` on the equilibrium of the load path from rest and records the
+    /// grasp if it is one; returns its index in `out.grasps`.
+    fn accept(
+        &self,
+        finger: usize,
+        s_q: f64,
+        s_p: f64,
+        slope: f64,
+        out: &mut FingerResult,
+    ) -> Result<Option<usize>, SynthError> {
+        let s_p = self.contour.wrap(s_p);
+        let closure = grasp_geom::force_closure(self.contour, s_p, s_q, self.params.friction)?;
+        if !closure.holds {
+            out.info.rejected_friction += 1;
+            return Ok(None);
+        }
+        let Some((sq, smp)) = self.solve(s_q, s_p, None, false, &mut out.info)? else {
+            out.info.rejected_path += 1;
+            return Ok(None);
+        };
+        // The path's equilibrium must have the root the samples had (same branch).
+        let slack = PATH_ROOT_SLACK * self.params.root_tolerance * slope.abs()
+            + PATH_OFFSET_FLOOR * smp.along.abs();
+        if smp.offset.abs() > slack {
+            out.info.rejected_path += 1;
+            return Ok(None);
+        }
+        let check = sq.grasp_of(smp.state, &self.grasp);
+        if !(check.g2_along > 0.0 && check.g2_along < 1.0) {
+            out.info.rejected_past_q += 1;
+            return Ok(None);
+        }
+        if check.deformed_margin_p < 0.0 || check.deformed_margin_q < 0.0 {
+            out.info.rejected_deformed_cone += 1;
+            return Ok(None);
+        }
+        if sq.loop_crosses_fingers(&check.solution) {
+            out.info.rejected_crossing += 1;
+            return Ok(None);
+        }
+        let sol = &check.solution;
+        let u = sol.direction;
+        let displacement = sol.p_tilde - sol.p;
+        let force = self.params.force;
+        // The curve points (not the mesh's, which differ by the discretisation error).
+        let (q, p) = (self.contour.point(s_q), self.contour.point(s_p));
+        out.grasps.push(Grasp {
+            finger,
+            s_q,
+            s_p,
+            q,
+            p,
+            direction: u,
+            compliance: displacement.dot(&u) / force,
+            displacement,
+            margin_p: check.deformed_margin_p,
+            margin_q: check.deformed_margin_q,
+            residual_slope: slope,
+            engine: "nonlinear".to_owned(),
+            model: self.contact,
+        });
+        out.details.push(ForceGrasp {
+            rest_margin_p: closure.margin_p,
+            rest_margin_q: closure.margin_q,
+            deformed_margin_p: check.deformed_margin_p,
+            deformed_margin_q: check.deformed_margin_q,
+            along: check.g2_along,
+            offset: check.g2_offset,
+            path_events: sol.info.events.len(),
+            max_strain: sq.max_strain(sol)?,
+        });
+        Ok(Some(out.grasps.len() - 1))
+    }
+}
+
+fn sample_of(state: Solution) -> Sample {
+    let pq = (state.q - state.p).norm();
+    let u: Vec2 = state.direction;
+    Sample {
+        offset: g2_offset(state.p, state.q, state.p_tilde),
+        along: (state.p_tilde - state.p).dot(&u) / pq,
+        state,
+    }
+}
+
+/// Dimensionless slope d(offset)/d(s/L) at sample k from its solved neighbours.
+fn slope_at(s: &[f64], r: &[f64], k: usize, l: f64) -> f64 {
+    let ok = |j: usize| j < r.len() && r[j].is_finite();
+    let i = if k > 0 && ok(k - 1) { k - 1 } else { k };
+    let j = if ok(k + 1) { k + 1 } else { k };
+    if i == j {
+        0.0
+    } else {
+        l * (r[j] - r[i]) / (s[j] - s[i])
+    }
+}
