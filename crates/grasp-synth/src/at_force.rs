@@ -284,35 +284,7 @@ impl ForceAtlas {
         let m = params.p_grid();
         let l = contour.perimeter();
         let frames = GridFrames::from_contour(contour, m, params.friction);
-        let ctx = Ctx {
-            contour,
-            model: &nl,
-            contact: model,
-            params,
-            frames: &frames,
-            grasp: GraspParams {
-                friction: params.friction,
-                g2_tolerance: f64::MAX,
-                newton: params.newton,
-            },
-            warm: NewtonParams {
-                switch_branches: false,
-                initial_load_step: 1.0,
-                min_load_step: 1.0,
-                max_iterations: 12,
-                max_total_iterations: 12,
-                ..params.newton
-            },
-            coarse: NewtonParams {
-                switch_branches: false,
-                initial_load_step: 1.0,
-                min_load_step: 1.0,
-                max_iterations: 12,
-                max_total_iterations: 12,
-                tolerance: params.newton.tolerance.max(SAMPLE_TOLERANCE),
-                ..params.newton
-            },
-        };
+        let ctx = Ctx::new(contour, &nl, model, params, &frames);
         let sweeps: Vec<Result<FingerResult, SynthError>> =
             (0..n).into_par_iter().map(|i| ctx.finger(i)).collect();
         let mut info = ForceInfo::default();
@@ -383,6 +355,37 @@ impl ForceAtlas {
     }
 }
 
+impl ForceAtlas {
+    /// The grasps of one still finger, s_q = `finger` L / N, as [`ForceAtlas::compute`] finds
+    /// them (without tracing): each grasp with its nonlinear details, by s_p.
+    ///
+    /// # Errors
+    /// As [`ForceAtlas::compute`]; [`SynthError::InvalidParameter`] for a finger index not
+    /// below N.
+    pub fn finger_grasps(
+        contour: &Contour,
+        material: &Material,
+        model: ContactModel,
+        params: &ForceParams,
+        finger: usize,
+    ) -> Result<Vec<(Grasp, ForceGrasp)>, SynthError> {
+        params.validate()?;
+        material.validate()?;
+        if finger >= params.fingers {
+            return Err(SynthError::InvalidParameter {
+                name: "finger",
+                value: finger as f64,
+                reason: "below the number of fingers N",
+            });
+        }
+        let nl = NonlinearModel::new(contour.clone(), *material, params.elements, model.into())?;
+        let frames = GridFrames::from_contour(contour, params.p_grid(), params.friction);
+        let ctx = Ctx::new(contour, &nl, model, params, &frames);
+        let f = ctx.finger(finger)?;
+        Ok(f.grasps.into_iter().zip(f.details).collect())
+    }
+}
+
 fn add(a: &mut ForceInfo, b: &ForceInfo) {
     a.samples += b.samples;
     a.warm_solves += b.warm_solves;
@@ -434,7 +437,45 @@ fn no_equilibrium(e: &NonlinearError) -> bool {
     )
 }
 
-impl Ctx<'_> {
+impl<'a> Ctx<'a> {
+    fn new(
+        contour: &'a Contour,
+        model: &'a NonlinearModel,
+        contact: ContactModel,
+        params: &'a ForceParams,
+        frames: &'a GridFrames,
+    ) -> Self {
+        Ctx {
+            contour,
+            model,
+            contact,
+            params,
+            frames,
+            grasp: GraspParams {
+                friction: params.friction,
+                g2_tolerance: f64::MAX,
+                newton: params.newton,
+            },
+            warm: NewtonParams {
+                switch_branches: false,
+                initial_load_step: 1.0,
+                min_load_step: 1.0,
+                max_iterations: 12,
+                max_total_iterations: 12,
+                ..params.newton
+            },
+            coarse: NewtonParams {
+                switch_branches: false,
+                initial_load_step: 1.0,
+                min_load_step: 1.0,
+                max_iterations: 12,
+                max_total_iterations: 12,
+                tolerance: params.newton.tolerance.max(SAMPLE_TOLERANCE),
+                ..params.newton
+            },
+        }
+    }
+
     /// The squeeze at (s_q, s_p) and its equilibrium at F: from `near` (a neighbour's state)
     /// when warm starts are on and it lands on a stable state, else along the load path.
     /// `None` when no stable equilibrium is reachable.
@@ -620,51 +661,21 @@ impl Ctx<'_> {
         Ok(out)
     }
 
-    /// Runs of p-sample indices (unwrapped, q < a ≤ b < q + L) holding every sample where
-    /// (G1) holds on the rest shape, widened by one sample at both ends so that a root between
-    /// the last sample inside an arc and the arc's end is bracketed (roots outside the exact
-    /// arcs are rejected when accepted).
+    /// The runs of p samples that bracket every rest (G1) arc of p for q at `s_q` (see
+    /// `GridFrames::g1_runs`; q need not be a sample).
     fn g1_runs(&self, s_q: f64) -> Vec<(usize, usize)> {
-        let f = self.frames;
-        let m = f.positions.len();
-        let l = self.contour.perimeter();
+        let m = self.frames.positions.len();
+        let h = self.contour.perimeter() / m as f64;
         let cq = self.contour.at(s_q);
-        let (q, nq) = (cq.position, cq.normal);
-        let h = l / m as f64;
-        // First sample strictly after q, and the last strictly before q + L.
-        let lo = (s_q / h).floor() as usize + 1;
-        let hi = lo + m - 2;
-        let holds = |k: usize| {
-            let j = k % m;
-            let d = q - f.positions[j];
-            let len = d.norm();
-            len > 0.0
-                && d.dot(&f.normals[j]) >= len * f.cos_alpha
-                && -d.dot(&nq) >= len * f.cos_alpha
+        // The first sample strictly after q, and the last strictly before q + L.
+        let k = s_q / h;
+        let lo = k.floor() as usize + 1;
+        let hi = if k.fract() == 0.0 {
+            lo + m - 2
+        } else {
+            lo + m - 1
         };
-        let mut take = vec![false; hi - lo + 1];
-        for k in lo..=hi {
-            if holds(k) {
-                let t = k - lo;
-                take[t.saturating_sub(1)..=(t + 1).min(hi - lo)]
-                    .iter_mut()
-                    .for_each(|x| *x = true);
-            }
-        }
-        let mut runs = Vec::new();
-        let mut k = 0;
-        while k < take.len() {
-            if !take[k] {
-                k += 1;
-                continue;
-            }
-            let a = k;
-            while k < take.len() && take[k] {
-                k += 1;
-            }
-            runs.push((lo + a, lo + k - 1));
-        }
-        runs
+        self.frames.g1_runs_about(cq.position, cq.normal, lo, hi)
     }
 
     /// Marks runs of at least `MIN_REGION_SAMPLES` samples whose offset vanishes to

@@ -157,8 +157,24 @@ impl GridFrames {
         if m < 3 {
             return Vec::new();
         }
-        let h = self.spacing;
         let (q, nq) = (self.positions[iq % m], self.normals[iq % m]);
+        self.g1_runs_about(q, nq, iq + 1, iq + m - 1)
+    }
+
+    /// As [`GridFrames::g1_runs`] for a q at any point (position `q`, inward normal `nq`),
+    /// over the unwrapped sample indices `lo..=hi` (those strictly between q and q + L).
+    pub(crate) fn g1_runs_about(
+        &self,
+        q: Vec2,
+        nq: Vec2,
+        lo: usize,
+        hi: usize,
+    ) -> Vec<(usize, usize)> {
+        let m = self.positions.len();
+        if m < 3 || hi < lo {
+            return Vec::new();
+        }
+        let h = self.spacing;
         // (holds, g_p, g_q, |d|) at unwrapped sample k.
         let test = |k: usize| {
             let j = k % m;
@@ -177,7 +193,6 @@ impl GridFrames {
                 (holds, -1.0, -1.0, len)
             }
         };
-        let (lo, hi) = (iq + 1, iq + m - 1);
         let mut take = vec![false; hi - lo + 1];
         let mut prev = test(lo);
         for k in lo..=hi {
