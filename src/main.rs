@@ -168,6 +168,19 @@ enum Command {
         /// Linear engine.
         #[arg(long, value_enum, default_value_t = EngineArg::Exact)]
         engine: EngineArg,
+        /// Elasticity model: `linear` (the force-independent atlas) or `nonlinear` (the grasps
+        /// at each --force, on a mesh of --elements, default 200).
+        #[arg(long, value_enum, default_value_t = ModelArg::Linear)]
+        model: ModelArg,
+        /// Squeezing force(s) in N for --model nonlinear: `--force 0.1`, `--force 0.1,0.2` or
+        /// repeated; several forces overlay their charts in the picture.
+        #[arg(
+            long,
+            value_name = "F",
+            value_delimiter = ',',
+            allow_hyphen_values = true
+        )]
+        force: Vec<f64>,
         /// Print one JSON document on stdout instead of text.
         #[arg(long)]
         json: bool,
@@ -466,6 +479,8 @@ fn run(cli: Cli) -> Result<(), Error> {
             elements,
             contact,
             engine,
+            model,
+            force,
             json,
             output,
             picture,
@@ -478,7 +493,57 @@ fn run(cli: Cli) -> Result<(), Error> {
                     ("--png", &picture.png),
                 ],
             )?;
+            if model == ModelArg::Linear && !force.is_empty() {
+                return Err(Error::argument(
+                    "--force",
+                    "the linear atlas does not depend on the force; use --model nonlinear",
+                ));
+            }
+            if model == ModelArg::Nonlinear && force.is_empty() {
+                return Err(Error::argument(
+                    "--force",
+                    "--model nonlinear needs the squeezing force(s) in N",
+                ));
+            }
             let shape = Shape::load(&shape)?;
+            if model == ModelArg::Nonlinear {
+                let req = synth::ForceRequest {
+                    nodes: fingers,
+                    elements,
+                    contact: contact_of(contact),
+                    forces: force.clone(),
+                };
+                let (_, mut reports) = {
+                    let _progress = Progress::start("computing the grasp atlas at a force");
+                    synth::atlas_at_forces(&shape, &req)?
+                };
+                if reports.len() == 1 {
+                    let report = reports.remove(0);
+                    return emit(
+                        &report,
+                        json,
+                        output.as_deref(),
+                        &picture,
+                        || grasp::plot::atlas_figure(&synth::atlas_scene(&shape, &report)),
+                        synth::atlas_text,
+                    );
+                }
+                let report = synth::ForceSeriesReport {
+                    name: shape.name.clone(),
+                    units: shape.units.symbol(),
+                    model: "nonlinear",
+                    forces: force,
+                    atlases: reports,
+                };
+                return emit(
+                    &report,
+                    json,
+                    output.as_deref(),
+                    &picture,
+                    || grasp::plot::atlas_figure(&synth::force_series_scene(&shape, &report)),
+                    synth::force_series_text,
+                );
+            }
             let req = SynthRequest {
                 nodes: fingers,
                 elements,

@@ -120,11 +120,14 @@ pub struct AtlasReport {
     pub elements: Option<usize>,
     /// `clamped` or `point`.
     pub contact: &'static str,
-    /// `exact` or `fem`.
+    /// `exact` or `fem` (`nonlinear` for the atlas at a force).
     pub engine: String,
+    /// `linear` (grasps independent of the force) or `nonlinear` (the grasps at `force`).
+    pub model: &'static str,
     /// μ.
     pub friction: f64,
-    /// The force (N) at which displacements are reported (grasps do not depend on it).
+    /// The force (N) at which displacements are reported (in the linear model grasps do not
+    /// depend on it; in the nonlinear model they are the grasps at this force).
     pub force: f64,
     /// Every isolated grasp, by still finger then s_p.
     pub grasps: Vec<GraspOut>,
@@ -234,6 +237,7 @@ pub fn report(shape: &Shape, req: &SynthRequest, atlas: &GraspAtlas) -> AtlasRep
         },
         contact: atlas.model.name(),
         engine: atlas.engine.clone(),
+        model: "linear",
         friction: shape.friction,
         force: atlas.force,
         grasps: atlas
@@ -445,4 +449,156 @@ pub fn atlas_text(r: &AtlasReport) -> String {
         ));
     }
     s
+}
+
+/// Most still-finger placements (and elements) accepted by the atlas at a force, whose every
+/// sample is a nonlinear solve (200 fingers take a few seconds on two cores).
+pub const MAX_FORCE_FINGERS: usize = 1_000;
+/// Most forces in one `synth --model nonlinear` run.
+pub const MAX_FORCES: usize = 8;
+
+/// What to compute for `grasp synth --model nonlinear`: the atlas at each force.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ForceRequest {
+    /// N, the number of still-finger positions (`--fingers`).
+    pub nodes: usize,
+    /// Elements of the nonlinear mesh (`--elements`; default 200).
+    pub elements: Option<usize>,
+    /// Contact model.
+    pub contact: ContactModel,
+    /// The squeezing forces (N), each giving one atlas (`--force F1,F2,..`).
+    pub forces: Vec<f64>,
+}
+
+/// Default elements of the nonlinear mesh of `synth --model nonlinear`.
+pub const DEFAULT_FORCE_ELEMENTS: usize = 200;
+
+/// Output of `grasp synth --model nonlinear` with several forces: one atlas report per force.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ForceSeriesReport {
+    /// Shape name.
+    pub name: String,
+    /// Units of every length here.
+    pub units: &'static str,
+    /// Always `nonlinear`.
+    pub model: &'static str,
+    /// The forces (N), in the order asked.
+    pub forces: Vec<f64>,
+    /// The atlas at each force (same form as `grasp synth`, engine `nonlinear`).
+    pub atlases: Vec<AtlasReport>,
+}
+
+/// The atlas at each requested force under the nonlinear model, and their reports.
+///
+/// # Errors
+/// [`Error::Argument`] for N, M or a force out of range, [`Error::Numerical`] when the
+/// synthesis fails.
+pub fn atlas_at_forces(
+    shape: &Shape,
+    req: &ForceRequest,
+) -> Result<(Vec<grasp_synth::ForceAtlas>, Vec<AtlasReport>), Error> {
+    if !(MIN_FINGERS..=MAX_FORCE_FINGERS).contains(&req.nodes) {
+        return Err(Error::argument(
+            "--fingers",
+            format!(
+                "{} placements requested; the atlas at a force takes {MIN_FINGERS} to \
+                 {MAX_FORCE_FINGERS}",
+                req.nodes
+            ),
+        ));
+    }
+    let elements = req.elements.unwrap_or(DEFAULT_FORCE_ELEMENTS);
+    if !(MIN_FINGERS..=MAX_FORCE_FINGERS).contains(&elements) {
+        return Err(Error::argument(
+            "--elements",
+            format!(
+                "{elements} elements requested; the atlas at a force takes {MIN_FINGERS} to \
+                 {MAX_FORCE_FINGERS}"
+            ),
+        ));
+    }
+    if req.forces.is_empty() || req.forces.len() > MAX_FORCES {
+        return Err(Error::argument(
+            "--force",
+            format!(
+                "{} forces given; --model nonlinear takes 1 to {MAX_FORCES}",
+                req.forces.len()
+            ),
+        ));
+    }
+    if let Some(f) = req.forces.iter().find(|f| !(f.is_finite() && **f > 0.0)) {
+        return Err(Error::argument(
+            "--force",
+            format!("{f} N: each force must be finite and positive"),
+        ));
+    }
+    let mut atlases = Vec::new();
+    let mut reports = Vec::new();
+    for &force in &req.forces {
+        let mut params = grasp_synth::ForceParams::new(force, req.nodes);
+        params.elements = elements;
+        params.friction = shape.friction;
+        let atlas =
+            grasp_synth::ForceAtlas::compute(&shape.contour, &shape.material, req.contact, &params)
+                .map_err(|e| match e {
+                    SynthError::InvalidParameter {
+                        name: "force",
+                        value,
+                        reason,
+                    } => Error::argument("--force", format!("{value} N: must be {reason}")),
+                    other => synth_error(other),
+                })?;
+        let lin_req = SynthRequest {
+            nodes: req.nodes,
+            elements: Some(elements),
+            contact: req.contact,
+            engine: Engine::Fem,
+        };
+        let mut r = report(shape, &lin_req, &atlas.atlas);
+        r.model = "nonlinear";
+        reports.push(r);
+        atlases.push(atlas);
+    }
+    Ok((atlases, reports))
+}
+
+/// The picture of `synth --model nonlinear` with several forces: every force's segment pairs
+/// and chart in one figure, coloured by force (pair k = the k-th force).
+pub fn force_series_scene(shape: &Shape, r: &ForceSeriesReport) -> plot::AtlasScene {
+    let mut scenes: Vec<plot::AtlasScene> =
+        r.atlases.iter().map(|a| atlas_scene(shape, a)).collect();
+    let mut base = scenes.remove(0);
+    for p in &mut base.pairs {
+        p.group = 0;
+    }
+    for (k, s) in scenes.into_iter().enumerate() {
+        base.pairs.extend(s.pairs.into_iter().map(|mut p| {
+            p.group = k + 1;
+            p
+        }));
+        base.isolated.extend(s.isolated);
+        base.regions.extend(s.regions);
+    }
+    let forces: Vec<String> = r
+        .forces
+        .iter()
+        .enumerate()
+        .map(|(k, f)| format!("{}: {} N", k + 1, crate::numfmt::sig(*f)))
+        .collect();
+    base.title = format!(
+        "{}: grasps at forces {} (nonlinear, {} contact); colour = force",
+        r.name,
+        forces.join(", "),
+        r.atlases.first().map_or("", |a| a.contact)
+    );
+    base
+}
+
+/// A human-readable summary of several atlases at a force.
+pub fn force_series_text(r: &ForceSeriesReport) -> String {
+    r.atlases
+        .iter()
+        .zip(&r.forces)
+        .map(|(a, f)| format!("at {} N:\n{}", crate::numfmt::sig(*f), atlas_text(a)))
+        .collect()
 }

@@ -3,6 +3,7 @@
 //! This crate sits above the facade `grasp` and uses only its public API (and the layers it
 //! re-exports). It is not part of the library: nothing here is needed to compute a grasp.
 
+pub mod beyond_paper;
 pub mod figures;
 pub mod fixtures;
 pub mod report;

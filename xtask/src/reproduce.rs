@@ -132,7 +132,7 @@ impl Run<'_> {
 }
 
 /// Steps of the progress bar.
-const STEPS: u64 = 9;
+const STEPS: u64 = 10;
 
 /// The CPU named in /proc/cpuinfo and the number of hardware threads.
 pub fn machine() -> String {
@@ -246,6 +246,31 @@ pub fn reproduce(settings: &Settings) -> Result<Outcome, XtaskError> {
         Err(e) => failure(&mut doc, "fig6", "Fig. 6", &e),
     }
     run.done();
+
+    run.step("Beyond the paper: grasps at a force");
+    let beyond = run
+        .numbers
+        .get("fig6.f1_N")
+        .and_then(Value::as_f64)
+        .ok_or_else(|| XtaskError::Missing("needs f1 from Fig. 6, which failed".into()))
+        .and_then(|f1| crate::beyond_paper::section(&fig4, f1))
+        .and_then(|b| {
+            let mut sec = b.section;
+            let file = run.picture(&b.picture.0, &b.picture.1)?;
+            sec.figure(
+                &file,
+                "Charts (s_p, s_q) of the Fig. 4 shape: linear (1) and at f₁, 2 f₁, 5 f₁ (2–4), \
+                 nonlinear model, Clamped.",
+            );
+            for (k, v) in b.numbers {
+                run.put(&k, v);
+            }
+            Ok(sec)
+        });
+    match beyond {
+        Ok(sec) => doc.sections.push(sec),
+        Err(e) => failure(&mut doc, "beyond", "Beyond the paper", &e),
+    }
 
     let mut val = Section::new(
         "validation",

@@ -279,6 +279,7 @@ impl ForceAtlas {
     ) -> Result<Self, SynthError> {
         params.validate()?;
         material.validate()?;
+        check_force(params.force, material)?;
         let nl = NonlinearModel::new(contour.clone(), *material, params.elements, model.into())?;
         let n = params.fingers;
         let m = params.p_grid();
@@ -371,6 +372,7 @@ impl ForceAtlas {
     ) -> Result<Vec<(Grasp, ForceGrasp)>, SynthError> {
         params.validate()?;
         material.validate()?;
+        check_force(params.force, material)?;
         if finger >= params.fingers {
             return Err(SynthError::InvalidParameter {
                 name: "finger",
@@ -384,6 +386,20 @@ impl ForceAtlas {
         let f = ctx.finger(finger)?;
         Ok(f.grasps.into_iter().zip(f.details).collect())
     }
+}
+
+/// The model's strains are those of a thin rod: a force of the order of the axial stiffness EA
+/// (which would halve the loop's length) is outside it.
+fn check_force(force: f64, material: &Material) -> Result<(), SynthError> {
+    let ea = material.axial_stiffness();
+    if force >= ea {
+        return Err(SynthError::InvalidParameter {
+            name: "force",
+            value: force,
+            reason: "below the axial stiffness EA of the cross-section",
+        });
+    }
+    Ok(())
 }
 
 fn add(a: &mut ForceInfo, b: &ForceInfo) {
