@@ -545,7 +545,7 @@ pub fn atlas_at_forces(
                         name: "force",
                         value,
                         reason,
-                    } => Error::argument("--force", format!("{value} N: must be {reason}")),
+                    } => Error::argument("--force", format!("{value:e} N: must be {reason}")),
                     other => synth_error(other),
                 })?;
         let lin_req = SynthRequest {

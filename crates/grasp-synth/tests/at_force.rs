@@ -272,7 +272,7 @@ fn rod_root(
     for k in 1..=steps {
         z = rod.solve(z, force_hat * k as f64 / steps as f64);
     }
-    let mut eval = |s: f64, z: &mut [f64; 4]| {
+    let eval = |s: f64, z: &mut [f64; 4]| {
         let rod = Rod::new(contour, material, s_q, s, n, true);
         *z = rod.solve(*z, force_hat);
         rod.offset(z, force_hat)
