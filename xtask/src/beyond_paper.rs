@@ -12,10 +12,10 @@ use crate::report::{Section, num};
 use crate::study::Fixture;
 
 /// Still fingers (and p samples) of the atlases at a force: enough to show how the chart moves,
-/// few enough to keep the reproduction's added time to seconds.
-const FINGERS: usize = 48;
-/// Elements of their nonlinear mesh.
-const ELEMENTS: usize = 120;
+/// few enough to keep the reproduction's added time to seconds (`--quick`: fewer).
+const FINGERS: [usize; 2] = [48, 16];
+/// Elements of their nonlinear mesh (full, `--quick`).
+const ELEMENTS: [usize; 2] = [120, 64];
 /// The forces, as multiples of f₁.
 const MULTIPLES: [f64; 3] = [1.0, 2.0, 5.0];
 
@@ -64,7 +64,9 @@ fn pairs_of(fx: &Fixture, atlas: &GraspAtlas, group: usize) -> Vec<SegmentPairSc
 ///
 /// # Errors
 /// Synthesis failures.
-pub fn section(fx: &Fixture, f1: f64) -> Result<BeyondPaper, XtaskError> {
+pub fn section(fx: &Fixture, f1: f64, quick: bool) -> Result<BeyondPaper, XtaskError> {
+    let fingers = FINGERS[usize::from(quick)];
+    let elements = ELEMENTS[usize::from(quick)];
     let mut sec = Section::new(
         "beyond",
         "Beyond the paper: grasps at a force",
@@ -77,15 +79,15 @@ pub fn section(fx: &Fixture, f1: f64) -> Result<BeyondPaper, XtaskError> {
         ContactModel::Clamped,
         &grasp::synth::AtlasParams {
             friction: fx.friction,
-            ..grasp::synth::AtlasParams::with_fingers(FINGERS)
+            ..grasp::synth::AtlasParams::with_fingers(fingers)
         },
     )?;
     let mut pairs = pairs_of(fx, &linear, 0);
     let mut isolated = Vec::new();
     let mut numbers = vec![
         ("beyond.f1_N".to_string(), json!(f1)),
-        ("beyond.fingers".to_string(), json!(FINGERS)),
-        ("beyond.elements".to_string(), json!(ELEMENTS)),
+        ("beyond.fingers".to_string(), json!(fingers)),
+        ("beyond.elements".to_string(), json!(elements)),
         (
             "beyond.linear_grasps".to_string(),
             json!(linear.grasps.len()),
@@ -100,8 +102,8 @@ pub fn section(fx: &Fixture, f1: f64) -> Result<BeyondPaper, XtaskError> {
         "—".to_string(),
     ]];
     for (k, &mult) in MULTIPLES.iter().enumerate() {
-        let mut params = ForceParams::new(mult * f1, FINGERS);
-        params.elements = ELEMENTS;
+        let mut params = ForceParams::new(mult * f1, fingers);
+        params.elements = elements;
         params.friction = fx.friction;
         let at = ForceAtlas::compute(&fx.contour, &fx.material, ContactModel::Clamped, &params)?;
         // How far the roots moved: for each grasp, the nearest linear grasp of its finger.
@@ -158,7 +160,7 @@ pub fn section(fx: &Fixture, f1: f64) -> Result<BeyondPaper, XtaskError> {
     }
     let scene = AtlasScene {
         title: format!(
-            "Fig. 4 shape, Clamped, N = {FINGERS}: 1 linear, 2 f₁, 3 2f₁, 4 5f₁ (f₁ = {} N)",
+            "Fig. 4 shape, Clamped, N = {fingers}: 1 linear, 2 f₁, 3 2f₁, 4 5f₁ (f₁ = {} N)",
             num(f1, 3)
         ),
         units: fx.unit_symbol.to_string(),
@@ -171,7 +173,7 @@ pub fn section(fx: &Fixture, f1: f64) -> Result<BeyondPaper, XtaskError> {
         pairs,
         isolated,
         regions: Vec::new(),
-        row_spacing: fx.perimeter_out() / FINGERS as f64,
+        row_spacing: fx.perimeter_out() / fingers as f64,
     };
     let svg = plot::atlas_figure(&scene).to_svg();
     sec.text(format!(
@@ -179,7 +181,7 @@ pub fn section(fx: &Fixture, f1: f64) -> Result<BeyondPaper, XtaskError> {
          is stable, p̃ lies on segment pq, and pq lies in the friction cones of the deformed \
          contacts (docs/mechanics.md, section 5.8). The Fig. 4 shape's atlas at f₁ = {} N (the \
          force that moves the Fig. 4 placement's p by a tenth of |pq| in linear theory), 2 f₁ \
-         and 5 f₁, nonlinear model with {ELEMENTS} elements, N = {FINGERS} still fingers, over \
+         and 5 f₁, nonlinear model with {elements} elements, N = {fingers} still fingers, over \
          the linear (exact) atlas of the same grid. As the force grows the roots move away from \
          the linear chart; the table gives the largest move of a root from the nearest linear \
          root of its still finger, and the largest (p̃ − p)·u / |pq|.",

@@ -248,12 +248,13 @@ pub fn reproduce(settings: &Settings) -> Result<Outcome, XtaskError> {
     run.done();
 
     run.step("Beyond the paper: grasps at a force");
+    let quick = run.settings.quick;
     let beyond = run
         .numbers
         .get("fig6.f1_N")
         .and_then(Value::as_f64)
         .ok_or_else(|| XtaskError::Missing("needs f1 from Fig. 6, which failed".into()))
-        .and_then(|f1| crate::beyond_paper::section(&fig4, f1))
+        .and_then(|f1| crate::beyond_paper::section(&fig4, f1, quick))
         .and_then(|b| {
             let mut sec = b.section;
             let file = run.picture(&b.picture.0, &b.picture.1)?;
