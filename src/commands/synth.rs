@@ -452,7 +452,7 @@ pub fn atlas_text(r: &AtlasReport) -> String {
 }
 
 /// Most still-finger placements (and elements) accepted by the atlas at a force, whose every
-/// sample is a nonlinear solve (200 fingers take a few seconds on two cores).
+/// sample is a nonlinear solve (its cost grows like N² M; see `docs/performance.md`).
 pub const MAX_FORCE_FINGERS: usize = 1_000;
 /// Most forces in one `synth --model nonlinear` run.
 pub const MAX_FORCES: usize = 8;
