@@ -157,8 +157,24 @@ impl GridFrames {
         if m < 3 {
             return Vec::new();
         }
-        let h = self.spacing;
         let (q, nq) = (self.positions[iq % m], self.normals[iq % m]);
+        self.g1_runs_about(q, nq, iq + 1, iq + m - 1)
+    }
+
+    /// As [`GridFrames::g1_runs`] for a q at any point (position `q`, inward normal `nq`),
+    /// over the unwrapped sample indices `lo..=hi` (those strictly between q and q + L).
+    pub(crate) fn g1_runs_about(
+        &self,
+        q: Vec2,
+        nq: Vec2,
+        lo: usize,
+        hi: usize,
+    ) -> Vec<(usize, usize)> {
+        let m = self.positions.len();
+        if m < 3 || hi < lo {
+            return Vec::new();
+        }
+        let h = self.spacing;
         // (holds, g_p, g_q, |d|) at unwrapped sample k.
         let test = |k: usize| {
             let j = k % m;
@@ -177,7 +193,6 @@ impl GridFrames {
                 (holds, -1.0, -1.0, len)
             }
         };
-        let (lo, hi) = (iq + 1, iq + m - 1);
         let mut take = vec![false; hi - lo + 1];
         let mut prev = test(lo);
         for k in lo..=hi {
@@ -388,7 +403,7 @@ const HIDDEN_ROOT_BUDGET: usize = 384;
 
 /// |second difference| of the samples around cell (k, k + 1): the larger of those centred at
 /// k and at k + 1 that lie on the run outside regions (0 if neither does).
-fn cell_curvature(r: &[f64], in_region: &[bool], k: usize) -> f64 {
+pub(crate) fn cell_curvature(r: &[f64], in_region: &[bool], k: usize) -> f64 {
     let usable = |j: usize| j < r.len() && !in_region[j];
     let mut d = 0.0f64;
     for c in [k, k + 1] {
@@ -410,7 +425,7 @@ fn cell_curvature(r: &[f64], in_region: &[bool], k: usize) -> f64 {
 /// parent's, which is what a smooth residual's would be), and each sub-cell is settled the
 /// same way, down to the root tolerance or `HIDDEN_ROOT_LEVELS` levels. Returns the
 /// evaluations spent.
-fn hidden_brackets(
+pub(crate) fn hidden_brackets(
     eval: &dyn Fn(f64) -> Result<f64, SynthError>,
     a: (f64, f64),
     b: (f64, f64),
