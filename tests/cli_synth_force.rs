@@ -30,7 +30,8 @@ fn at_a_small_force_the_nonlinear_atlas_has_the_linear_roots() {
     ]);
     assert_eq!(nl["model"], "nonlinear");
     assert_eq!(lin["model"], "linear");
-    assert_eq!(nl["engine"], "nonlinear");
+    // The nonlinear model is a finite-element model.
+    assert_eq!(nl["engine"], "fem");
     assert_eq!(num(&nl["force"]), 1e-11);
     assert_eq!(nl["elements"], 160);
     let l = num(&lin["perimeter"]);

@@ -444,7 +444,7 @@ pub struct ForceSeriesReport {
     pub model: &'static str,
     /// The forces (N), in the order asked.
     pub forces: Vec<f64>,
-    /// The atlas at each force (same form as `grasp synth`, engine `nonlinear`).
+    /// The atlas at each force (same form as `grasp synth`, model `nonlinear`).
     pub atlases: Vec<AtlasReport>,
 }
 
