@@ -193,22 +193,13 @@ impl Squeeze {
         params: &NewtonParams,
     ) -> Result<TracedPath, NonlinearError> {
         params.validate()?;
-        let axial = self.ea * self.force_unit;
         let l = self.mesh.perimeter();
         let gap = (self.q_hat - self.p_hat).norm() * l;
         // The force target (dimensionless; infinite when the limit is an approach) and the
         // approach target (user's units; infinite when the limit is a force).
         let (target, reach) = match limit {
             PathLimit::Force(force) => {
-                if !(force.is_finite() && force >= 0.0) {
-                    return Err(NonlinearError::InvalidForce { value: force });
-                }
-                if force > axial {
-                    return Err(NonlinearError::ForceBeyondModel {
-                        force,
-                        limit: axial,
-                    });
-                }
+                self.check_force(force)?;
                 (force / self.force_unit, f64::INFINITY)
             }
             PathLimit::Approach(d) => {

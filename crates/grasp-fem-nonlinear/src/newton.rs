@@ -215,14 +215,9 @@ impl Squeeze {
     /// Continues the load path from a converged `start` (of this squeeze) to `force` (N).
     ///
     /// # Errors
-    /// As [`Squeeze::solve`].
-    pub fn solve_from(
-        &self,
-        start: &Solution,
-        force: f64,
-        params: &NewtonParams,
-    ) -> Result<Solution, NonlinearError> {
-        params.validate()?;
+    /// A force the model can take: finite, not negative, and not above the cross-section's
+    /// EA (where the thin-rod model ends).
+    pub(crate) fn check_force(&self, force: f64) -> Result<(), NonlinearError> {
         if !(force.is_finite() && force >= 0.0) {
             return Err(NonlinearError::InvalidForce { value: force });
         }
@@ -233,6 +228,18 @@ impl Squeeze {
                 limit: axial,
             });
         }
+        Ok(())
+    }
+
+    /// As [`Squeeze::solve`].
+    pub fn solve_from(
+        &self,
+        start: &Solution,
+        force: f64,
+        params: &NewtonParams,
+    ) -> Result<Solution, NonlinearError> {
+        params.validate()?;
+        self.check_force(force)?;
         if start.dofs.len() != self.dof_count() {
             return Err(NonlinearError::InvalidParameter {
                 name: "start.dofs.len",
@@ -1102,16 +1109,7 @@ impl Squeeze {
         params: &NewtonParams,
     ) -> Result<Solution, NonlinearError> {
         params.validate()?;
-        if !(force.is_finite() && force >= 0.0) {
-            return Err(NonlinearError::InvalidForce { value: force });
-        }
-        let axial = self.ea * self.force_unit;
-        if force > axial {
-            return Err(NonlinearError::ForceBeyondModel {
-                force,
-                limit: axial,
-            });
-        }
+        self.check_force(force)?;
         if guess.len() != self.dof_count() {
             return Err(NonlinearError::InvalidParameter {
                 name: "guess.len",
