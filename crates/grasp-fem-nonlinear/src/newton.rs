@@ -144,6 +144,7 @@ fn dist(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// Running record of a solve.
+#[derive(Default)]
 struct Record {
     iterations: usize,
     iterations_here: usize,
@@ -248,16 +249,7 @@ impl Squeeze {
         }
         let f0 = start.force / self.force_unit;
         let f1 = force / self.force_unit;
-        let mut rec = Record {
-            iterations: 0,
-            iterations_here: 0,
-            force_residuals: vec![],
-            step_starts: vec![],
-            load_steps: 0,
-            residuals: vec![],
-            energies: vec![],
-            events: vec![],
-        };
+        let mut rec = Record::default();
         let mut x = start.dofs.clone();
         let mut lam = 0.0f64; // fraction of the way from f0 to f1
         let mut step = params.initial_load_step;
@@ -835,16 +827,7 @@ impl Squeeze {
         force_hat: f64,
         params: &NewtonParams,
     ) -> Option<(Vec<f64>, Kkt, usize)> {
-        let mut rec = Record {
-            iterations: 0,
-            iterations_here: 0,
-            force_residuals: vec![],
-            step_starts: vec![],
-            load_steps: 0,
-            residuals: vec![],
-            energies: vec![],
-            events: vec![],
-        };
+        let mut rec = Record::default();
         let mut p = *params;
         p.max_iterations = params.max_iterations.max(200);
         p.max_total_iterations = 400;
@@ -1123,16 +1106,7 @@ impl Squeeze {
             });
         }
         let f_hat = force / self.force_unit;
-        let mut rec = Record {
-            iterations: 0,
-            iterations_here: 0,
-            force_residuals: vec![],
-            step_starts: vec![],
-            load_steps: 0,
-            residuals: vec![],
-            energies: vec![],
-            events: vec![],
-        };
+        let mut rec = Record::default();
         // The component of the guess in the null space of the (linear) constraints.
         let (_, x0) = self.project(guess);
         match self.newton_at(x0.clone(), f_hat, params, &mut rec) {

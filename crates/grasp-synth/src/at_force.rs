@@ -25,7 +25,7 @@ use grasp_geom::{Contour, Vec2};
 use rayon::prelude::*;
 
 use crate::root::{RootFailure, brent};
-use crate::sweep::{GridFrames, cell_curvature, hidden_brackets};
+use crate::sweep::{GridFrames, cell_curvature, hidden_brackets, order_by_s_p};
 use crate::trace::{
     Crossing, FingerSamples, SampleRun, merge_regions, non_negative, strip_links, trace_with_strips,
 };
@@ -660,19 +660,9 @@ impl<'a> Ctx<'a> {
                 .collect();
             out.samples.runs.push(SampleRun { first: a, values });
         }
-        // Grasps by s_p; the crossings follow their grasps.
-        let mut order: Vec<usize> = (0..out.grasps.len()).collect();
-        order.sort_by(|&x, &y| out.grasps[x].s_p.total_cmp(&out.grasps[y].s_p));
-        let mut position = vec![0; order.len()];
-        for (new, &old) in order.iter().enumerate() {
-            position[old] = new;
-        }
-        out.grasps = order.iter().map(|&k| out.grasps[k].clone()).collect();
+        // Grasps by s_p; the crossings and the details follow their grasps.
+        let order = order_by_s_p(&mut out.grasps, &mut out.samples.crossings);
         out.details = order.iter().map(|&k| out.details[k]).collect();
-        for c in &mut out.samples.crossings {
-            c.grasp = c.grasp.map(|g| position[g]);
-        }
-        out.samples.crossings.sort_by_key(|c| c.edge);
         Ok(out)
     }
 

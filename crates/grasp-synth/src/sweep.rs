@@ -349,20 +349,27 @@ pub(crate) fn sweep_finger(
             .collect();
         out.samples.runs.push(SampleRun { first: a, values });
     }
-    // Grasps by s_p; the crossings follow their grasps to the new positions.
-    let mut order: Vec<usize> = (0..out.grasps.len()).collect();
-    order.sort_by(|&i, &j| out.grasps[i].s_p.total_cmp(&out.grasps[j].s_p));
+    order_by_s_p(&mut out.grasps, &mut out.samples.crossings);
+    Ok(out)
+}
+
+/// Puts one finger's grasps in order of s_p; the crossings follow their grasps to the new
+/// positions and are put in order of their edge. Returns the order (new position → old
+/// index), for anything else kept per grasp.
+pub(crate) fn order_by_s_p(grasps: &mut Vec<Grasp>, crossings: &mut [Crossing]) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..grasps.len()).collect();
+    order.sort_by(|&i, &j| grasps[i].s_p.total_cmp(&grasps[j].s_p));
     let mut position = vec![0; order.len()];
     for (new, &old) in order.iter().enumerate() {
         position[old] = new;
     }
-    let mut grasps: Vec<Option<Grasp>> = out.grasps.drain(..).map(Some).collect();
-    out.grasps = order.iter().filter_map(|&k| grasps[k].take()).collect();
-    for c in &mut out.samples.crossings {
+    let mut taken: Vec<Option<Grasp>> = grasps.drain(..).map(Some).collect();
+    *grasps = order.iter().filter_map(|&k| taken[k].take()).collect();
+    for c in crossings.iter_mut() {
         c.grasp = c.grasp.map(|g| position[g]);
     }
-    out.samples.crossings.sort_by_key(|c| c.edge);
-    Ok(out)
+    crossings.sort_by_key(|c| c.edge);
+    order
 }
 
 /// Brent's method on a sign-changing bracket, its failures as [`SynthError`].
