@@ -1,7 +1,7 @@
 //! Uniform periodic cubic B-splines and closed interpolating cubic splines.
 
-use crate::curve::RigidMotion;
-use crate::{CurveJet, GeomError, ParametricCurve, Vec2};
+use crate::parametric::{CurveJet, ParametricCurve, RigidMotion};
+use crate::{GeomError, Vec2};
 
 /// Minimum number of control points of a periodic cubic B-spline.
 pub const MIN_CONTROL_POINTS: usize = 4;

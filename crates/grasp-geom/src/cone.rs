@@ -1,6 +1,6 @@
 //! Friction cones: the directions a frictional point contact can push along.
 
-use crate::curve::cross;
+use crate::parametric::cross;
 use crate::{GeomError, Vec2};
 
 /// The friction cone at a contact: apex at the contact, axis along the inward normal,

@@ -2,8 +2,8 @@
 
 use std::f64::consts::TAU;
 
-use crate::curve::RigidMotion;
-use crate::{CurveJet, GeomError, ParametricCurve, Vec2};
+use crate::parametric::{CurveJet, ParametricCurve, RigidMotion};
+use crate::{GeomError, Vec2};
 
 /// A circle of radius `radius` about `center`; u ∈ [0, 2π) is the polar angle, so the
 /// arc-length origin is `center + (radius, 0)` and the curve runs counter-clockwise.

@@ -1,8 +1,9 @@
 //! Arc-length parametrisation of a closed curve: σ(s), t(s), n(s), κ(s), κ'(s).
 
-use crate::curve::{RigidMotion, cross};
+use crate::curve::Curve;
+use crate::parametric::{CurveJet, ParametricCurve, RigidMotion, cross};
 use crate::quadrature::gauss_legendre_on;
-use crate::{Curve, CurveJet, GeomError, ParametricCurve, Vec2};
+use crate::{GeomError, Vec2};
 
 /// Direction in which a closed curve runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

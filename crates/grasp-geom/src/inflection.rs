@@ -7,9 +7,10 @@
 //! refined by bisection on σ' × σ'' (continuous across knots, since the spline is C²) to rounding.
 //! Exact circles and ellipses have κ > 0 everywhere and no inflections.
 
-use crate::closure::ArcInterval;
-use crate::curve::cross;
-use crate::{Contour, Curve, ParametricCurve};
+use crate::arc::ArcInterval;
+use crate::contour::Contour;
+use crate::curve::Curve;
+use crate::parametric::{ParametricCurve, cross};
 
 /// Arc lengths in `[0, L)`, sorted, where the curvature κ changes sign.
 ///

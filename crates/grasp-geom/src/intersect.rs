@@ -17,7 +17,7 @@
 //! of the curve, so the cost is O(n log n) plus the pairs that overlap. A tangential touch
 //! without crossing can go undetected; it has no interior and changes no arc-length quantity.
 
-use crate::curve::cross;
+use crate::parametric::cross;
 use crate::{Contour, ParametricCurve, Vec2};
 
 /// Largest tangent turning (radians) of the sub-arc under one polyline segment.

@@ -17,6 +17,7 @@
 //! the arcs of p that satisfy it), [`inflections`] and [`monotone_pieces`], [`resample()`] (the
 //! FEM mesh), and, behind the `proptest` feature, bounded shape strategies in `strategies`.
 
+pub mod arc;
 pub mod bspline;
 pub mod closure;
 pub mod cone;
@@ -28,25 +29,26 @@ pub mod fit;
 pub mod frame;
 pub mod inflection;
 mod intersect;
+pub mod parametric;
 pub mod quadrature;
 pub mod resample;
 #[cfg(feature = "proptest")]
 pub mod strategies;
 
+pub use arc::{ArcInterval, wrap_arc_length};
 pub use bspline::CubicBSpline;
 #[allow(deprecated)]
 pub use closure::force_closure;
-pub use closure::{
-    ArcInterval, ForceClosure, G1Solver, force_closure_at, g1_arcs, wrap_arc_length,
-};
+pub use closure::{ForceClosure, G1Solver, force_closure_at, g1_arcs};
 pub use cone::FrictionCone;
 pub use conic::{Circle, Ellipse};
 pub use contour::{Contour, CurvePoint, Orientation, Piece};
-pub use curve::{Curve, CurveJet, ParametricCurve, RigidMotion, cross};
+pub use curve::Curve;
 pub use error::GeomError;
 pub use fit::{FitParams, FittedCurve, fit_closed};
 pub use frame::CentredFrame;
 pub use inflection::{inflections, monotone_pieces};
+pub use parametric::{CurveJet, ParametricCurve, RigidMotion, cross};
 pub use resample::{Resampled, resample};
 
 /// Planar vector type used throughout the workspace.
