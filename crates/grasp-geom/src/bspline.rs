@@ -73,6 +73,22 @@ impl CubicBSpline {
     ///
     /// # Errors
     /// As for [`CubicBSpline::new`], applied to `points`.
+    ///
+    /// ```
+    /// use grasp_geom::{CubicBSpline, ParametricCurve, Vec2};
+    /// let pts: Vec<Vec2> = (0..6)
+    ///     .map(|k| {
+    ///         let a = k as f64 * std::f64::consts::TAU / 6.0;
+    ///         Vec2::new(2.0 * a.cos(), a.sin())
+    ///     })
+    ///     .collect();
+    /// let spline = CubicBSpline::interpolating(&pts)?;
+    /// // The curve passes through every point at its integer parameter.
+    /// for (i, p) in pts.iter().enumerate() {
+    ///     assert!((spline.jet(i as f64).position - p).norm() < 1e-14);
+    /// }
+    /// # Ok::<(), grasp_geom::GeomError>(())
+    /// ```
     pub fn interpolating(points: &[Vec2]) -> Result<Self, GeomError> {
         validate_points(points)?;
         let control_points = solve_cyclic_141(points);

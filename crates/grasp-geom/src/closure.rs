@@ -221,6 +221,19 @@ impl<'a> G1Solver<'a> {
     ///
     /// # Errors
     /// [`GeomError::InvalidFriction`] for a negative or non-finite `mu`.
+    ///
+    /// ```
+    /// use grasp_geom::{Contour, Ellipse, G1Solver, Vec2, g1_arcs};
+    /// let c = Contour::new(Ellipse::new(Vec2::zeros(), 2.0, 1.0)?)?;
+    /// let solver = G1Solver::new(&c, 0.3)?;
+    /// // One solver, many still fingers: the same arcs as the one-off function.
+    /// for k in 0..4 {
+    ///     let s_q = k as f64 * c.perimeter() / 4.0;
+    ///     assert_eq!(solver.arcs(s_q)?, g1_arcs(&c, s_q, 0.3)?);
+    /// }
+    /// assert!(G1Solver::new(&c, -0.1).is_err());
+    /// # Ok::<(), grasp_geom::GeomError>(())
+    /// ```
     pub fn new(contour: &'a Contour, mu: f64) -> Result<Self, GeomError> {
         let alpha = half_angle_of(mu)?;
         let grid = scan_grid(contour)

@@ -28,6 +28,19 @@ impl FrictionCone {
     /// [`GeomError::InvalidFriction`] when `mu` is negative or not finite;
     /// [`GeomError::NonFinitePoint`] for a non-finite apex; [`GeomError::InvalidParameter`]
     /// when the normal is zero or not finite.
+    ///
+    /// ```
+    /// use grasp_geom::{FrictionCone, Vec2};
+    /// // μ = 1: a half-angle of 45° about the normal.
+    /// let cone = FrictionCone::new(Vec2::zeros(), Vec2::new(0.0, 2.0), 1.0)?;
+    /// assert!((cone.half_angle() - std::f64::consts::FRAC_PI_4).abs() < 1e-15);
+    /// assert!(cone.contains(&Vec2::new(0.5, 1.0)));
+    /// assert!(!cone.contains(&Vec2::new(1.0, 0.5)));
+    /// // The margin is the angle left to the edge: 45° along the axis.
+    /// assert!((cone.margin(&Vec2::new(0.0, 1.0)) - std::f64::consts::FRAC_PI_4).abs() < 1e-15);
+    /// assert!(FrictionCone::new(Vec2::zeros(), Vec2::zeros(), 1.0).is_err());
+    /// # Ok::<(), grasp_geom::GeomError>(())
+    /// ```
     pub fn new(apex: Vec2, inward_normal: Vec2, mu: f64) -> Result<Self, GeomError> {
         let half_angle = half_angle_of(mu)?;
         if !(apex.x.is_finite() && apex.y.is_finite()) {

@@ -38,6 +38,15 @@ impl Circle {
     /// # Errors
     /// [`GeomError::InvalidParameter`] unless `radius` is finite and positive;
     /// [`GeomError::NonFinitePoint`] for a non-finite centre.
+    ///
+    /// ```
+    /// use grasp_geom::{Circle, Contour, Vec2};
+    /// let c = Contour::new(Circle::new(Vec2::new(1.0, 2.0), 0.5)?)?;
+    /// assert!((c.perimeter() - std::f64::consts::PI).abs() < 1e-13);
+    /// // A negative radius is an error, not a curve.
+    /// assert!(Circle::new(Vec2::zeros(), -1.0).is_err());
+    /// # Ok::<(), grasp_geom::GeomError>(())
+    /// ```
     pub fn new(center: Vec2, radius: f64) -> Result<Self, GeomError> {
         check_positive("radius", radius)?;
         check_center(&center)?;
@@ -104,6 +113,22 @@ impl Ellipse {
     ///
     /// # Errors
     /// [`GeomError::InvalidParameter`] unless both semi-axes are finite and positive.
+    ///
+    /// ```
+    /// use grasp_geom::{Contour, Ellipse, Vec2};
+    /// let (a, b) = (2.0, 1.0);
+    /// let c = Contour::new(Ellipse::new(Vec2::zeros(), a, b)?)?;
+    /// // s = 0 is at (a, 0), where the curvature is a / b² and the inward normal points to the centre.
+    /// let p = c.at(0.0);
+    /// assert!((p.position - Vec2::new(a, 0.0)).norm() < 1e-12);
+    /// assert!((p.curvature - a / (b * b)).abs() < 1e-9);
+    /// assert!((p.normal - Vec2::new(-1.0, 0.0)).norm() < 1e-12);
+    /// // At the end of the minor axis the curvature is b / a².
+    /// let q = c.at(c.perimeter() / 4.0);
+    /// assert!((q.position - Vec2::new(0.0, b)).norm() < 1e-9);
+    /// assert!((q.curvature - b / (a * a)).abs() < 1e-9);
+    /// # Ok::<(), grasp_geom::GeomError>(())
+    /// ```
     pub fn new(center: Vec2, a: f64, b: f64) -> Result<Self, GeomError> {
         Self::rotated(center, a, b, 0.0)
     }

@@ -216,11 +216,35 @@ impl Contour {
     }
 
     /// Total length L.
+    ///
+    /// ```
+    /// use grasp_geom::{Contour, Ellipse, Vec2};
+    /// // The perimeter of an ellipse against Ramanujan's second approximation, whose relative
+    /// // error is below 1e-9 for an axis ratio of 1.25.
+    /// let (a, b) = (1.25, 1.0);
+    /// let c = Contour::new(Ellipse::new(Vec2::zeros(), a, b)?)?;
+    /// let h = ((a - b) / (a + b)).powi(2);
+    /// let ramanujan = std::f64::consts::PI * (a + b) * (1.0 + 3.0 * h / (10.0 + (4.0 - 3.0 * h).sqrt()));
+    /// assert!((c.perimeter() - ramanujan).abs() < 1e-9 * ramanujan);
+    /// # Ok::<(), grasp_geom::GeomError>(())
+    /// ```
     pub fn perimeter(&self) -> f64 {
         self.perimeter
     }
 
     /// Orientation of the curve.
+    ///
+    /// ```
+    /// use grasp_geom::{Circle, Contour, Orientation, Vec2};
+    /// let ccw = Contour::new(Circle::new(Vec2::zeros(), 1.0)?)?;
+    /// assert_eq!(ccw.orientation(), Orientation::CounterClockwise);
+    /// assert!((ccw.signed_area() - std::f64::consts::PI).abs() < 1e-12);
+    /// // Reversed, the same circle runs clockwise and its signed area changes sign.
+    /// let cw = ccw.reversed()?;
+    /// assert_eq!(cw.orientation(), Orientation::Clockwise);
+    /// assert!((cw.signed_area() + std::f64::consts::PI).abs() < 1e-12);
+    /// # Ok::<(), grasp_geom::GeomError>(())
+    /// ```
     pub fn orientation(&self) -> Orientation {
         self.orientation
     }
@@ -236,6 +260,16 @@ impl Contour {
     }
 
     /// `s` reduced into `[0, L)`.
+    ///
+    /// ```
+    /// use grasp_geom::{Circle, Contour, Vec2};
+    /// let c = Contour::new(Circle::new(Vec2::zeros(), 1.0)?)?;
+    /// let l = c.perimeter();
+    /// assert!((c.wrap(l + 0.5) - 0.5).abs() < 1e-14);
+    /// assert!((c.wrap(-0.5) - (l - 0.5)).abs() < 1e-14);
+    /// assert_eq!(c.wrap(l), 0.0);
+    /// # Ok::<(), grasp_geom::GeomError>(())
+    /// ```
     pub fn wrap(&self, s: f64) -> f64 {
         let w = s.rem_euclid(self.perimeter);
         if w >= self.perimeter { 0.0 } else { w }
@@ -247,6 +281,18 @@ impl Contour {
     }
 
     /// Arc length of the curve from u = 0 to `u` (u reduced modulo the period).
+    ///
+    /// ```
+    /// use grasp_geom::{Contour, Ellipse, Vec2};
+    /// let c = Contour::new(Ellipse::new(Vec2::zeros(), 3.0, 1.0)?)?;
+    /// // Arc length and parameter are inverse maps of each other.
+    /// for k in 0..10 {
+    ///     let s = k as f64 * c.perimeter() / 10.0;
+    ///     let u = c.param_at(s);
+    ///     assert!((c.arc_length_at(u) - s).abs() < 1e-12 * c.perimeter());
+    /// }
+    /// # Ok::<(), grasp_geom::GeomError>(())
+    /// ```
     pub fn arc_length_at(&self, u: f64) -> f64 {
         let period = self.curve.period();
         let u = u.rem_euclid(period);
@@ -270,6 +316,17 @@ impl Contour {
     ///
     /// # Panics
     /// If `s` is not finite; use [`Contour::try_param_at`] for untrusted input.
+    ///
+    /// ```
+    /// use grasp_geom::{Circle, Contour, Vec2};
+    /// // A circle runs at constant speed over the parameter period 2π, so u = s / r.
+    /// let r = 2.0;
+    /// let c = Contour::new(Circle::new(Vec2::zeros(), r)?)?;
+    /// assert!((c.param_at(1.0) - 1.0 / r).abs() < 1e-14);
+    /// // Arc length wraps: s and s + L are the same point.
+    /// assert!((c.param_at(1.0 + c.perimeter()) - 1.0 / r).abs() < 1e-13);
+    /// # Ok::<(), grasp_geom::GeomError>(())
+    /// ```
     pub fn param_at(&self, s: f64) -> f64 {
         assert!(s.is_finite(), "arc length must be finite, got {s}");
         let s = self.wrap(s);
@@ -294,6 +351,14 @@ impl Contour {
     ///
     /// # Errors
     /// [`GeomError::NonFiniteArgument`] when `s` is NaN or infinite.
+    ///
+    /// ```
+    /// use grasp_geom::{Circle, Contour, GeomError, Vec2};
+    /// let c = Contour::new(Circle::new(Vec2::zeros(), 1.0)?)?;
+    /// assert!(matches!(c.try_param_at(f64::NAN), Err(GeomError::NonFiniteArgument { .. })));
+    /// assert!(c.try_param_at(0.25).is_ok());
+    /// # Ok::<(), grasp_geom::GeomError>(())
+    /// ```
     pub fn try_param_at(&self, s: f64) -> Result<f64, GeomError> {
         if s.is_finite() {
             Ok(self.param_at(s))
@@ -306,6 +371,21 @@ impl Contour {
     ///
     /// # Panics
     /// If `s` is not finite; use [`Contour::try_at`] for untrusted input.
+    ///
+    /// ```
+    /// use grasp_geom::{Circle, Contour, Vec2};
+    /// let r = 0.5;
+    /// let c = Contour::new(Circle::new(Vec2::zeros(), r)?)?;
+    /// // A quarter of the way round, counter-clockwise from (r, 0).
+    /// let p = c.at(c.perimeter() / 4.0);
+    /// assert!((p.position - Vec2::new(0.0, r)).norm() < 1e-14);
+    /// assert!((p.tangent - Vec2::new(-1.0, 0.0)).norm() < 1e-14);
+    /// // The normal points inwards and κ = 1 / r; on a circle κ is constant.
+    /// assert!((p.normal - Vec2::new(0.0, -1.0)).norm() < 1e-14);
+    /// assert!((p.curvature - 1.0 / r).abs() < 1e-12);
+    /// assert!(p.curvature_rate.abs() < 1e-10);
+    /// # Ok::<(), grasp_geom::GeomError>(())
+    /// ```
     pub fn at(&self, s: f64) -> CurvePoint {
         let s = self.wrap(s);
         let u = self.param_at(s);
@@ -316,6 +396,14 @@ impl Contour {
     ///
     /// # Errors
     /// [`GeomError::NonFiniteArgument`] when `s` is NaN or infinite.
+    ///
+    /// ```
+    /// use grasp_geom::{Circle, Contour, GeomError, Vec2};
+    /// let c = Contour::new(Circle::new(Vec2::zeros(), 1.0)?)?;
+    /// assert!(matches!(c.try_at(f64::INFINITY), Err(GeomError::NonFiniteArgument { .. })));
+    /// assert!((c.try_at(0.0)?.position - Vec2::new(1.0, 0.0)).norm() < 1e-15);
+    /// # Ok::<(), grasp_geom::GeomError>(())
+    /// ```
     pub fn try_at(&self, s: f64) -> Result<CurvePoint, GeomError> {
         if s.is_finite() {
             Ok(self.at(s))
@@ -355,6 +443,19 @@ impl Contour {
     }
 
     /// `n` points evenly spaced in arc length, the first at s = 0.
+    ///
+    /// ```
+    /// use grasp_geom::{Circle, Contour, Vec2};
+    /// let c = Contour::new(Circle::new(Vec2::zeros(), 1.0)?)?;
+    /// let pts = c.sample(8);
+    /// assert_eq!(pts.len(), 8);
+    /// // Evenly spaced in arc length: on a circle, at every eighth of a turn from (1, 0).
+    /// for (k, p) in pts.iter().enumerate() {
+    ///     let a = k as f64 * std::f64::consts::TAU / 8.0;
+    ///     assert!((p - Vec2::new(a.cos(), a.sin())).norm() < 1e-13);
+    /// }
+    /// # Ok::<(), grasp_geom::GeomError>(())
+    /// ```
     pub fn sample(&self, n: usize) -> Vec<Vec2> {
         (0..n)
             .map(|k| self.point(k as f64 * self.perimeter / n as f64))

@@ -26,6 +26,16 @@ impl CurveJet {
     }
 
     /// Signed curvature with respect to the left normal (positive when turning counter-clockwise).
+    ///
+    /// ```
+    /// use grasp_geom::{Circle, ParametricCurve, Vec2};
+    /// // Counter-clockwise circle of radius 2: curvature +1/2 about the left normal.
+    /// let jet = Circle::new(Vec2::zeros(), 2.0)?.jet(0.3);
+    /// assert!((jet.speed() - 2.0).abs() < 1e-15);
+    /// assert!((jet.signed_curvature() - 0.5).abs() < 1e-15);
+    /// assert!(jet.signed_curvature_rate().abs() < 1e-15);
+    /// # Ok::<(), grasp_geom::GeomError>(())
+    /// ```
     pub fn signed_curvature(&self) -> f64 {
         let v = self.speed();
         cross(&self.d1, &self.d2) / (v * v * v)
@@ -43,6 +53,12 @@ impl CurveJet {
 }
 
 /// z-component of the planar cross product a × b.
+///
+/// ```
+/// use grasp_geom::{Vec2, cross};
+/// assert_eq!(cross(&Vec2::x(), &Vec2::y()), 1.0);
+/// assert_eq!(cross(&Vec2::y(), &Vec2::x()), -1.0);
+/// ```
 #[inline]
 pub fn cross(a: &Vec2, b: &Vec2) -> f64 {
     a.x * b.y - a.y * b.x
