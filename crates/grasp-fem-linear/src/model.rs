@@ -77,6 +77,21 @@ impl EngineKind {
 }
 
 /// Linear elastic material and rectangular cross-section (Poisson's ratio zero), SI units.
+///
+/// ```
+/// use grasp_fem_linear::{FemError, Material};
+/// // A 1 mm × 0.5 mm strip of a 2 MPa rubber.
+/// let m = Material::new(2e6, 1e-3, 5e-4)?;
+/// assert!((m.axial_stiffness() - 2e6 * 1e-3 * 5e-4).abs() < 1e-12);
+/// // EI / EA = h² / 12 whatever E and w.
+/// assert!((m.bending_stiffness() / m.axial_stiffness() - 5e-4_f64.powi(2) / 12.0).abs() < 1e-20);
+/// // A constant that is not finite and positive is named in the error.
+/// assert!(matches!(
+///     Material::new(2e6, 0.0, 5e-4),
+///     Err(FemError::InvalidMaterial { name: "width", .. })
+/// ));
+/// # Ok::<(), FemError>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Material {
@@ -142,6 +157,30 @@ impl Material {
 /// A force F applied at p (with the opposite reaction at q) displaces p by `δ_p = B F`.
 /// The reaction couples are linear in F too: `M_q = couple_q · F`, `M_p = couple_p · F`
 /// (N·m per N, counter-clockwise positive; `couple_p` is zero in the `Point` model).
+///
+/// ```
+/// use grasp_fem_linear::Compliance;
+/// use grasp_geom::Vec2;
+/// use nalgebra::Matrix2;
+/// // A compliance whose principal axes are x and y.
+/// let b = |p: Vec2| Compliance {
+///     s_q: 0.0,
+///     s_p: 1.0,
+///     q: Vec2::zeros(),
+///     p,
+///     matrix: Matrix2::new(2.0, 0.0, 0.0, 1.0),
+///     couple_q: Vec2::zeros(),
+///     couple_p: Vec2::zeros(),
+/// };
+/// // Squeezed along a principal axis, p moves along the squeeze: (G2) holds.
+/// let along = b(Vec2::new(1.0, 0.0));
+/// assert!((along.displacement(0.5) - Vec2::new(-1.0, 0.0)).norm() < 1e-15);
+/// assert_eq!(along.g2_residual(), 0.0);
+/// assert!(along.moves_toward_q());
+/// // Squeezed at 45°, B u turns away from u: sin = 1/√10.
+/// let oblique = b(Vec2::new(1.0, 1.0));
+/// assert!((oblique.g2_sine().abs() - 1.0 / 10f64.sqrt()).abs() < 1e-15);
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Compliance {
     /// Arc length of the still contact q.
@@ -191,6 +230,27 @@ impl Compliance {
 }
 
 /// A linear engine: compliance of any finger pair of one shape, material and contact model.
+///
+/// ```
+/// use grasp_fem_linear::exact::ExactEngine;
+/// use grasp_fem_linear::fem::FemEngine;
+/// use grasp_fem_linear::{ContactModel, LinearEngine, Material};
+/// use grasp_geom::{Contour, Ellipse, Vec2};
+/// let oval = Contour::new(Ellipse::new(Vec2::zeros(), 6e-3, 4e-3)?)?;
+/// let m = Material::new(1e6, 1e-4, 1e-4)?;
+/// let exact = ExactEngine::new(oval.clone(), m, ContactModel::Point)?;
+/// let fem = FemEngine::new(oval, m, ContactModel::Point, 96)?;
+/// // Either engine answers the same query; they agree within the sum of their stated bounds.
+/// let l = exact.contour().perimeter();
+/// let engines: [&dyn LinearEngine; 2] = [&exact, &fem];
+/// let sines: Vec<f64> = engines
+///     .iter()
+///     .map(|e| e.compliance(0.1 * l, 0.6 * l).map(|c| c.g2_sine()))
+///     .collect::<Result<_, _>>()?;
+/// let bound = exact.g2_sine_error_bound() + fem.g2_sine_error_bound();
+/// assert!((sines[0] - sines[1]).abs() <= bound, "{sines:?} {bound}");
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub trait LinearEngine: Send + Sync {
     /// The shape (arc lengths refer to it).
     fn contour(&self) -> &Contour;
@@ -218,6 +278,23 @@ pub trait LinearEngine: Send + Sync {
 }
 
 /// An engine prepared for one still contact q.
+///
+/// ```
+/// use grasp_fem_linear::exact::ExactEngine;
+/// use grasp_fem_linear::{ContactModel, LinearEngine, Material};
+/// use grasp_geom::{Contour, Ellipse, Vec2};
+/// let oval = Contour::new(Ellipse::new(Vec2::zeros(), 6e-3, 4e-3)?)?;
+/// let engine = ExactEngine::new(oval, Material::new(1e6, 1e-4, 1e-4)?, ContactModel::Clamped)?;
+/// let l = engine.contour().perimeter();
+/// // Prepared once for q, the finger answers every p as the one-pair query does.
+/// let finger = engine.fixed_finger(0.2 * l)?;
+/// for k in 1..8 {
+///     let s_p = 0.2 * l + k as f64 * l / 8.0;
+///     let (a, b) = (finger.compliance(s_p)?, engine.compliance(0.2 * l, s_p)?);
+///     assert!((a.matrix - b.matrix).norm() <= 1e-12 * b.matrix.norm());
+/// }
+/// # Ok::<(), grasp_fem_linear::FemError>(())
+/// ```
 pub trait FixedFinger: Send + Sync {
     /// Arc length of q.
     fn s_q(&self) -> f64;

@@ -106,6 +106,24 @@ impl FemEngine {
     ///
     /// # Errors
     /// [`FemError::InvalidMaterial`], [`FemError::TooFewElements`], [`FemError::Geom`].
+    ///
+    /// ```
+    /// use grasp_fem_linear::fem::FemEngine;
+    /// use grasp_fem_linear::{ContactModel, FemError, LinearEngine, Material};
+    /// use grasp_geom::{Circle, Contour, Vec2};
+    /// let ring = Contour::new(Circle::new(Vec2::zeros(), 4e-3)?)?;
+    /// let m = Material::new(1e6, 1e-4, 1e-4)?;
+    /// let coarse = FemEngine::new(ring.clone(), m, ContactModel::Point, 32)?;
+    /// let fine = FemEngine::new(ring.clone(), m, ContactModel::Point, 64)?;
+    /// // The stated (G2) error bound falls with the mesh (fourth order while discretisation
+    /// // dominates), and a mesh needs a minimum number of elements.
+    /// assert!(fine.g2_sine_error_bound() < coarse.g2_sine_error_bound());
+    /// assert!(matches!(
+    ///     FemEngine::new(ring, m, ContactModel::Point, 2),
+    ///     Err(FemError::TooFewElements { got: 2, .. })
+    /// ));
+    /// # Ok::<(), FemError>(())
+    /// ```
     pub fn new(
         contour: Contour,
         material: Material,
