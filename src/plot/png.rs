@@ -1,4 +1,6 @@
-//! PNG rendering of the SVG pictures, isolated here because only it needs the renderer.
+//! PNG rendering of the SVG pictures, isolated here because only it needs the renderer, which
+//! is built with the `png` feature (on by default). Without it, rendering returns
+//! [`Error::Render`] saying so.
 
 use super::svg::Figure;
 use crate::error::Error;
@@ -17,7 +19,22 @@ impl Figure {
 /// Renders an SVG document to PNG at its own pixel size.
 ///
 /// # Errors
+/// [`Error::Render`] if the document cannot be parsed or rendered, or if this build has no
+/// renderer (the `png` feature is off).
+#[cfg(not(feature = "png"))]
+pub fn svg_to_png(_svg: &str) -> Result<Vec<u8>, Error> {
+    Err(Error::Render {
+        message: "this build has no PNG renderer (build the `grasp` package with its `png` \
+                  feature, which is on by default)"
+            .into(),
+    })
+}
+
+/// Renders an SVG document to PNG at its own pixel size.
+///
+/// # Errors
 /// [`Error::Render`] if the document cannot be parsed or rendered.
+#[cfg(feature = "png")]
 pub fn svg_to_png(svg: &str) -> Result<Vec<u8>, Error> {
     use resvg::{tiny_skia, usvg};
     let mut opt = usvg::Options::default();

@@ -44,8 +44,11 @@ fn svg_is_deterministic_and_renders_to_png() {
     let a = shape_figure(&scene).to_svg();
     assert_eq!(a, shape_figure(&scene).to_svg());
     assert!(a.contains("&lt;r = 1&gt;"));
-    let png = shape_figure(&scene).to_png().unwrap();
-    assert_eq!(&png[1..4], b"PNG");
+    let png = shape_figure(&scene).to_png();
+    #[cfg(feature = "png")]
+    assert_eq!(&png.unwrap()[1..4], b"PNG");
+    #[cfg(not(feature = "png"))]
+    assert!(matches!(png, Err(crate::Error::Render { .. })));
 }
 
 #[test]

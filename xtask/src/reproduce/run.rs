@@ -34,12 +34,16 @@ impl Run<'_> {
         Ok(())
     }
 
-    /// Writes an SVG and its PNG rendering; returns the name of the SVG.
+    /// Writes an SVG (and, built with the `png` feature, its PNG rendering); returns the name
+    /// of the SVG, which is what the report shows.
     pub(super) fn picture(&mut self, stem: &str, svg: &str) -> Result<String, XtaskError> {
         let name = format!("{stem}.svg");
         self.write(&name, svg.as_bytes())?;
-        let png = grasp::plot::svg_to_png(svg)?;
-        self.write(&format!("{stem}.png"), &png)?;
+        #[cfg(feature = "png")]
+        {
+            let png = grasp::plot::svg_to_png(svg)?;
+            self.write(&format!("{stem}.png"), &png)?;
+        }
         Ok(name)
     }
 }
