@@ -134,6 +134,27 @@ pub struct Ranking {
 /// place, q's tangent held too (the `Point` model of the still finger): the push of a third
 /// finger is resisted by the two contact forces. With G(a, b) the 2×2 Green's function of the
 /// loop held at q alone, C(r) = G(r, r) − G(r, p) G(p, p)⁻¹ G(p, r).
+///
+/// ```
+/// use grasp_fem_linear::exact::ExactEngine;
+/// use grasp_fem_linear::{ContactModel, LinearEngine, Material};
+/// use grasp_geom::{Contour, Ellipse, Vec2};
+/// use grasp_synth::HeldGrasp;
+/// let oval = Contour::new(Ellipse::new(Vec2::zeros(), 6e-3, 4e-3)?)?;
+/// let l = oval.perimeter();
+/// let engine = ExactEngine::new(oval, Material::new(1e6, 1e-4, 1e-4)?, ContactModel::Point)?;
+/// let (s_q, s_p) = (0.0, 0.5 * l);
+/// let held = HeldGrasp::new(&engine, s_q, s_p)?;
+/// // Where p is held nothing moves; elsewhere holding p can only stiffen the loop.
+/// let at_p = held.compliance(s_p)?;
+/// let free_p = engine.compliance(s_q, s_p)?.matrix;
+/// assert!(at_p.norm() < 1e-9 * free_p.norm());
+/// let s_r = 0.25 * l;
+/// let (c, free) = (held.compliance(s_r)?, engine.compliance(s_q, s_r)?.matrix);
+/// let n = engine.contour().at(s_r).normal;
+/// assert!(n.dot(&(c * n)) > 0.0 && n.dot(&(c * n)) < n.dot(&(free * n)));
+/// # Ok::<(), grasp_fem_linear::FemError>(())
+/// ```
 pub struct HeldGrasp<'a> {
     engine: &'a ExactEngine,
     s_q: f64,
@@ -253,6 +274,32 @@ pub fn placement_tolerance(
 ///
 /// # Errors
 /// [`StrengthError::InvalidParameter`]; the first failure in atlas order.
+///
+/// ```
+/// use grasp_fem_linear::{ContactModel, Material};
+/// use grasp_fem_nonlinear::{NonlinearModel, Support};
+/// use grasp_geom::{Circle, Contour, Vec2};
+/// use grasp_synth::{AtlasParams, GraspAtlas, RankParams, StrengthParams, rank};
+/// let ring = Contour::new(Circle::new(Vec2::zeros(), 4e-3)?)?;
+/// let material = Material::new(1e6, 1e-4, 1e-4)?;
+/// let atlas = GraspAtlas::compute(&ring, &material, 1.0, ContactModel::Point,
+///     &AtlasParams::with_fingers(8))?;
+/// let model = NonlinearModel::new(ring, material, 32, Support::Point)?;
+/// let params = RankParams {
+///     strength: StrengthParams { steps: 3, force_accuracy: 5e-2, ..Default::default() },
+///     push_samples: 16,
+///     ..Default::default()
+/// };
+/// let ranking = rank(&model, &atlas, &params, &|| ())?;
+/// // Every grasp is ranked once, best first, each score in [0, 1].
+/// assert_eq!(ranking.grasps.len(), atlas.grasps.len());
+/// assert!(ranking.grasps.windows(2).all(|w| w[0].score >= w[1].score));
+/// assert!(ranking.grasps.iter().all(|g| (0.0..=1.0).contains(&g.score)));
+/// // The ring is symmetric under rotation: all its diametral grasps hold the same force.
+/// let f0 = ranking.grasps[0].strength.force;
+/// assert!(ranking.grasps.iter().all(|g| (g.strength.force / f0 - 1.0).abs() < 5e-2));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn rank(
     model: &NonlinearModel,
     atlas: &GraspAtlas,
