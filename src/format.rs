@@ -503,6 +503,21 @@ impl Shape {
     /// [`Error::Read`] when the file cannot be read, [`Error::Invalid`] for a file over
     /// [`MAX_FILE_BYTES`], [`Error::Json`] for a malformed document, [`Error::Invalid`] for a
     /// value that is out of range or a curve that `grasp-geom` rejects.
+    ///
+    /// ```
+    /// use std::path::Path;
+    /// use grasp::{Shape, Units};
+    /// // A shape file of this repository (paths are relative to the package root).
+    /// let shape = Shape::load(Path::new("fixtures/table1-a.json"))?;
+    /// assert_eq!(shape.units, Units::Millimetre);
+    /// // SI inside: the report gives the perimeter back in the file's millimetres.
+    /// let report = grasp::commands::shape_report(&shape);
+    /// assert!((report.perimeter - 1e3 * shape.contour.perimeter()).abs() < 1e-9 * report.perimeter);
+    /// // A file that is not there is a typed read error naming the path.
+    /// let missing = Shape::load(Path::new("fixtures/no-such-shape.json")).unwrap_err();
+    /// assert!(matches!(missing, grasp::Error::Read { .. }));
+    /// # Ok::<(), grasp::Error>(())
+    /// ```
     pub fn load(path: &Path) -> Result<Self, Error> {
         let text = read_limited(path)?;
         let file = ShapeFile::from_json(&text, path)?;
@@ -514,6 +529,27 @@ impl Shape {
     ///
     /// # Errors
     /// As for [`Shape::load`]; bytes that are not UTF-8 are an [`Error::Read`].
+    ///
+    /// ```
+    /// use std::path::Path;
+    /// use grasp::{Error, Shape};
+    /// let path = Path::new("ring.json");
+    /// let ok = br#"{"units": "mm", "curve": {"type": "circle", "radius": 4},
+    ///     "material": {"youngs_modulus": 1e6, "width": 0.1, "height": 0.1}, "friction": 0.8}"#;
+    /// let ring = Shape::from_bytes(ok, path)?;
+    /// assert!((ring.contour.perimeter() - 8e-3 * std::f64::consts::PI).abs() < 1e-15);
+    /// assert_eq!(ring.friction, 0.8);
+    /// // A negative radius is refused with the JSON path of the bad value.
+    /// let bad = br#"{"units": "mm", "curve": {"type": "circle", "radius": -4},
+    ///     "material": {"youngs_modulus": 1e6, "width": 0.1, "height": 0.1}, "friction": 0.8}"#;
+    /// match Shape::from_bytes(bad, path) {
+    ///     Err(Error::Invalid { field, .. }) => assert!(field.contains("radius"), "{field}"),
+    ///     other => panic!("expected an invalid radius, got {other:?}"),
+    /// }
+    /// // Bytes that are not UTF-8 are a read error, not a panic.
+    /// assert!(matches!(Shape::from_bytes(&[0xff, 0xfe], path), Err(Error::Read { .. })));
+    /// # Ok::<(), Error>(())
+    /// ```
     pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Self, Error> {
         if bytes.len() as u64 > MAX_FILE_BYTES {
             return Err(Error::Invalid {

@@ -201,6 +201,34 @@ pub(crate) fn synth_atlas(shape: &Shape, req: &SynthRequest) -> Result<GraspAtla
 ///
 /// # Errors
 /// [`Error::Request`] for N or M out of range, [`Error::Synth`] when the synthesis fails.
+///
+/// ```
+/// use std::path::Path;
+/// use grasp::commands::synth::{SynthRequest, atlas};
+/// use grasp::fem_linear::EngineKind;
+/// use grasp::{ContactModel, Shape};
+/// let ring = Shape::from_bytes(br#"{"units": "mm", "curve": {"type": "circle", "radius": 4},
+///     "material": {"youngs_modulus": 1e6, "width": 0.1, "height": 0.1}, "friction": 0.8}"#,
+///     Path::new("ring.json"))?;
+/// let req = SynthRequest {
+///     fingers: 16,
+///     elements: None,
+///     contact: ContactModel::Point,
+///     engine: EngineKind::Exact,
+/// };
+/// let (atlas, report) = atlas(&ring, &req)?;
+/// // Point contacts on a ring: one diametral grasp per still finger, reported in millimetres.
+/// assert_eq!(report.grasps.len(), 16);
+/// assert_eq!(atlas.grasps.len(), 16);
+/// let l = report.perimeter;
+/// assert!((l - 8.0 * std::f64::consts::PI).abs() < 1e-12);
+/// for g in &report.grasps {
+///     assert!(((g.s_p - g.s_q).rem_euclid(l) - 0.5 * l).abs() < 1e-8 * l);
+/// }
+/// // μ comes from the shape, never from a default.
+/// assert_eq!(report.friction, 0.8);
+/// # Ok::<(), grasp::Error>(())
+/// ```
 pub fn atlas(shape: &Shape, req: &SynthRequest) -> Result<(GraspAtlas, AtlasReport), Error> {
     let atlas = synth_atlas(shape, req)?;
     let report = report(shape, req, &atlas);
