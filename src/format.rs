@@ -514,7 +514,7 @@ impl Shape {
     /// let report = grasp::commands::shape_report(&shape);
     /// assert!((report.perimeter - 1e3 * shape.contour.perimeter()).abs() < 1e-9 * report.perimeter);
     /// // A file that is not there is a typed read error naming the path.
-    /// let missing = Shape::load(Path::new("fixtures/no-such-shape.json")).unwrap_err();
+    /// let missing = Shape::load(Path::new("no-such-shape.json")).unwrap_err();
     /// assert!(matches!(missing, grasp::Error::Read { .. }));
     /// # Ok::<(), grasp::Error>(())
     /// ```
