@@ -49,6 +49,24 @@ pub struct Grasp {
 
 impl Grasp {
     /// p̃ = p + displacement, the displaced squeezing contact; it lies on segment pq.
+    ///
+    /// ```
+    /// use grasp_fem_linear::{ContactModel, Material};
+    /// use grasp_geom::{Contour, Ellipse, Vec2, cross};
+    /// use grasp_synth::{AtlasParams, GraspAtlas};
+    /// let oval = Contour::new(Ellipse::new(Vec2::zeros(), 6e-3, 4e-3)?)?;
+    /// let material = Material::new(1e6, 1e-4, 1e-4)?;
+    /// let atlas = GraspAtlas::compute(&oval, &material, 0.8, ContactModel::Point,
+    ///     &AtlasParams::with_fingers(32))?;
+    /// assert!(!atlas.grasps.is_empty());
+    /// // (G2): p̃ lies on segment pq, between p and q.
+    /// for g in &atlas.grasps {
+    ///     let (pq, pd) = (g.q - g.p, g.displaced() - g.p);
+    ///     assert!(cross(&pq, &pd).abs() <= 1e-9 * pq.norm() * pd.norm(), "{g:?}");
+    ///     assert!(pd.dot(&pq) > 0.0 && pd.norm() < pq.norm());
+    /// }
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn displaced(&self) -> Vec2 {
         self.p + self.displacement
     }
@@ -516,6 +534,26 @@ impl GraspAtlas {
     }
 
     /// The chart: every (s_q, s_p) of an isolated grasp, grouped by segment.
+    ///
+    /// ```
+    /// use grasp_fem_linear::{ContactModel, Material};
+    /// use grasp_geom::{Contour, Ellipse, Vec2};
+    /// use grasp_synth::{AtlasParams, GraspAtlas};
+    /// let oval = Contour::new(Ellipse::new(Vec2::zeros(), 6e-3, 4e-3)?)?;
+    /// let material = Material::new(1e6, 1e-4, 1e-4)?;
+    /// let atlas = GraspAtlas::compute(&oval, &material, 0.8, ContactModel::Point,
+    ///     &AtlasParams::with_fingers(32))?;
+    /// // Every isolated grasp is on the chart exactly once, in the segment that holds it.
+    /// let chart: Vec<_> = atlas.chart().collect();
+    /// assert_eq!(chart.len(), atlas.grasps.len());
+    /// for (k, point) in &chart {
+    ///     let seg = &atlas.segments[*k];
+    ///     assert!(seg.grasps.iter().any(|&g| {
+    ///         atlas.grasps[g].s_q == point.s_q && atlas.grasps[g].s_p == point.s_p
+    ///     }));
+    /// }
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn chart(&self) -> impl Iterator<Item = (usize, ChartPoint)> + '_ {
         self.segments
             .iter()
