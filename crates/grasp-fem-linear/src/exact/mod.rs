@@ -323,6 +323,23 @@ impl ExactEngine {
     ///
     /// # Errors
     /// As [`ExactEngine::solve`]; [`FemError::NonFinite`] for a non-finite load component.
+    ///
+    /// ```
+    /// use grasp_fem_linear::exact::ExactEngine;
+    /// use grasp_fem_linear::{ContactModel, Material};
+    /// use grasp_geom::{Contour, Ellipse, Vec2};
+    /// let oval = Contour::new(Ellipse::new(Vec2::zeros(), 6e-3, 4e-3)?)?;
+    /// let engine = ExactEngine::new(oval, Material::new(1e6, 1e-4, 1e-4)?, ContactModel::Point)?;
+    /// let l = engine.contour().perimeter();
+    /// let (s_q, s_p, s_r) = (0.1 * l, 0.6 * l, 0.3 * l);
+    /// // Linear elasticity: the response to a sum of loads is the sum of the responses.
+    /// let at = |load: Vec2| engine.solve_with_load(s_q, s_p, load)?.displacement_at(s_r);
+    /// let (x, y) = (at(Vec2::new(1e-3, 0.0))?, at(Vec2::new(0.0, 2e-3))?);
+    /// let both = at(Vec2::new(1e-3, 2e-3))?;
+    /// assert!((both - (x + y)).norm() <= 1e-12 * both.norm());
+    /// assert!(engine.solve_with_load(s_q, s_p, Vec2::new(f64::NAN, 0.0)).is_err());
+    /// # Ok::<(), grasp_fem_linear::FemError>(())
+    /// ```
     pub fn solve_with_load(
         &self,
         s_q: f64,
@@ -344,6 +361,23 @@ impl ExactEngine {
     ///
     /// # Errors
     /// [`FemError::TooFewElements`] for `n < 2`.
+    ///
+    /// ```
+    /// use grasp_fem_linear::exact::ExactEngine;
+    /// use grasp_fem_linear::{ContactModel, LinearEngine, Material};
+    /// use grasp_geom::{Contour, Ellipse, Vec2};
+    /// let oval = Contour::new(Ellipse::new(Vec2::zeros(), 6e-3, 4e-3)?)?;
+    /// let engine = ExactEngine::new(oval, Material::new(1e6, 1e-4, 1e-4)?, ContactModel::Clamped)?;
+    /// let grid = engine.grid(40)?;
+    /// // A grid pair answers as the general query at the same arc lengths, from tables alone.
+    /// for (i_q, i_p) in [(0, 20), (3, 17), (39, 11)] {
+    ///     let a = grid.compliance(i_q, i_p)?.matrix;
+    ///     let b = engine.compliance(grid.arc_length(i_q), grid.arc_length(i_p))?.matrix;
+    ///     assert!((a - b).norm() <= 1e-10 * b.norm(), "{a} {b}");
+    /// }
+    /// assert!(grid.compliance(5, 45).is_err()); // the same point, modulo n
+    /// # Ok::<(), grasp_fem_linear::FemError>(())
+    /// ```
     pub fn grid(&self, n: usize) -> Result<ExactGrid, FemError> {
         ExactGrid::new(self, n)
     }
