@@ -114,6 +114,18 @@ impl Error {
     /// The process exit status for this error: [`EXIT_BAD_INPUT`] for input the user can fix
     /// (files, request fields, a placement or force a layer refuses), [`EXIT_NUMERICAL`] for a
     /// solver or renderer that failed on valid input.
+    ///
+    /// ```
+    /// use grasp::Error;
+    /// use grasp::error::{EXIT_BAD_INPUT, EXIT_NUMERICAL};
+    /// use grasp::fem_linear::FemError;
+    /// // A request field the user can fix is bad input.
+    /// assert_eq!(Error::request("--fingers", "must be at least 8").exit_code(), EXIT_BAD_INPUT);
+    /// // A singular system on valid input is a numerical failure.
+    /// let singular = Error::Fem(FemError::Singular { what: "loop flexibility" });
+    /// assert_eq!(singular.exit_code(), EXIT_NUMERICAL);
+    /// assert_ne!(EXIT_BAD_INPUT, EXIT_NUMERICAL);
+    /// ```
     pub fn exit_code(&self) -> i32 {
         let bad = match self {
             Error::Read { .. }

@@ -24,6 +24,14 @@ use crate::error::Error;
 use crate::svg_path::{ClosedPath, PathOptions, SubpathChoice, YAxis};
 
 /// Length unit of a shape file and of everything printed about it.
+///
+/// ```
+/// use grasp::Units;
+/// // Inches are exactly 25.4 mm; a length goes to metres and back unchanged.
+/// assert_eq!(Units::Inch.to_si(1.0), 0.0254);
+/// assert!((Units::Millimetre.from_si(Units::Inch.to_si(2.0)) - 50.8).abs() < 1e-12);
+/// assert_eq!(Units::Centimetre.symbol(), "cm");
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Units {
     /// Metres.
