@@ -18,6 +18,7 @@
 mod at_force;
 mod atlas;
 mod error;
+mod grasps;
 mod params;
 mod rank;
 mod root;
@@ -26,12 +27,11 @@ mod sweep;
 mod trace;
 
 pub use at_force::{DEFAULT_P_SAMPLES, ForceAtlas, ForceGrasp, ForceInfo, ForceParams};
-pub use atlas::{
-    AtlasWarning, ChartPoint, Grasp, GraspAtlas, GraspRegion, RegionRow, SegmentPair, SynthInfo,
-};
+pub use atlas::{AtlasWarning, GraspAtlas, SynthInfo};
 pub use error::SynthError;
 pub use grasp_fem_linear::EngineKind;
 pub use grasp_geom::ArcInterval;
+pub use grasps::{ChartPoint, Grasp, GraspRegion, RegionRow, SegmentPair};
 /// The arc type of earlier versions: the geometry layer's [`ArcInterval`], under its old name.
 pub type ArcSpan = ArcInterval;
 pub use params::{AtlasParams, MIN_FINGERS};

@@ -9,9 +9,10 @@ use grasp_fem_linear::{Compliance, ContactModel, EngineKind, FemError, FixedFing
 use grasp_geom::{ArcInterval, Contour, Vec2};
 use rayon::prelude::*;
 
+use crate::SynthError;
+use crate::grasps::{Grasp, RegionRow};
 use crate::root::{RootFailure, brent};
 use crate::trace::{Crossing, FingerSamples, SampleRun, non_negative};
-use crate::{Grasp, RegionRow, SynthError};
 
 /// Everything a single still finger needs to know, shared by all of them.
 #[derive(Debug, Clone, Copy)]

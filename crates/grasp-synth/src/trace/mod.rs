@@ -23,7 +23,7 @@ mod segment;
 #[cfg(test)]
 mod tests;
 
-use crate::{Grasp, SegmentPair};
+use crate::grasps::{Grasp, SegmentPair};
 
 use graph::CrossingGraph;
 pub(crate) use marching::{StripLinks, strip_links};

@@ -2,7 +2,7 @@
 
 use grasp_geom::ArcInterval;
 
-use crate::{GraspRegion, RegionRow};
+use crate::grasps::{GraspRegion, RegionRow};
 
 /// Groups region rows of consecutive still fingers whose p-arcs overlap into regions.
 pub(crate) fn merge_regions(rows: &[RegionRow], fingers: usize, l: f64) -> Vec<GraspRegion> {

@@ -3,7 +3,7 @@
 use grasp_geom::{ArcInterval, wrap_arc_length as wrap};
 
 use super::graph::{CrossingGraph, Curve};
-use crate::{ChartPoint, Grasp, SegmentPair};
+use crate::grasps::{ChartPoint, Grasp, SegmentPair};
 
 pub(super) fn single_point(g: &Grasp, k: usize) -> SegmentPair {
     SegmentPair {
