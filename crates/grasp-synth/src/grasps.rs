@@ -122,7 +122,7 @@ pub struct SegmentPair {
     /// the curve. A curve without folds runs in order of increasing s_q; otherwise its first
     /// step between fingers increases s_q.
     pub omega: Vec<ChartPoint>,
-    /// Indices into [`GraspAtlas::grasps`], in the same order as `omega`. Each grasp belongs to
+    /// Indices into [`GraspAtlas::grasps`](crate::GraspAtlas::grasps), in the same order as `omega`. Each grasp belongs to
     /// exactly one segment pair.
     pub grasps: Vec<usize>,
     /// Whether the curve returns to its start (a closed curve of the chart; with `q_arc` the
