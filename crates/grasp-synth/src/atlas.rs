@@ -383,7 +383,8 @@ impl GraspAtlas {
             let finger = engine.fixed_finger(s_q)?;
             let probe: Box<dyn Probe + '_> = match grid {
                 Some(grid) => {
-                    let row = grid.g2_sine_row(i);
+                    // Samples are asked only on the runs (the grid is the sample grid here).
+                    let row = grid.g2_sine_row_on(i, &runs);
                     Box::new(GridProbe {
                         finger,
                         grid,
@@ -485,20 +486,50 @@ impl GraspAtlas {
             let d = (a - b).rem_euclid(l);
             d.min(l - d)
         };
+        // Each segment's points sorted by s_q (in [0, L)), so that the partners of a point are
+        // looked up in a window of s_q instead of by a scan of the whole segment: the pairwise
+        // test was O(points²) per pair of segments, most of a whole `grasp synth` run's serial
+        // time. The window searched is twice the test's, and every candidate is then judged by
+        // the exact test, so the result is the scan's. Per segment: its points with s_q in
+        // [0, L), sorted, and any others.
+        let by_s_q: Vec<(Vec<ChartPoint>, Vec<ChartPoint>)> = self
+            .segments
+            .iter()
+            .map(|s| {
+                let (mut inside, others): (Vec<ChartPoint>, Vec<ChartPoint>) = s
+                    .omega
+                    .iter()
+                    .copied()
+                    .partition(|c| c.s_q >= 0.0 && c.s_q < l);
+                inside.sort_by(|a, b| a.s_q.total_cmp(&b.s_q));
+                (inside, others)
+            })
+            .collect();
+        let search = 2.0 * window;
+        // Whether some point of segment `j` is within the window of `p`, fingers swapped.
+        let has_partner = |j: usize, p: &ChartPoint| {
+            let (sorted, others) = &by_s_q[j];
+            let near = |c: &ChartPoint| cyclic(c.s_q, p.s_p).max(cyclic(c.s_p, p.s_q)) <= window;
+            let scan = |lo: f64, hi: f64| {
+                let start = sorted.partition_point(|c| c.s_q < lo);
+                sorted[start..].iter().take_while(|c| c.s_q <= hi).any(near)
+            };
+            let x = p.s_p.rem_euclid(l);
+            if !x.is_finite() {
+                return sorted.iter().chain(others).any(near);
+            }
+            scan(x - search, x + search)
+                || (x + search >= l && scan(x - search - l, x + search - l))
+                || (x - search < 0.0 && scan(x - search + l, x + search + l))
+                || others.iter().any(near)
+        };
         // Whether at least half of segment k's chart lies near segment j's, fingers swapped.
         let is_mirror = |k: usize, j: usize| {
-            let (pts, other) = (&self.segments[k].omega, &self.segments[j].omega);
-            if pts.is_empty() || other.is_empty() {
+            let pts = &self.segments[k].omega;
+            if pts.is_empty() || self.segments[j].omega.is_empty() {
                 return false;
             }
-            let near = pts
-                .iter()
-                .filter(|p| {
-                    other
-                        .iter()
-                        .any(|c| cyclic(c.s_q, p.s_p).max(cyclic(c.s_p, p.s_q)) <= window)
-                })
-                .count();
+            let near = pts.iter().filter(|p| has_partner(j, p)).count();
             2 * near >= pts.len()
         };
         let mut groups: Vec<usize> = Vec::with_capacity(self.segments.len());
@@ -602,5 +633,84 @@ impl Accumulator {
         self.grasps.extend(sweep.grasps);
         self.rows.extend(sweep.rows);
         self.samples.push(sweep.samples);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use grasp_geom::{CubicBSpline, Ellipse};
+
+    /// The pairing rule of [`GraspAtlas::mirror_groups`] by a plain scan of every pair of
+    /// points, written out independently as the reference for its windowed search.
+    fn groups_by_scan(atlas: &GraspAtlas) -> Vec<usize> {
+        let l = atlas.perimeter;
+        let window = 3.0 * l / atlas.params.fingers as f64;
+        let cyclic = |a: f64, b: f64| {
+            let d = (a - b).rem_euclid(l);
+            d.min(l - d)
+        };
+        let segs = &atlas.segments;
+        let mut groups: Vec<usize> = Vec::new();
+        let mut next = 0;
+        for k in 0..segs.len() {
+            let twin = (0..k).find(|&j| {
+                let (pts, other) = (&segs[k].omega, &segs[j].omega);
+                let near = pts
+                    .iter()
+                    .filter(|p| {
+                        other.iter().any(|c| {
+                            cyclic(c.s_q, p.s_p) <= window && cyclic(c.s_p, p.s_q) <= window
+                        })
+                    })
+                    .count();
+                !pts.is_empty() && !other.is_empty() && 2 * near >= pts.len()
+            });
+            match twin {
+                Some(j) => groups.push(groups[j]),
+                None => {
+                    groups.push(next);
+                    next += 1;
+                }
+            }
+        }
+        groups
+    }
+
+    #[test]
+    fn windowed_mirror_groups_equal_the_full_scan() {
+        let material = Material::new(1e6, 1e-4, 1e-4).unwrap();
+        let bean = Contour::new(
+            CubicBSpline::new(
+                [
+                    (5.0, 0.0),
+                    (3.5, 3.0),
+                    (0.0, 2.2),
+                    (-3.5, 3.2),
+                    (-5.5, 0.0),
+                    (-3.5, -3.2),
+                    (0.0, -2.6),
+                    (3.5, -3.0),
+                ]
+                .iter()
+                .map(|&(x, y)| Vec2::new(1e-3 * x, 1e-3 * y))
+                .collect(),
+            )
+            .unwrap(),
+        )
+        .unwrap();
+        let oval = Contour::new(Ellipse::new(Vec2::zeros(), 6e-3, 4e-3).unwrap()).unwrap();
+        let mut paired = 0;
+        for (contour, n) in [(&bean, 150), (&bean, 9), (&oval, 120), (&oval, 8)] {
+            for model in [ContactModel::Clamped, ContactModel::Point] {
+                let params = AtlasParams::with_fingers(n);
+                let atlas = GraspAtlas::compute(contour, &material, 1.0, model, &params).unwrap();
+                let groups = atlas.mirror_groups();
+                assert_eq!(groups, groups_by_scan(&atlas), "{model:?} N = {n}");
+                paired += groups.len() - groups.iter().max().map_or(0, |g| g + 1);
+            }
+        }
+        // The cases include twins (a search that never matched would pass vacuously otherwise).
+        assert!(paired > 0);
     }
 }

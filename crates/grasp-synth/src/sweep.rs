@@ -74,6 +74,51 @@ impl Probe for FingerProbe<'_> {
     }
 }
 
+/// A probe that remembers its last few continuous compliances, keyed by the exact arc length
+/// asked: a grasp is built at the root Brent's method returns, which it has just evaluated,
+/// and the second solve there was 6 % of an atlas's work. A hit returns the very value the
+/// inner probe gave, so nothing else changes.
+struct Recent<'a> {
+    inner: &'a dyn Probe,
+    memo: std::cell::RefCell<[Option<(u64, Compliance)>; RECENT_COMPLIANCES]>,
+    next: std::cell::Cell<usize>,
+}
+
+/// Continuous compliances a [`Recent`] keeps (Brent's best iterate is one of its last few).
+const RECENT_COMPLIANCES: usize = 4;
+
+impl<'a> Recent<'a> {
+    fn new(inner: &'a dyn Probe) -> Self {
+        Self {
+            inner,
+            memo: std::cell::RefCell::new([None; RECENT_COMPLIANCES]),
+            next: std::cell::Cell::new(0),
+        }
+    }
+}
+
+impl Probe for Recent<'_> {
+    fn compliance(&self, s_p: f64) -> Result<Compliance, FemError> {
+        let key = s_p.to_bits();
+        if let Some((_, c)) = self.memo.borrow().iter().flatten().find(|(k, _)| *k == key) {
+            return Ok(*c);
+        }
+        let c = self.inner.compliance(s_p)?;
+        let slot = self.next.get();
+        self.memo.borrow_mut()[slot] = Some((key, c));
+        self.next.set((slot + 1) % RECENT_COMPLIANCES);
+        Ok(c)
+    }
+
+    fn sample_residual(&self, index: usize, s_p: f64) -> Result<f64, FemError> {
+        self.inner.sample_residual(index, s_p)
+    }
+
+    fn confirm_residual(&self, s_p: f64) -> Result<f64, FemError> {
+        self.inner.confirm_residual(s_p)
+    }
+}
+
 /// Counters of one sweep.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub(crate) struct Counters {
@@ -175,59 +220,63 @@ impl GridFrames {
             return Vec::new();
         }
         let h = self.spacing;
-        // (holds, g_p, g_q, |d|) at unwrapped sample k.
-        let test = |k: usize| {
-            let j = k % m;
+        let ca = self.cos_alpha;
+        // g_p or g_q of a sample from its d · n and |d| (−1 where d = 0).
+        let g = |dot: f64, len: f64| if len > 0.0 { dot / len - ca } else { -1.0 };
+        // One sample: whether (G1) holds, d · n_p, −d · n_q, |d|, and g_p once it is needed.
+        #[derive(Clone, Copy)]
+        struct Sample {
+            holds: bool,
+            dp: f64,
+            dq: f64,
+            len: f64,
+            gp: Option<f64>,
+        }
+        let test = |j: usize| {
             let d = q - self.positions[j];
             let len = d.norm();
             let (dp, dq) = (d.dot(&self.normals[j]), -d.dot(&nq));
-            let holds = dp >= len * self.cos_alpha && dq >= len * self.cos_alpha;
-            if len > 0.0 {
-                (
-                    holds,
-                    dp / len - self.cos_alpha,
-                    dq / len - self.cos_alpha,
-                    len,
-                )
-            } else {
-                (holds, -1.0, -1.0, len)
+            Sample {
+                holds: dp >= len * ca && dq >= len * ca,
+                dp,
+                dq,
+                len,
+                gp: None,
             }
         };
-        let mut take = vec![false; hi - lo + 1];
-        let mut prev = test(lo);
+        // The runs are merged as they are made: each sample that passes adds [k − 1, k + 1]
+        // and each cell that cannot be ruled out adds [k − 1, k], in order of their start, and
+        // touching intervals join (as adjacent samples of one run do).
+        let mut runs: Vec<(usize, usize)> = Vec::new();
+        let mut add = |a: usize, b: usize| match runs.last_mut() {
+            Some(last) if a <= last.1 + 1 => last.1 = last.1.max(b),
+            _ => runs.push((a, b)),
+        };
+        // j = k mod M, advanced with the loop (no division per sample).
+        let mut j = lo % m;
+        let mut prev = test(j);
         for k in lo..=hi {
-            let cur = if k == lo { prev } else { test(k) };
-            if cur.0 {
-                // The sample and its neighbours (within the runs' range).
-                take[(k - lo).saturating_sub(1)..=(k - lo + 1).min(hi - lo)]
-                    .iter_mut()
-                    .for_each(|t| *t = true);
-            } else if k > lo && !prev.0 {
-                let d_min = prev.3.max(cur.3) - h;
+            let mut cur = if k == lo { prev } else { test(j) };
+            if cur.holds {
+                add(k.saturating_sub(1).max(lo), (k + 1).min(hi));
+            } else if k > lo && !prev.holds {
+                let d_min = prev.len.max(cur.len) - h;
                 let possible = d_min <= 0.0 || {
-                    let bound_p = self.curvature_bound[(k - 1) % m] + 1.0 / d_min;
+                    let j_prev = if j == 0 { m - 1 } else { j - 1 };
+                    let bound_p = self.curvature_bound[j_prev] + 1.0 / d_min;
                     let bound_q = 1.0 / d_min;
-                    prev.1 + cur.1 + h * bound_p >= 0.0 && prev.2 + cur.2 + h * bound_q >= 0.0
+                    let gp_prev = prev.gp.unwrap_or_else(|| g(prev.dp, prev.len));
+                    let gp_cur = g(cur.dp, cur.len);
+                    cur.gp = Some(gp_cur);
+                    gp_prev + gp_cur + h * bound_p >= 0.0
+                        && g(prev.dq, prev.len) + g(cur.dq, cur.len) + h * bound_q >= 0.0
                 };
                 if possible {
-                    take[k - 1 - lo] = true;
-                    take[k - lo] = true;
+                    add(k - 1, k);
                 }
             }
             prev = cur;
-        }
-        let mut runs = Vec::new();
-        let mut k = 0;
-        while k < take.len() {
-            if !take[k] {
-                k += 1;
-                continue;
-            }
-            let a = k;
-            while k < take.len() && take[k] {
-                k += 1;
-            }
-            runs.push((lo + a, lo + k - 1));
+            j = if j + 1 == m { 0 } else { j + 1 };
         }
         runs
     }
@@ -251,6 +300,8 @@ pub(crate) fn sweep_finger(
     runs: &[(usize, usize)],
     exact_arcs: &dyn Fn() -> Result<Vec<ArcInterval>, SynthError>,
 ) -> Result<FingerSweep, SynthError> {
+    let recent = Recent::new(probe);
+    let probe: &dyn Probe = &recent;
     let l = ctx.contour.perimeter();
     let m = ctx.fingers * ctx.samples_per_cell;
     let h = l / m as f64;
@@ -440,14 +491,20 @@ pub(crate) fn hidden_brackets(
     tolerance: f64,
     brackets: &mut Vec<Bracket>,
 ) -> Result<usize, SynthError> {
-    let mut stack = vec![(a, b, curvature, 0usize)];
-    let mut spent = 0;
-    while let Some((a, b, curvature, level)) = stack.pop() {
-        if a.1.abs().min(b.1.abs()) > HIDDEN_ROOT_SAFETY * curvature / 8.0
+    let settled = |a: (f64, f64), b: (f64, f64), curvature: f64, level: usize, spent: usize| {
+        a.1.abs().min(b.1.abs()) > HIDDEN_ROOT_SAFETY * curvature / 8.0
             || level == HIDDEN_ROOT_LEVELS
             || b.0 - a.0 <= 4.0 * tolerance
             || spent + 3 > HIDDEN_ROOT_BUDGET
-        {
+    };
+    // Nearly every cell is settled at once: no stack is allocated for those.
+    if settled(a, b, curvature, 0, 0) {
+        return Ok(0);
+    }
+    let mut stack = vec![(a, b, curvature, 0usize)];
+    let mut spent = 0;
+    while let Some((a, b, curvature, level)) = stack.pop() {
+        if settled(a, b, curvature, level, spent) {
             continue;
         }
         let h = 0.25 * (b.0 - a.0);
@@ -854,6 +911,91 @@ mod tests {
             (row.p_arc.start + row.p_arc.length - (centre + w)).abs() <= slack,
             "{row:?}"
         );
+    }
+
+    /// The (G1) runs by the first, plainly written scan (a flag per sample, then runs of
+    /// flags), the reference for the merged single pass of [`GridFrames::g1_runs_about`].
+    fn g1_runs_by_flags(f: &GridFrames, iq: usize) -> Vec<(usize, usize)> {
+        let m = f.positions.len();
+        let (lo, hi) = (iq + 1, iq + m - 1);
+        let (q, nq) = (f.positions[iq % m], f.normals[iq % m]);
+        let test = |k: usize| {
+            let j = k % m;
+            let d = q - f.positions[j];
+            let len = d.norm();
+            let (dp, dq) = (d.dot(&f.normals[j]), -d.dot(&nq));
+            let holds = dp >= len * f.cos_alpha && dq >= len * f.cos_alpha;
+            let (gp, gq) = if len > 0.0 {
+                (dp / len - f.cos_alpha, dq / len - f.cos_alpha)
+            } else {
+                (-1.0, -1.0)
+            };
+            (holds, gp, gq, len)
+        };
+        let mut take = vec![false; hi - lo + 1];
+        for k in lo..=hi {
+            let cur = test(k);
+            if cur.0 {
+                for t in k.saturating_sub(1).max(lo)..=(k + 1).min(hi) {
+                    take[t - lo] = true;
+                }
+            } else if k > lo && !test(k - 1).0 {
+                let prev = test(k - 1);
+                let d_min = prev.3.max(cur.3) - f.spacing;
+                let possible = d_min <= 0.0 || {
+                    let bound_p = f.curvature_bound[(k - 1) % m] + 1.0 / d_min;
+                    prev.1 + cur.1 + f.spacing * bound_p >= 0.0
+                        && prev.2 + cur.2 + f.spacing * (1.0 / d_min) >= 0.0
+                };
+                if possible {
+                    take[k - 1 - lo] = true;
+                    take[k - lo] = true;
+                }
+            }
+        }
+        let mut runs = Vec::new();
+        let mut k = 0;
+        while k < take.len() {
+            if take[k] {
+                let a = k;
+                while k < take.len() && take[k] {
+                    k += 1;
+                }
+                runs.push((lo + a, lo + k - 1));
+            } else {
+                k += 1;
+            }
+        }
+        runs
+    }
+
+    #[test]
+    fn merged_g1_runs_equal_the_flag_scan() {
+        let xy = [
+            (5.0, 0.0),
+            (3.5, 3.0),
+            (0.0, 2.2),
+            (-3.5, 3.2),
+            (-5.5, 0.0),
+            (-3.5, -3.2),
+            (0.0, -2.6),
+            (3.5, -3.0),
+        ];
+        let bean = Contour::new(
+            grasp_geom::CubicBSpline::new(xy.iter().map(|&(x, y)| Vec2::new(x, y)).collect())
+                .unwrap(),
+        )
+        .unwrap();
+        let oval =
+            Contour::new(grasp_geom::Ellipse::new(Vec2::zeros(), 2.0, 1.0).unwrap()).unwrap();
+        for (c, m) in [(&bean, 97), (&bean, 400), (&oval, 101)] {
+            for mu in [0.02, 0.3, 1.0] {
+                let f = GridFrames::from_contour(c, m, mu);
+                for iq in 0..m {
+                    assert_eq!(f.g1_runs(iq), g1_runs_by_flags(&f, iq), "{m} {mu} {iq}");
+                }
+            }
+        }
     }
 
     #[test]

@@ -171,6 +171,34 @@ impl ExactGrid {
         out
     }
 
+    /// [`Self::g2_sine_row`] evaluated only on the runs of p indices `runs`: each `(a, b)` is
+    /// the inclusive run a, a + 1, …, b of indices taken modulo n (so a run may wrap past
+    /// n − 1; one longer than n covers every index once). Entries on the runs are bitwise
+    /// those of [`Self::g2_sine_row`]; all others are 0. A sweep that needs only the p where
+    /// (G1) may hold pays the O(n) accumulation once and the closed form only on the runs.
+    ///
+    /// ```
+    /// # use grasp_fem_linear::exact::ExactEngine;
+    /// # use grasp_fem_linear::{ContactModel, Material};
+    /// # use grasp_geom::{Contour, Ellipse, Vec2};
+    /// # let contour = Contour::new(Ellipse::new(Vec2::zeros(), 0.03, 0.02)?)?;
+    /// # let engine = ExactEngine::new(contour, Material::new(1e6, 1e-3, 1e-4)?, ContactModel::Point)?;
+    /// let grid = engine.grid(50)?;
+    /// let full = grid.g2_sine_row(7);
+    /// // Indices 45 … 49 and 0 … 2 (wrapping), and 20 … 30.
+    /// let part = grid.g2_sine_row_on(7, &[(45, 52), (20, 30)]);
+    /// for j in 0..50 {
+    ///     let on = (20..=30).contains(&j) || j >= 45 || j <= 2;
+    ///     assert_eq!(part[j], if on { full[j] } else { 0.0 });
+    /// }
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn g2_sine_row_on(&self, i_q: usize, runs: &[(usize, usize)]) -> Vec<f64> {
+        let mut out = vec![0.0; self.n];
+        self.row_on_into(i_q % self.n, runs, &mut out);
+        out
+    }
+
     /// The residuals of all n² pairs, row-major (row = q index, column = p index), rows in
     /// parallel with rayon; the result does not depend on the number of threads.
     pub fn g2_sine_chart(&self) -> Vec<f64> {
@@ -187,6 +215,11 @@ impl ExactGrid {
     /// The scratch is kept per thread between calls (a sweep asks for one row per still
     /// finger; allocating and zeroing nine rows each time was 8 % of an atlas's work).
     fn row_into(&self, i: usize, out: &mut [f64]) {
+        self.row_on_into(i, &[(0, self.n - 1)], out);
+    }
+
+    /// [`Self::row_into`] on the index runs `runs` only (see [`Self::row_on_with`]).
+    fn row_on_into(&self, i: usize, runs: &[(usize, usize)], out: &mut [f64]) {
         thread_local! {
             static SCRATCH: RefCell<Option<RowScratch>> = const { RefCell::new(None) };
         }
@@ -196,16 +229,41 @@ impl ExactGrid {
                 *slot = None;
             }
             let scratch = slot.get_or_insert_with(|| RowScratch::new(self.n));
-            self.row_with(i, out, scratch);
+            self.row_on_with(i, runs, out, scratch);
         });
     }
 
     /// [`Self::row_into`] with caller-owned scratch (one per rayon task in the chart).
     fn row_with(&self, i: usize, out: &mut [f64], scratch: &mut RowScratch) {
+        self.row_on_with(i, &[(0, self.n - 1)], out, scratch);
+    }
+
+    /// [`Self::row_with`] evaluated only on the unwrapped, inclusive index runs `runs`
+    /// (index j stands for j mod n); other entries of `out` are left alone.
+    fn row_on_with(
+        &self,
+        i: usize,
+        runs: &[(usize, usize)],
+        out: &mut [f64],
+        scratch: &mut RowScratch,
+    ) {
+        let n = self.n;
         self.accumulate_row(i, scratch);
-        match self.model {
-            ContactModel::Clamped => self.evaluate_row::<true>(i, scratch, out),
-            ContactModel::Point => self.evaluate_row::<false>(i, scratch, out),
+        for &(a, b) in runs {
+            if b < a {
+                continue;
+            }
+            // At most one full turn, split where it wraps past n.
+            let (start, end) = (a % n, a % n + (b - a).min(n - 1) + 1);
+            for js in [start..end.min(n), 0..end.saturating_sub(n)] {
+                if js.is_empty() {
+                    continue;
+                }
+                match self.model {
+                    ContactModel::Clamped => self.evaluate_row::<true>(i, scratch, out, js),
+                    ContactModel::Point => self.evaluate_row::<false>(i, scratch, out, js),
+                }
+            }
         }
         out[i] = 0.0;
     }
@@ -238,28 +296,43 @@ impl ExactGrid {
     /// Entry i is garbage (the caller zeroes it). Every pair gets the same f64 operations in
     /// the same order whatever the lane width, so the result does not depend on vectorisation.
     #[inline(always)]
-    fn evaluate_row<const CLAMPED: bool>(&self, i: usize, sc: &RowScratch, out: &mut [f64]) {
-        let n = self.n;
+    fn evaluate_row<const CLAMPED: bool>(
+        &self,
+        i: usize,
+        sc: &RowScratch,
+        out: &mut [f64],
+        js: std::ops::Range<usize>,
+    ) {
         let q = self.positions[i];
         let lambda = self.lambda;
-        let (px, py) = (&self.px[..n], &self.py[..n]);
+        let js = js.start.min(self.n)..js.end.min(self.n);
+        let len = js.len();
+        let (px, py) = (&self.px[js.clone()], &self.py[js.clone()]);
         let z = &self.z_soa;
         let (z0, z1, z2, z3, z4, z5) = (
-            &z[0][..n],
-            &z[1][..n],
-            &z[2][..n],
-            &z[3][..n],
-            &z[4][..n],
-            &z[5][..n],
+            &z[0][js.clone()],
+            &z[1][js.clone()],
+            &z[2][js.clone()],
+            &z[3][js.clone()],
+            &z[4][js.clone()],
+            &z[5][js.clone()],
         );
-        let (len, mx, my) = (&sc.len[..n], &sc.mx[..n], &sc.my[..n]);
-        let (qxx, qxy, qyy) = (&sc.qxx[..n], &sc.qxy[..n], &sc.qyy[..n]);
-        let (txx, txy, tyy) = (&sc.txx[..n], &sc.txy[..n], &sc.tyy[..n]);
-        let out = &mut out[..n];
-        for j in 0..n {
+        let (mlen, mx, my) = (&sc.len[js.clone()], &sc.mx[js.clone()], &sc.my[js.clone()]);
+        let (qxx, qxy, qyy) = (
+            &sc.qxx[js.clone()],
+            &sc.qxy[js.clone()],
+            &sc.qyy[js.clone()],
+        );
+        let (txx, txy, tyy) = (
+            &sc.txx[js.clone()],
+            &sc.txy[js.clone()],
+            &sc.tyy[js.clone()],
+        );
+        let out = &mut out[js];
+        for j in 0..len {
             let (rx, ry) = (px[j] - q.x, py[j] - q.y);
             let acc = Moments {
-                len: len[j],
+                len: mlen[j],
                 mx: mx[j],
                 my: my[j],
                 qxx: qxx[j],
@@ -362,6 +435,35 @@ mod tests {
             out[j] = eval(&acc, j);
         }
         out
+    }
+
+    #[test]
+    fn rows_on_runs_are_bitwise_the_full_rows_there_and_zero_elsewhere() {
+        let xy = [(0.03, 0.0), (0.01, 0.02), (-0.02, 0.015), (-0.01, -0.02)];
+        let pts = xy.iter().map(|&(x, y)| Vec2::new(x, y)).collect();
+        let contour = Contour::new(CubicBSpline::new(pts).unwrap()).unwrap();
+        let material = Material::new(1e6, 1e-3, 1e-4).unwrap();
+        let n = 37;
+        for model in [ContactModel::Clamped, ContactModel::Point] {
+            let g = ExactEngine::new(contour.clone(), material, model)
+                .unwrap()
+                .grid(n)
+                .unwrap();
+            // Plain, wrapping, longer than a turn, and an empty (reversed) run.
+            let runs = [(3, 9), (30, 40), (50, 50 + 2 * n), (12, 11)];
+            for i in [0, 5, 36] {
+                let full = g.g2_sine_row(i);
+                for k in 0..runs.len() {
+                    let part = g.g2_sine_row_on(i, &runs[k..=k]);
+                    let (a, b) = runs[k];
+                    for j in 0..n {
+                        let on = b >= a && (a..=b).any(|r| r % n == j);
+                        let want = if on { full[j] } else { 0.0 };
+                        assert_eq!(part[j].to_bits(), want.to_bits(), "{model:?} {i} {k} {j}");
+                    }
+                }
+            }
+        }
     }
 
     #[test]

@@ -210,12 +210,33 @@ impl ExactEngine {
 
     /// Moments about the origin of the forward arc from `a` to `b` (empty when they coincide).
     pub(crate) fn arc(&self, a: &Located, b: &Located) -> DdMoments {
-        let pieces = self.contour.pieces();
+        self.arc_with(a, b, || self.tail(a), || self.head(b))
+    }
+
+    /// Moments of the rest of `a`'s piece after it (the first partial piece of an arc from a).
+    fn tail(&self, a: &Located) -> DdMoments {
+        self.segment(a.u, self.contour.pieces()[a.piece].u1)
+    }
+
+    /// Moments of `b`'s piece before it (the last partial piece of an arc to b).
+    fn head(&self, b: &Located) -> DdMoments {
+        self.segment(self.contour.pieces()[b.piece].u0, b.u)
+    }
+
+    /// [`Self::arc`] with `a`'s tail and `b`'s head supplied (asked only if the arc leaves
+    /// a's piece), so that a fixed end's partial piece is integrated once, not per pair.
+    fn arc_with(
+        &self,
+        a: &Located,
+        b: &Located,
+        tail: impl FnOnce() -> DdMoments,
+        head: impl FnOnce() -> DdMoments,
+    ) -> DdMoments {
         if a.piece == b.piece && b.u >= a.u {
             return self.segment(a.u, b.u);
         }
-        let tail = self.segment(a.u, pieces[a.piece].u1);
-        let head = self.segment(pieces[b.piece].u0, b.u);
+        let tail = tail();
+        let head = head();
         let middle = if b.piece > a.piece {
             self.prefix[b.piece].sub(&self.prefix[a.piece + 1])
         } else {
@@ -240,12 +261,19 @@ impl ExactEngine {
     /// EI × the flexibility (about p) of the shorter of the two arcs between q and p, and
     /// whether that arc is q → p ("arc A").
     pub(crate) fn shorter_arc(&self, q: &Located, p: &Located) -> (Sym3, bool) {
+        self.shorter_arc_with(q, p, None)
+    }
+
+    /// [`Self::shorter_arc`] with q's tail and head ([`Self::tail`], [`Self::head`]) given,
+    /// if known: the same values, so the same result bit for bit.
+    fn shorter_arc_with(&self, q: &Located, p: &Located, q_parts: Option<&QParts>) -> (Sym3, bool) {
         let len_a = self.forward_length(q, p);
         let a_is_shorter = len_a <= 0.5 * self.contour.perimeter();
-        let dd = if a_is_shorter {
-            self.arc(q, p)
-        } else {
-            self.arc(p, q)
+        let dd = match (a_is_shorter, q_parts) {
+            (true, Some(parts)) => self.arc_with(q, p, || parts.tail(self, q), || self.head(p)),
+            (false, Some(parts)) => self.arc_with(p, q, || self.tail(p), || parts.head(self, q)),
+            (true, None) => self.arc(q, p),
+            (false, None) => self.arc(p, q),
         };
         (dd.about(p.position).flexibility(self.lambda), a_is_shorter)
     }
@@ -429,6 +457,7 @@ impl LinearEngine for ExactEngine {
         Ok(Box::new(ExactFinger {
             engine: self,
             q: self.locate("s_q", s_q)?,
+            parts: QParts::default(),
         }))
     }
 
@@ -439,11 +468,30 @@ impl LinearEngine for ExactEngine {
     }
 }
 
-/// [`ExactEngine`] prepared for one still contact q (q is located once).
+/// q's partial piece on either side, integrated on first use and kept for every p.
+#[derive(Debug, Clone, Default)]
+struct QParts {
+    tail: std::sync::OnceLock<DdMoments>,
+    head: std::sync::OnceLock<DdMoments>,
+}
+
+impl QParts {
+    fn tail(&self, engine: &ExactEngine, q: &Located) -> DdMoments {
+        *self.tail.get_or_init(|| engine.tail(q))
+    }
+
+    fn head(&self, engine: &ExactEngine, q: &Located) -> DdMoments {
+        *self.head.get_or_init(|| engine.head(q))
+    }
+}
+
+/// [`ExactEngine`] prepared for one still contact q (q is located once, and the partial
+/// pieces next to it are integrated once).
 #[derive(Debug, Clone)]
 pub struct ExactFinger<'a> {
     engine: &'a ExactEngine,
     q: Located,
+    parts: QParts,
 }
 
 impl FixedFinger for ExactFinger<'_> {
@@ -452,7 +500,20 @@ impl FixedFinger for ExactFinger<'_> {
     }
 
     fn compliance(&self, s_p: f64) -> Result<Compliance, FemError> {
-        let p = self.engine.locate("s_p", s_p)?;
-        self.engine.compliance_located(&self.q, &p)
+        let (engine, q) = (self.engine, &self.q);
+        let p = engine.locate("s_p", s_p)?;
+        engine.check_distinct(q, &p)?;
+        // As `compliance_located`, with q's partial pieces kept.
+        let (d, _) = engine.shorter_arc_with(q, &p, Some(&self.parts));
+        let s = moments::parallel(&d, &engine.loop_inverse(p.position));
+        build_compliance(
+            q.s,
+            p.s,
+            q.position,
+            p.position,
+            &s,
+            engine.model,
+            engine.bending,
+        )
     }
 }
