@@ -367,11 +367,23 @@ fn non_finite_at(v: &serde_json::Value, key: &str, path: &mut String) -> bool {
 
 fn json_text<T: serde::Serialize>(value: &T) -> Result<String, Error> {
     let tree = serde_json::to_value(value)?;
-    let mut at = String::new();
-    if non_finite_at(&tree, "", &mut at) {
+    // The check and the writing only read the tree: the check runs on a second thread, off the
+    // serial end of the run (the text is dropped if the check fails).
+    let (bad, text) = std::thread::scope(|scope| {
+        let check = scope.spawn(|| {
+            let mut at = String::new();
+            non_finite_at(&tree, "", &mut at).then_some(at)
+        });
+        let text = serde_json::to_string_pretty(&tree);
+        let bad = check
+            .join()
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+        (bad, text)
+    });
+    if let Some(at) = bad {
         return Err(Error::NonFinite { at });
     }
-    let mut s = serde_json::to_string_pretty(&tree)?;
+    let mut s = text?;
     s.push('\n');
     Ok(s)
 }

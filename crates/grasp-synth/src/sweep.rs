@@ -149,11 +149,22 @@ pub(crate) struct GridFrames {
     pub normals: Vec<Vec2>,
     /// For cell k (samples k and k + 1 mod M): a bound on |κ| over the cell.
     pub curvature_bound: Vec<f64>,
+    /// The largest `curvature_bound` of each block of `SKIP_BLOCK` cells (the last block may be
+    /// shorter), for skipping stretches of samples that cannot pass.
+    pub block_curvature_bound: Vec<f64>,
     /// Sample spacing L / M.
     pub spacing: f64,
     /// cos atan μ: a direction d is in a cone of axis n iff d · n ≥ |d| cos α.
     pub cos_alpha: f64,
 }
+
+/// How far below zero the bound on a skipped cell's (G1) screen sum must stay (g is of order 1,
+/// so this is far above its rounding).
+const SKIP_MARGIN: f64 = 1e-9;
+/// Cells per block of the curvature bounds that the skip reads.
+const SKIP_BLOCK: usize = 16;
+/// Samples tested one by one after a failed skip before the next try.
+const SKIP_RETRY: usize = 4;
 
 /// Safety factor on the Taylor bound of |κ| over a cell (see [`GridFrames::from_contour`]).
 const CURVATURE_SAFETY: f64 = 2.0;
@@ -170,7 +181,7 @@ impl GridFrames {
             .into_par_iter()
             .map(|k| contour.at(k as f64 * h))
             .collect();
-        let curvature_bound = (0..m)
+        let curvature_bound: Vec<f64> = (0..m)
             .map(|k| {
                 let (a, b) = (&points[k], &points[(k + 1) % m]);
                 let kappa = a.curvature.abs().max(b.curvature.abs());
@@ -179,6 +190,10 @@ impl GridFrames {
             })
             .collect();
         Self {
+            block_curvature_bound: curvature_bound
+                .chunks(SKIP_BLOCK)
+                .map(|c| c.iter().copied().fold(0.0, f64::max))
+                .collect(),
             positions: points.iter().map(|p| p.position).collect(),
             normals: points.iter().map(|p| p.normal).collect(),
             curvature_bound,
@@ -252,10 +267,77 @@ impl GridFrames {
             Some(last) if a <= last.1 + 1 => last.1 = last.1.max(b),
             _ => runs.push((a, b)),
         };
+        // A stretch of samples after a failing one can be passed over when a bound on how
+        // fast g can grow shows that g stays so negative that no sample in it passes and no
+        // cell in it survives the screen: with |g_p'| ≤ κ + 1/|d| (κ below the cells' bounds
+        // that the screen itself relies on, |d| ≥ |d_0| − (t + 1) h) and |g_q'| ≤ 1/|d|, g
+        // after t samples is at most g_0 + t h B. Over K samples every cell's sum is then at
+        // most 2 (g_0 + K h B) + h B; the skip asks that to be below −SKIP_MARGIN, far above
+        // rounding, so the runs are those of the sample-by-sample test.
+        let blocks = &self.block_curvature_bound;
+        let skip = |s: &Sample, j: usize, room: usize| -> usize {
+            if s.holds || s.len.is_nan() || s.len <= 0.0 || room < 2 {
+                return 0;
+            }
+            // |d| ≥ |d_0| / 2 over the stretch: at most |d_0| / (2h) − 1 samples.
+            let reach = ((0.5 * s.len / h).floor() as usize)
+                .saturating_sub(1)
+                .min(room)
+                .min(m - 1);
+            let d_low = 0.5 * s.len;
+            // κ over the cells the stretch can reach (j … j + reach, cyclic), by blocks.
+            let end = j + reach;
+            let kappa = if end < m {
+                blocks[j / SKIP_BLOCK..=end / SKIP_BLOCK]
+                    .iter()
+                    .copied()
+                    .fold(0.0, f64::max)
+            } else {
+                // Wraps past cell M − 1 (reach < M, so once).
+                blocks[j / SKIP_BLOCK..]
+                    .iter()
+                    .chain(&blocks[..=(end - m) / SKIP_BLOCK])
+                    .copied()
+                    .fold(0.0, f64::max)
+            };
+            let steps = |g0: f64, rate: f64| {
+                let hb = h * rate;
+                // The largest whole K strictly below the bound's limit.
+                let limit = ((-SKIP_MARGIN - hb) / 2.0 - g0) / hb;
+                if limit.is_finite() && limit >= 2.0 {
+                    (limit.floor() as usize - 1).min(reach)
+                } else {
+                    0
+                }
+            };
+            let by_p = steps(g(s.dp, s.len), kappa + 1.0 / d_low);
+            let by_q = steps(g(s.dq, s.len), 1.0 / d_low);
+            by_p.max(by_q)
+        };
         // j = k mod M, advanced with the loop (no division per sample).
         let mut j = lo % m;
         let mut prev = test(j);
-        for k in lo..=hi {
+        let mut k = lo;
+        // After a stretch that cannot be skipped, the next few samples are tested one by one
+        // before trying again (where to try does not change the runs, only the work).
+        let mut next_try = lo;
+        while k <= hi {
+            if k > lo && !prev.holds && k >= next_try {
+                let j_prev = if j == 0 { m - 1 } else { j - 1 };
+                let jump = skip(&prev, j_prev, hi - k + 1);
+                next_try = k + SKIP_RETRY;
+                // Samples k … k + jump − 1 fail and no cell up to there survives; the last of
+                // them is computed as the next cell's left end (and, as a check of the bound,
+                // must fail too, or the stretch is tested sample by sample after all).
+                let land = (j + jump.max(1) - 1) % m;
+                let last = if jump >= 2 { Some(test(land)) } else { None };
+                if let Some(last) = last.filter(|s| !s.holds) {
+                    prev = last;
+                    k += jump;
+                    j = if land + 1 == m { 0 } else { land + 1 };
+                    continue;
+                }
+            }
             let mut cur = if k == lo { prev } else { test(j) };
             if cur.holds {
                 add(k.saturating_sub(1).max(lo), (k + 1).min(hi));
@@ -277,6 +359,7 @@ impl GridFrames {
             }
             prev = cur;
             j = if j + 1 == m { 0 } else { j + 1 };
+            k += 1;
         }
         runs
     }
@@ -915,10 +998,14 @@ mod tests {
 
     /// The (G1) runs by the first, plainly written scan (a flag per sample, then runs of
     /// flags), the reference for the merged single pass of [`GridFrames::g1_runs_about`].
-    fn g1_runs_by_flags(f: &GridFrames, iq: usize) -> Vec<(usize, usize)> {
+    fn g1_runs_by_flags(
+        f: &GridFrames,
+        q: Vec2,
+        nq: Vec2,
+        lo: usize,
+        hi: usize,
+    ) -> Vec<(usize, usize)> {
         let m = f.positions.len();
-        let (lo, hi) = (iq + 1, iq + m - 1);
-        let (q, nq) = (f.positions[iq % m], f.normals[iq % m]);
         let test = |k: usize| {
             let j = k % m;
             let d = q - f.positions[j];
@@ -992,7 +1079,16 @@ mod tests {
             for mu in [0.02, 0.3, 1.0] {
                 let f = GridFrames::from_contour(c, m, mu);
                 for iq in 0..m {
-                    assert_eq!(f.g1_runs(iq), g1_runs_by_flags(&f, iq), "{m} {mu} {iq}");
+                    let (q, nq) = (f.positions[iq], f.normals[iq]);
+                    let want = g1_runs_by_flags(&f, q, nq, iq + 1, iq + m - 1);
+                    assert_eq!(f.g1_runs(iq), want, "{m} {mu} {iq}");
+                    // A still finger between samples, over every sample once (as the atlas at
+                    // a force asks).
+                    let at = c.at((iq as f64 + 0.37) * f.spacing);
+                    let (lo, hi) = (iq + 1, iq + m);
+                    let got = f.g1_runs_about(at.position, at.normal, lo, hi);
+                    let want = g1_runs_by_flags(&f, at.position, at.normal, lo, hi);
+                    assert_eq!(got, want, "{m} {mu} {iq} between samples");
                 }
             }
         }
