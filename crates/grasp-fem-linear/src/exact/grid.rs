@@ -248,46 +248,66 @@ impl ExactGrid {
         scratch: &mut RowScratch,
     ) {
         let n = self.n;
+        // The runs as contiguous index ranges (at most one full turn each, split where they
+        // wrap past n), and which indices they hold.
+        let ranges = || {
+            runs.iter()
+                .filter(|(a, b)| b >= a)
+                .flat_map(move |&(a, b)| {
+                    let (start, end) = (a % n, a % n + (b - a).min(n - 1) + 1);
+                    [start..end.min(n), 0..end.saturating_sub(n)]
+                })
+        };
+        scratch.need.iter_mut().for_each(|x| *x = false);
+        for js in ranges() {
+            scratch.need[js].iter_mut().for_each(|x| *x = true);
+        }
         self.accumulate_row(i, scratch);
-        for &(a, b) in runs {
-            if b < a {
-                continue;
-            }
-            // At most one full turn, split where it wraps past n.
-            let (start, end) = (a % n, a % n + (b - a).min(n - 1) + 1);
-            for js in [start..end.min(n), 0..end.saturating_sub(n)] {
-                if js.is_empty() {
-                    continue;
-                }
-                match self.model {
-                    ContactModel::Clamped => self.evaluate_row::<true>(i, scratch, out, js),
-                    ContactModel::Point => self.evaluate_row::<false>(i, scratch, out, js),
-                }
+        for js in ranges().filter(|js| !js.is_empty()) {
+            match self.model {
+                ContactModel::Clamped => self.evaluate_row::<true>(i, scratch, out, js),
+                ContactModel::Point => self.evaluate_row::<false>(i, scratch, out, js),
             }
         }
         out[i] = 0.0;
     }
 
-    /// Pass 1 (serial in j): the shorter arc's moments about q for every p_j, stored at index
-    /// j. Forward arcs [q, p_j] for j = i + 1 … i + ⌊n/2⌋, backward arcs [p_j, q] for the rest.
+    /// Pass 1 (serial in j): the shorter arc's moments about q for every p_j with
+    /// `sc.need[j]`, stored at index j. Forward arcs [q, p_j] for j = i + 1 … i + ⌊n/2⌋,
+    /// backward arcs [p_j, q] for the rest; each side is accumulated only as far as its last
+    /// needed p (the sums up to there are the same, so are the stored moments).
     fn accumulate_row(&self, i: usize, sc: &mut RowScratch) {
         let n = self.n;
         let q = self.positions[i];
+        let forward = n / 2;
+        let backward = n - 1 - n / 2;
+        let reach_forward = (1..=forward)
+            .rev()
+            .find(|t| sc.need[(i + t) % n])
+            .unwrap_or(0);
+        let reach_backward = (1..=backward)
+            .rev()
+            .find(|t| sc.need[(i + n - t) % n])
+            .unwrap_or(0);
         let mut acc = Moments::default();
         let mut cell = i;
-        for _ in 0..n / 2 {
+        for _ in 0..reach_forward {
             let c = self.positions[cell];
             acc.add(&self.cells[cell].shifted(c.x - q.x, c.y - q.y));
             cell = if cell + 1 == n { 0 } else { cell + 1 };
-            sc.store(cell, &acc);
+            if sc.need[cell] {
+                sc.store(cell, &acc);
+            }
         }
         let mut acc = Moments::default();
         let mut j = i;
-        for _ in 0..n - 1 - n / 2 {
+        for _ in 0..reach_backward {
             j = if j == 0 { n - 1 } else { j - 1 };
             let c = self.positions[j];
             acc.add(&self.cells[j].shifted(c.x - q.x, c.y - q.y));
-            sc.store(j, &acc);
+            if sc.need[j] {
+                sc.store(j, &acc);
+            }
         }
     }
 
@@ -367,6 +387,8 @@ struct RowScratch {
     txx: Vec<f64>,
     txy: Vec<f64>,
     tyy: Vec<f64>,
+    /// Which p indices the current row is asked for.
+    need: Vec<bool>,
 }
 
 impl RowScratch {
@@ -382,6 +404,7 @@ impl RowScratch {
             txx: v(),
             txy: v(),
             tyy: v(),
+            need: vec![true; n],
         }
     }
 
