@@ -280,7 +280,9 @@ impl GridFrames {
                 return 0;
             }
             // |d| ≥ |d_0| / 2 over the stretch: at most |d_0| / (2h) − 1 samples.
-            let reach = ((0.5 * s.len / h).floor() as usize)
+            // (`as` truncates, which is the floor for these non-negative values, without a
+            // libm call per sample.)
+            let reach = ((0.5 * s.len / h) as usize)
                 .saturating_sub(1)
                 .min(room)
                 .min(m - 1);
@@ -305,7 +307,7 @@ impl GridFrames {
                 // The largest whole K strictly below the bound's limit.
                 let limit = ((-SKIP_MARGIN - hb) / 2.0 - g0) / hb;
                 if limit.is_finite() && limit >= 2.0 {
-                    (limit.floor() as usize - 1).min(reach)
+                    (limit as usize - 1).min(reach)
                 } else {
                     0
                 }
@@ -405,7 +407,7 @@ pub(crate) fn sweep_finger(
         let s: Vec<f64> = (a..=b).map(|k| k as f64 * h).collect();
         let mut r = Vec::with_capacity(s.len());
         for (k, &x) in (a..=b).zip(&s) {
-            let v = probe.sample_residual(k % m, ctx.contour.wrap(x))?;
+            let v = probe.sample_residual(k % m, wrap_sample(ctx.contour, x))?;
             if !v.is_finite() {
                 return Err(SynthError::NonFiniteResidual { s_q, s_p: x });
             }
@@ -487,6 +489,21 @@ pub(crate) fn sweep_finger(
     Ok(out)
 }
 
+/// [`Contour::wrap`] of a sample's arc length, which lies in [0, 2L): x or x − L, both exact
+/// (x − L by Sterbenz's lemma), as the remainder is; the general remainder, a libm call, was
+/// 4 % of an atlas's instructions when done per sample.
+#[inline]
+fn wrap_sample(contour: &Contour, x: f64) -> f64 {
+    let l = contour.perimeter();
+    if (0.0..l).contains(&x) {
+        x
+    } else if (l..2.0 * l).contains(&x) {
+        x - l
+    } else {
+        contour.wrap(x)
+    }
+}
+
 /// Puts one finger's grasps in order of s_p; the crossings follow their grasps to the new
 /// positions and are put in order of their edge. Returns the order (new position → old
 /// index), for anything else kept per grasp.
@@ -544,6 +561,7 @@ const HIDDEN_ROOT_BUDGET: usize = 384;
 
 /// |second difference| of the samples around cell (k, k + 1): the larger of those centred at
 /// k and at k + 1 that lie on the run outside regions (0 if neither does).
+#[inline]
 pub(crate) fn cell_curvature(r: &[f64], in_region: &[bool], k: usize) -> f64 {
     let usable = |j: usize| j < r.len() && !in_region[j];
     let mut d = 0.0f64;
@@ -1054,6 +1072,22 @@ mod tests {
             }
         }
         runs
+    }
+
+    #[test]
+    fn sample_wrap_is_the_contour_wrap() {
+        let c = unit_circle();
+        let l = c.perimeter();
+        for m in [7usize, 100, 1000, 4096] {
+            let h = l / m as f64;
+            for k in 0..2 * m {
+                let x = k as f64 * h;
+                assert_eq!(wrap_sample(&c, x).to_bits(), c.wrap(x).to_bits(), "{m} {k}");
+            }
+        }
+        for x in [-1e-300, -0.5 * l, 2.0 * l, 7.5 * l, l, 0.0, -0.0] {
+            assert_eq!(wrap_sample(&c, x).to_bits(), c.wrap(x).to_bits(), "{x}");
+        }
     }
 
     #[test]
