@@ -75,6 +75,51 @@ impl Probe for FingerProbe<'_> {
     }
 }
 
+/// A probe that remembers its last few continuous compliances, keyed by the exact arc length
+/// asked: a grasp is built at the root Brent's method returns, which it has just evaluated,
+/// and the second solve there was 6 % of an atlas's work. A hit returns the very value the
+/// inner probe gave, so nothing else changes.
+struct Recent<'a> {
+    inner: &'a dyn Probe,
+    memo: std::cell::RefCell<[Option<(u64, Compliance)>; RECENT_COMPLIANCES]>,
+    next: std::cell::Cell<usize>,
+}
+
+/// Continuous compliances a [`Recent`] keeps (Brent's best iterate is one of its last few).
+const RECENT_COMPLIANCES: usize = 4;
+
+impl<'a> Recent<'a> {
+    fn new(inner: &'a dyn Probe) -> Self {
+        Self {
+            inner,
+            memo: std::cell::RefCell::new([None; RECENT_COMPLIANCES]),
+            next: std::cell::Cell::new(0),
+        }
+    }
+}
+
+impl Probe for Recent<'_> {
+    fn compliance(&self, s_p: f64) -> Result<Compliance, FemError> {
+        let key = s_p.to_bits();
+        if let Some((_, c)) = self.memo.borrow().iter().flatten().find(|(k, _)| *k == key) {
+            return Ok(*c);
+        }
+        let c = self.inner.compliance(s_p)?;
+        let slot = self.next.get();
+        self.memo.borrow_mut()[slot] = Some((key, c));
+        self.next.set((slot + 1) % RECENT_COMPLIANCES);
+        Ok(c)
+    }
+
+    fn sample_residual(&self, index: usize, s_p: f64) -> Result<f64, FemError> {
+        self.inner.sample_residual(index, s_p)
+    }
+
+    fn confirm_residual(&self, s_p: f64) -> Result<f64, FemError> {
+        self.inner.confirm_residual(s_p)
+    }
+}
+
 /// Counters of one sweep.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub(crate) struct Counters {
@@ -105,11 +150,22 @@ pub(crate) struct GridFrames {
     pub normals: Vec<Vec2>,
     /// For cell k (samples k and k + 1 mod M): a bound on |κ| over the cell.
     pub curvature_bound: Vec<f64>,
+    /// The largest `curvature_bound` of each block of `SKIP_BLOCK` cells (the last block may be
+    /// shorter), for skipping stretches of samples that cannot pass.
+    pub block_curvature_bound: Vec<f64>,
     /// Sample spacing L / M.
     pub spacing: f64,
     /// cos atan μ: a direction d is in a cone of axis n iff d · n ≥ |d| cos α.
     pub cos_alpha: f64,
 }
+
+/// How far below zero the bound on a skipped cell's (G1) screen sum must stay (g is of order 1,
+/// so this is far above its rounding).
+const SKIP_MARGIN: f64 = 1e-9;
+/// Cells per block of the curvature bounds that the skip reads.
+const SKIP_BLOCK: usize = 16;
+/// Samples tested one by one after a failed skip before the next try.
+const SKIP_RETRY: usize = 4;
 
 /// Safety factor on the Taylor bound of |κ| over a cell (see [`GridFrames::from_contour`]).
 const CURVATURE_SAFETY: f64 = 2.0;
@@ -126,7 +182,7 @@ impl GridFrames {
             .into_par_iter()
             .map(|k| contour.at(k as f64 * h))
             .collect();
-        let curvature_bound = (0..m)
+        let curvature_bound: Vec<f64> = (0..m)
             .map(|k| {
                 let (a, b) = (&points[k], &points[(k + 1) % m]);
                 let kappa = a.curvature.abs().max(b.curvature.abs());
@@ -135,6 +191,10 @@ impl GridFrames {
             })
             .collect();
         Self {
+            block_curvature_bound: curvature_bound
+                .chunks(SKIP_BLOCK)
+                .map(|c| c.iter().copied().fold(0.0, f64::max))
+                .collect(),
             positions: points.iter().map(|p| p.position).collect(),
             normals: points.iter().map(|p| p.normal).collect(),
             curvature_bound,
@@ -176,59 +236,133 @@ impl GridFrames {
             return Vec::new();
         }
         let h = self.spacing;
-        // (holds, g_p, g_q, |d|) at unwrapped sample k.
-        let test = |k: usize| {
-            let j = k % m;
+        let ca = self.cos_alpha;
+        // g_p or g_q of a sample from its d · n and |d| (−1 where d = 0).
+        let g = |dot: f64, len: f64| if len > 0.0 { dot / len - ca } else { -1.0 };
+        // One sample: whether (G1) holds, d · n_p, −d · n_q, |d|, and g_p once it is needed.
+        #[derive(Clone, Copy)]
+        struct Sample {
+            holds: bool,
+            dp: f64,
+            dq: f64,
+            len: f64,
+            gp: Option<f64>,
+        }
+        let test = |j: usize| {
             let d = q - self.positions[j];
             let len = d.norm();
             let (dp, dq) = (d.dot(&self.normals[j]), -d.dot(&nq));
-            let holds = dp >= len * self.cos_alpha && dq >= len * self.cos_alpha;
-            if len > 0.0 {
-                (
-                    holds,
-                    dp / len - self.cos_alpha,
-                    dq / len - self.cos_alpha,
-                    len,
-                )
-            } else {
-                (holds, -1.0, -1.0, len)
+            Sample {
+                holds: dp >= len * ca && dq >= len * ca,
+                dp,
+                dq,
+                len,
+                gp: None,
             }
         };
-        let mut take = vec![false; hi - lo + 1];
-        let mut prev = test(lo);
-        for k in lo..=hi {
-            let cur = if k == lo { prev } else { test(k) };
-            if cur.0 {
-                // The sample and its neighbours (within the runs' range).
-                take[(k - lo).saturating_sub(1)..=(k - lo + 1).min(hi - lo)]
-                    .iter_mut()
-                    .for_each(|t| *t = true);
-            } else if k > lo && !prev.0 {
-                let d_min = prev.3.max(cur.3) - h;
+        // The runs are merged as they are made: each sample that passes adds [k − 1, k + 1]
+        // and each cell that cannot be ruled out adds [k − 1, k], in order of their start, and
+        // touching intervals join (as adjacent samples of one run do).
+        let mut runs: Vec<(usize, usize)> = Vec::new();
+        let mut add = |a: usize, b: usize| match runs.last_mut() {
+            Some(last) if a <= last.1 + 1 => last.1 = last.1.max(b),
+            _ => runs.push((a, b)),
+        };
+        // A stretch of samples after a failing one can be passed over when a bound on how
+        // fast g can grow shows that g stays so negative that no sample in it passes and no
+        // cell in it survives the screen: with |g_p'| ≤ κ + 1/|d| (κ below the cells' bounds
+        // that the screen itself relies on, |d| ≥ |d_0| − (t + 1) h) and |g_q'| ≤ 1/|d|, g
+        // after t samples is at most g_0 + t h B. Over K samples every cell's sum is then at
+        // most 2 (g_0 + K h B) + h B; the skip asks that to be below −SKIP_MARGIN, far above
+        // rounding, so the runs are those of the sample-by-sample test.
+        let blocks = &self.block_curvature_bound;
+        let skip = |s: &Sample, j: usize, room: usize| -> usize {
+            if s.holds || s.len.is_nan() || s.len <= 0.0 || room < 2 {
+                return 0;
+            }
+            // |d| ≥ |d_0| / 2 over the stretch: at most |d_0| / (2h) − 1 samples.
+            // (`as` truncates, which is the floor for these non-negative values, without a
+            // libm call per sample.)
+            let reach = ((0.5 * s.len / h) as usize)
+                .saturating_sub(1)
+                .min(room)
+                .min(m - 1);
+            let d_low = 0.5 * s.len;
+            // κ over the cells the stretch can reach (j … j + reach, cyclic), by blocks.
+            let end = j + reach;
+            let kappa = if end < m {
+                blocks[j / SKIP_BLOCK..=end / SKIP_BLOCK]
+                    .iter()
+                    .copied()
+                    .fold(0.0, f64::max)
+            } else {
+                // Wraps past cell M − 1 (reach < M, so once).
+                blocks[j / SKIP_BLOCK..]
+                    .iter()
+                    .chain(&blocks[..=(end - m) / SKIP_BLOCK])
+                    .copied()
+                    .fold(0.0, f64::max)
+            };
+            let steps = |g0: f64, rate: f64| {
+                let hb = h * rate;
+                // The largest whole K strictly below the bound's limit.
+                let limit = ((-SKIP_MARGIN - hb) / 2.0 - g0) / hb;
+                if limit.is_finite() && limit >= 2.0 {
+                    (limit as usize - 1).min(reach)
+                } else {
+                    0
+                }
+            };
+            let by_p = steps(g(s.dp, s.len), kappa + 1.0 / d_low);
+            let by_q = steps(g(s.dq, s.len), 1.0 / d_low);
+            by_p.max(by_q)
+        };
+        // j = k mod M, advanced with the loop (no division per sample).
+        let mut j = lo % m;
+        let mut prev = test(j);
+        let mut k = lo;
+        // After a stretch that cannot be skipped, the next few samples are tested one by one
+        // before trying again (where to try does not change the runs, only the work).
+        let mut next_try = lo;
+        while k <= hi {
+            if k > lo && !prev.holds && k >= next_try {
+                let j_prev = if j == 0 { m - 1 } else { j - 1 };
+                let jump = skip(&prev, j_prev, hi - k + 1);
+                next_try = k + SKIP_RETRY;
+                // Samples k … k + jump − 1 fail and no cell up to there survives; the last of
+                // them is computed as the next cell's left end (and, as a check of the bound,
+                // must fail too, or the stretch is tested sample by sample after all).
+                let land = (j + jump.max(1) - 1) % m;
+                let last = if jump >= 2 { Some(test(land)) } else { None };
+                if let Some(last) = last.filter(|s| !s.holds) {
+                    prev = last;
+                    k += jump;
+                    j = if land + 1 == m { 0 } else { land + 1 };
+                    continue;
+                }
+            }
+            let mut cur = if k == lo { prev } else { test(j) };
+            if cur.holds {
+                add(k.saturating_sub(1).max(lo), (k + 1).min(hi));
+            } else if k > lo && !prev.holds {
+                let d_min = prev.len.max(cur.len) - h;
                 let possible = d_min <= 0.0 || {
-                    let bound_p = self.curvature_bound[(k - 1) % m] + 1.0 / d_min;
+                    let j_prev = if j == 0 { m - 1 } else { j - 1 };
+                    let bound_p = self.curvature_bound[j_prev] + 1.0 / d_min;
                     let bound_q = 1.0 / d_min;
-                    prev.1 + cur.1 + h * bound_p >= 0.0 && prev.2 + cur.2 + h * bound_q >= 0.0
+                    let gp_prev = prev.gp.unwrap_or_else(|| g(prev.dp, prev.len));
+                    let gp_cur = g(cur.dp, cur.len);
+                    cur.gp = Some(gp_cur);
+                    gp_prev + gp_cur + h * bound_p >= 0.0
+                        && g(prev.dq, prev.len) + g(cur.dq, cur.len) + h * bound_q >= 0.0
                 };
                 if possible {
-                    take[k - 1 - lo] = true;
-                    take[k - lo] = true;
+                    add(k - 1, k);
                 }
             }
             prev = cur;
-        }
-        let mut runs = Vec::new();
-        let mut k = 0;
-        while k < take.len() {
-            if !take[k] {
-                k += 1;
-                continue;
-            }
-            let a = k;
-            while k < take.len() && take[k] {
-                k += 1;
-            }
-            runs.push((lo + a, lo + k - 1));
+            j = if j + 1 == m { 0 } else { j + 1 };
+            k += 1;
         }
         runs
     }
@@ -252,6 +386,8 @@ pub(crate) fn sweep_finger(
     runs: &[(usize, usize)],
     exact_arcs: &dyn Fn() -> Result<Vec<ArcInterval>, SynthError>,
 ) -> Result<FingerSweep, SynthError> {
+    let recent = Recent::new(probe);
+    let probe: &dyn Probe = &recent;
     let l = ctx.contour.perimeter();
     let m = ctx.fingers * ctx.samples_per_cell;
     let h = l / m as f64;
@@ -272,7 +408,7 @@ pub(crate) fn sweep_finger(
         let s: Vec<f64> = (a..=b).map(|k| k as f64 * h).collect();
         let mut r = Vec::with_capacity(s.len());
         for (k, &x) in (a..=b).zip(&s) {
-            let v = probe.sample_residual(k % m, ctx.contour.wrap(x))?;
+            let v = probe.sample_residual(k % m, wrap_sample(ctx.contour, x))?;
             if !v.is_finite() {
                 return Err(SynthError::NonFiniteResidual { s_q, s_p: x });
             }
@@ -354,6 +490,21 @@ pub(crate) fn sweep_finger(
     Ok(out)
 }
 
+/// [`Contour::wrap`] of a sample's arc length, which lies in [0, 2L): x or x − L, both exact
+/// (x − L by Sterbenz's lemma), as the remainder is; the general remainder, a libm call, was
+/// 4 % of an atlas's instructions when done per sample.
+#[inline]
+fn wrap_sample(contour: &Contour, x: f64) -> f64 {
+    let l = contour.perimeter();
+    if (0.0..l).contains(&x) {
+        x
+    } else if (l..2.0 * l).contains(&x) {
+        x - l
+    } else {
+        contour.wrap(x)
+    }
+}
+
 /// Puts one finger's grasps in order of s_p; the crossings follow their grasps to the new
 /// positions and are put in order of their edge. Returns the order (new position → old
 /// index), for anything else kept per grasp.
@@ -411,6 +562,7 @@ const HIDDEN_ROOT_BUDGET: usize = 384;
 
 /// |second difference| of the samples around cell (k, k + 1): the larger of those centred at
 /// k and at k + 1 that lie on the run outside regions (0 if neither does).
+#[inline]
 pub(crate) fn cell_curvature(r: &[f64], in_region: &[bool], k: usize) -> f64 {
     let usable = |j: usize| j < r.len() && !in_region[j];
     let mut d = 0.0f64;
@@ -441,14 +593,20 @@ pub(crate) fn hidden_brackets(
     tolerance: f64,
     brackets: &mut Vec<Bracket>,
 ) -> Result<usize, SynthError> {
-    let mut stack = vec![(a, b, curvature, 0usize)];
-    let mut spent = 0;
-    while let Some((a, b, curvature, level)) = stack.pop() {
-        if a.1.abs().min(b.1.abs()) > HIDDEN_ROOT_SAFETY * curvature / 8.0
+    let settled = |a: (f64, f64), b: (f64, f64), curvature: f64, level: usize, spent: usize| {
+        a.1.abs().min(b.1.abs()) > HIDDEN_ROOT_SAFETY * curvature / 8.0
             || level == HIDDEN_ROOT_LEVELS
             || b.0 - a.0 <= 4.0 * tolerance
             || spent + 3 > HIDDEN_ROOT_BUDGET
-        {
+    };
+    // Nearly every cell is settled at once: no stack is allocated for those.
+    if settled(a, b, curvature, 0, 0) {
+        return Ok(0);
+    }
+    let mut stack = vec![(a, b, curvature, 0usize)];
+    let mut spent = 0;
+    while let Some((a, b, curvature, level)) = stack.pop() {
+        if settled(a, b, curvature, level, spent) {
             continue;
         }
         let h = 0.25 * (b.0 - a.0);
@@ -855,6 +1013,120 @@ mod tests {
             (row.p_arc.start + row.p_arc.length - (centre + w)).abs() <= slack,
             "{row:?}"
         );
+    }
+
+    /// The (G1) runs by the first, plainly written scan (a flag per sample, then runs of
+    /// flags), the reference for the merged single pass of [`GridFrames::g1_runs_about`].
+    fn g1_runs_by_flags(
+        f: &GridFrames,
+        q: Vec2,
+        nq: Vec2,
+        lo: usize,
+        hi: usize,
+    ) -> Vec<(usize, usize)> {
+        let m = f.positions.len();
+        let test = |k: usize| {
+            let j = k % m;
+            let d = q - f.positions[j];
+            let len = d.norm();
+            let (dp, dq) = (d.dot(&f.normals[j]), -d.dot(&nq));
+            let holds = dp >= len * f.cos_alpha && dq >= len * f.cos_alpha;
+            let (gp, gq) = if len > 0.0 {
+                (dp / len - f.cos_alpha, dq / len - f.cos_alpha)
+            } else {
+                (-1.0, -1.0)
+            };
+            (holds, gp, gq, len)
+        };
+        let mut take = vec![false; hi - lo + 1];
+        for k in lo..=hi {
+            let cur = test(k);
+            if cur.0 {
+                for t in k.saturating_sub(1).max(lo)..=(k + 1).min(hi) {
+                    take[t - lo] = true;
+                }
+            } else if k > lo && !test(k - 1).0 {
+                let prev = test(k - 1);
+                let d_min = prev.3.max(cur.3) - f.spacing;
+                let possible = d_min <= 0.0 || {
+                    let bound_p = f.curvature_bound[(k - 1) % m] + 1.0 / d_min;
+                    prev.1 + cur.1 + f.spacing * bound_p >= 0.0
+                        && prev.2 + cur.2 + f.spacing * (1.0 / d_min) >= 0.0
+                };
+                if possible {
+                    take[k - 1 - lo] = true;
+                    take[k - lo] = true;
+                }
+            }
+        }
+        let mut runs = Vec::new();
+        let mut k = 0;
+        while k < take.len() {
+            if take[k] {
+                let a = k;
+                while k < take.len() && take[k] {
+                    k += 1;
+                }
+                runs.push((lo + a, lo + k - 1));
+            } else {
+                k += 1;
+            }
+        }
+        runs
+    }
+
+    #[test]
+    fn sample_wrap_is_the_contour_wrap() {
+        let c = unit_circle();
+        let l = c.perimeter();
+        for m in [7usize, 100, 1000, 4096] {
+            let h = l / m as f64;
+            for k in 0..2 * m {
+                let x = k as f64 * h;
+                assert_eq!(wrap_sample(&c, x).to_bits(), c.wrap(x).to_bits(), "{m} {k}");
+            }
+        }
+        for x in [-1e-300, -0.5 * l, 2.0 * l, 7.5 * l, l, 0.0, -0.0] {
+            assert_eq!(wrap_sample(&c, x).to_bits(), c.wrap(x).to_bits(), "{x}");
+        }
+    }
+
+    #[test]
+    fn merged_g1_runs_equal_the_flag_scan() {
+        let xy = [
+            (5.0, 0.0),
+            (3.5, 3.0),
+            (0.0, 2.2),
+            (-3.5, 3.2),
+            (-5.5, 0.0),
+            (-3.5, -3.2),
+            (0.0, -2.6),
+            (3.5, -3.0),
+        ];
+        let bean = Contour::new(
+            grasp_geom::CubicBSpline::new(xy.iter().map(|&(x, y)| Vec2::new(x, y)).collect())
+                .unwrap(),
+        )
+        .unwrap();
+        let oval =
+            Contour::new(grasp_geom::Ellipse::new(Vec2::zeros(), 2.0, 1.0).unwrap()).unwrap();
+        for (c, m) in [(&bean, 97), (&bean, 400), (&oval, 101)] {
+            for mu in [0.02, 0.3, 1.0] {
+                let f = GridFrames::from_contour(c, m, mu);
+                for iq in 0..m {
+                    let (q, nq) = (f.positions[iq], f.normals[iq]);
+                    let want = g1_runs_by_flags(&f, q, nq, iq + 1, iq + m - 1);
+                    assert_eq!(f.g1_runs(iq), want, "{m} {mu} {iq}");
+                    // A still finger between samples, over every sample once (as the atlas at
+                    // a force asks).
+                    let at = c.at((iq as f64 + 0.37) * f.spacing);
+                    let (lo, hi) = (iq + 1, iq + m);
+                    let got = f.g1_runs_about(at.position, at.normal, lo, hi);
+                    let want = g1_runs_by_flags(&f, at.position, at.normal, lo, hi);
+                    assert_eq!(got, want, "{m} {mu} {iq} between samples");
+                }
+            }
+        }
     }
 
     #[test]
