@@ -102,5 +102,47 @@ fn ring(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench, ring);
+/// Building the squeezes of one still finger's sweep over p, as the atlas at a force does: the
+/// bean-like blob above, `Clamped`, N = 200 and 1000 elements, 16 placements of p; every one
+/// built afresh by `NonlinearModel::squeeze` against one squeeze moved by `Squeeze::move_p`.
+fn build(c: &mut Criterion) {
+    let pts = [
+        (0.0, 0.0),
+        (6.0, -1.0),
+        (11.0, 1.5),
+        (10.0, 6.0),
+        (5.0, 8.5),
+        (0.5, 6.5),
+        (-1.5, 3.0),
+    ];
+    let pts: Vec<Vec2> = pts.iter().map(|&(x, y)| 1e-3 * Vec2::new(x, y)).collect();
+    let contour = Contour::new(CubicBSpline::interpolating(&pts).unwrap()).unwrap();
+    let l = contour.perimeter();
+    let material = Material::new(1e6, 1e-4, 1e-4).unwrap();
+    let s_p: Vec<f64> = (0..16).map(|k| (0.35 + 0.02 * k as f64) * l).collect();
+    let mut g = c.benchmark_group("nonlinear_squeeze_build_16p");
+    g.sample_size(20);
+    for n in [200usize, 1000] {
+        let model = NonlinearModel::new(contour.clone(), material, n, Support::Clamped).unwrap();
+        g.bench_with_input(BenchmarkId::new("fresh", n), &n, |b, _| {
+            b.iter(|| {
+                for &s in &s_p {
+                    std::hint::black_box(model.squeeze(0.05 * l, s).unwrap());
+                }
+            })
+        });
+        let mut sq = model.squeeze(0.05 * l, s_p[0]).unwrap();
+        g.bench_with_input(BenchmarkId::new("move_p", n), &n, |b, _| {
+            b.iter(|| {
+                for &s in &s_p {
+                    sq.move_p(s).unwrap();
+                    std::hint::black_box(&sq);
+                }
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench, ring, build);
 criterion_main!(benches);

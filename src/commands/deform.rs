@@ -1,12 +1,12 @@
 //! `grasp deform`: one squeeze, solved by a linear engine or the nonlinear model.
 
 use grasp_fem_linear::exact::ExactEngine;
-use grasp_fem_linear::fem::{FemEngine, LINEAR_ROTATION_LIMIT, LINEAR_STRAIN_LIMIT};
-use grasp_fem_linear::{ContactModel, EngineKind};
+use grasp_fem_linear::fem::FemEngine;
+use grasp_fem_linear::{ContactModel, EngineKind, G2Measure};
 use grasp_fem_nonlinear::{
     GraspParams, NewtonParams, NonlinearError, NonlinearModel, PathEventKind, Solution, Support,
 };
-use grasp_geom::{FrictionCone, Vec2, cross, force_closure_at};
+use grasp_geom::{FrictionCone, Vec2, force_closure_at};
 use serde::Serialize;
 
 use super::OUTLINE_POINTS;
@@ -344,20 +344,10 @@ fn g1_of(shape: &Shape, s_q: f64, s_p: f64) -> Result<G1Report, Error> {
     })
 }
 
-/// (G2) numbers from p, q and p̃ (SI).
+/// (G2) numbers from p, q and p̃ (SI): the layer's one definition for every model.
 fn g2_numbers(p: Vec2, q: Vec2, p_tilde: Vec2) -> (f64, f64, f64) {
-    let pq = (q - p).norm();
-    let u = (q - p) / pq;
-    let d = p_tilde - p;
-    let sine = if d.norm() > 0.0 {
-        cross(&u, &d) / d.norm()
-    } else {
-        0.0
-    };
-    // One definition and sign for every model (see `grasp_fem_nonlinear::g2_offset`).
-    let offset = grasp_fem_nonlinear::g2_offset(p, q, p_tilde);
-    let along = d.dot(&u) / pq;
-    (sine, offset, along)
+    let g = G2Measure::of(p, q, p_tilde);
+    (g.sine, g.offset, g.along)
 }
 
 /// A failed `deform`: the error, and the report of the solver's last iterate when there is one
@@ -425,7 +415,6 @@ pub fn deform(shape: &Shape, req: &DeformRequest) -> Result<DeformReport, Failur
     let g1 = g1_of(shape, s_q, s_p)?;
     let contour = &shape.contour;
     let l = contour.perimeter();
-    let sample_s = |k: usize| k as f64 * l / OUTLINE_POINTS as f64;
     let base = DeformReport {
         name: shape.name.clone(),
         units: u.symbol(),
@@ -483,6 +472,7 @@ pub fn deform(shape: &Shape, req: &DeformRequest) -> Result<DeformReport, Failur
                          couples: (f64, f64),
                          strain_unit: f64,
                          rotation_unit: f64,
+                         limit: Option<f64>,
                          curve: Vec<Vec2>| {
         let d = d_unit * f;
         // Offset and along are linear in the force: scale them rather than recompute them
@@ -508,17 +498,9 @@ pub fn deform(shape: &Shape, req: &DeformRequest) -> Result<DeformReport, Failur
         r.is_grasp = r.g1.holds && holds;
         r.max_strain = strain_unit * f;
         r.max_rotation = Some(rotation_unit * f);
-        let pq = (q - p).norm();
-        let limit = [
-            LINEAR_STRAIN_LIMIT / strain_unit,
-            LINEAR_ROTATION_LIMIT / rotation_unit,
-            LINEAR_DISPLACEMENT_RATIO * pq / d_unit.norm(),
-        ]
-        .into_iter()
-        .filter(|v| v.is_finite() && *v > 0.0)
-        .fold(f64::INFINITY, f64::min);
-        r.within_linear_range = Some(f <= limit);
-        r.linear_limit_force = limit.is_finite().then_some(limit);
+        // Solved for 1 N: the factor on its load is the force.
+        r.within_linear_range = Some(limit.is_none_or(|limit| f <= limit));
+        r.linear_limit_force = limit;
         r.curve = curve.into_iter().map(|c| shape.point_out(c)).collect();
         r
     };
@@ -527,11 +509,9 @@ pub fn deform(shape: &Shape, req: &DeformRequest) -> Result<DeformReport, Failur
             let engine = ExactEngine::new(contour.clone(), shape.material, req.contact)
                 .map_err(Error::from)?;
             let sol = engine.solve(s_q, s_p, 1.0).map_err(Error::from)?;
-            let mut curve = Vec::with_capacity(OUTLINE_POINTS);
-            for k in 0..OUTLINE_POINTS {
-                let s = sample_s(k);
-                curve.push(contour.point(s) + sol.displacement_at(s).map_err(Error::from)? * f);
-            }
+            let curve = sol
+                .deformed_curve_scaled(OUTLINE_POINTS, f)
+                .map_err(Error::from)?;
             let c = sol.compliance();
             Ok(finish_linear(
                 base,
@@ -541,6 +521,7 @@ pub fn deform(shape: &Shape, req: &DeformRequest) -> Result<DeformReport, Failur
                 sol.couples(),
                 sol.max_strain(),
                 sol.max_rotation(),
+                sol.linear_limit_factor(LINEAR_DISPLACEMENT_RATIO),
                 curve,
             ))
         }
@@ -554,11 +535,7 @@ pub fn deform(shape: &Shape, req: &DeformRequest) -> Result<DeformReport, Failur
                 nodes: Some(n),
                 ..base
             };
-            let mut curve = Vec::with_capacity(OUTLINE_POINTS);
-            for k in 0..OUTLINE_POINTS {
-                let s = sample_s(k);
-                curve.push(contour.point(s) + sol.displacement_at(s).map_err(Error::from)? * f);
-            }
+            let curve = sol.deformed_curve_scaled(OUTLINE_POINTS, f);
             Ok(finish_linear(
                 r,
                 c.p,
@@ -567,6 +544,7 @@ pub fn deform(shape: &Shape, req: &DeformRequest) -> Result<DeformReport, Failur
                 sol.couples(),
                 sol.max_strain(),
                 sol.max_rotation(),
+                sol.linear_limit_factor(LINEAR_DISPLACEMENT_RATIO),
                 curve,
             ))
         }

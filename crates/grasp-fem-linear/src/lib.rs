@@ -17,6 +17,6 @@ pub mod fem;
 mod model;
 
 pub use model::{
-    Compliance, ContactModel, EngineKind, FemError, FixedFinger, LinearEngine, MIN_SEPARATION,
-    Material,
+    Compliance, ContactModel, EngineKind, FemError, FixedFinger, G2Measure, LinearEngine,
+    MIN_SEPARATION, Material, g2_offset, linear_limit_factor,
 };

@@ -293,3 +293,95 @@ pub enum FemError {
         what: &'static str,
     },
 }
+
+/// The (G2) offset of a displaced contact, one definition for every model:
+/// cross(u, p̃ − p) / |pq| with u = (q − p)/|q − p| at rest. It has the sign of the sine of the
+/// angle from u to the displacement δ_p = p̃ − p (positive when p moves to the left of u), and
+/// 0 when p̃ is on the line pq. Points may be in any units (the ratio is dimensionless); 0 when
+/// p = q.
+///
+/// ```
+/// use grasp_fem_linear::g2_offset;
+/// use grasp_geom::Vec2;
+/// // p at the origin, q at (0, 2): u points up; p̃ moved left by 0.1 → offset +0.05.
+/// let off = g2_offset(Vec2::zeros(), Vec2::new(0.0, 2.0), Vec2::new(-0.1, 0.3));
+/// assert!((off - 0.05).abs() < 1e-15);
+/// ```
+pub fn g2_offset(p: Vec2, q: Vec2, p_tilde: Vec2) -> f64 {
+    let pq = (q - p).norm();
+    if !(pq > 0.0 && pq.is_finite()) {
+        return 0.0;
+    }
+    cross(&((q - p) / pq), &(p_tilde - p)) / pq
+}
+
+/// Where a displaced contact p̃ lies relative to the segment pq: the three numbers (G2) is
+/// judged by, in any model.
+///
+/// ```
+/// use grasp_fem_linear::G2Measure;
+/// use grasp_geom::Vec2;
+/// // p at the origin, q at (0, 2); p̃ = (−0.1, 0.3).
+/// let g = G2Measure::of(Vec2::zeros(), Vec2::new(0.0, 2.0), Vec2::new(-0.1, 0.3));
+/// assert!((g.offset - 0.05).abs() < 1e-15);
+/// assert!((g.along - 0.15).abs() < 1e-15);
+/// assert!((g.sine - 0.1 / 0.1f64.hypot(0.3)).abs() < 1e-15);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct G2Measure {
+    /// Sine of the angle from u = (q − p)/|q − p| to p̃ − p (0 when p̃ = p).
+    pub sine: f64,
+    /// [`g2_offset`]: signed distance of p̃ from the line pq, over |pq|.
+    pub offset: f64,
+    /// (p̃ − p)·u / |pq|: 0 at p, 1 at q; (G2) needs it in [0, 1).
+    pub along: f64,
+}
+
+impl G2Measure {
+    /// The measures of p̃ for the rest positions p and q (any one length unit).
+    pub fn of(p: Vec2, q: Vec2, p_tilde: Vec2) -> Self {
+        let pq = (q - p).norm();
+        let u = (q - p) / pq;
+        let d = p_tilde - p;
+        let sine = if d.norm() > 0.0 {
+            cross(&u, &d) / d.norm()
+        } else {
+            0.0
+        };
+        Self {
+            sine,
+            offset: g2_offset(p, q, p_tilde),
+            along: d.dot(&u) / pq,
+        }
+    }
+}
+
+/// The factor on a linear solution's load at which it reaches the first of the bounds of
+/// linear theory: largest strain `strain_limit`, largest rotation `rotation_limit`, |δ_p| equal
+/// to `displacement_ratio` |pq|. `max_strain`, `max_rotation` and `displacement_p` are the
+/// solution's (they scale with the load); `None` when no bound is ever reached.
+///
+/// ```
+/// use grasp_fem_linear::linear_limit_factor;
+/// use grasp_geom::Vec2;
+/// // Strain 1e-3 at this load reaches 1e-2 at 10 times it, before the other two bounds.
+/// let k = linear_limit_factor((1e-3, 1e-2), (1e-3, 0.1), Vec2::new(0.0, 1e-3), 1.0, 0.1);
+/// assert_eq!(k, Some(10.0));
+/// ```
+pub fn linear_limit_factor(
+    (max_strain, strain_limit): (f64, f64),
+    (max_rotation, rotation_limit): (f64, f64),
+    displacement_p: Vec2,
+    pq: f64,
+    displacement_ratio: f64,
+) -> Option<f64> {
+    let limit = [
+        strain_limit / max_strain,
+        rotation_limit / max_rotation,
+        displacement_ratio * pq / displacement_p.norm(),
+    ]
+    .into_iter()
+    .filter(|v| v.is_finite() && *v > 0.0)
+    .fold(f64::INFINITY, f64::min);
+    limit.is_finite().then_some(limit)
+}

@@ -7,26 +7,9 @@ use crate::newton::NewtonParams;
 use crate::solution::Solution;
 use crate::squeeze::{Squeeze, deformed_jet};
 
-/// The (G2) offset of a displaced contact, one definition for every model:
-/// cross(u, p̃ − p) / |pq| with u = (q − p)/|q − p| at rest. It has the sign of the sine of the
-/// angle from u to the displacement δ_p = p̃ − p (positive when p moves to the left of u), and
-/// 0 when p̃ is on the line pq. Points may be in any units (the ratio is dimensionless); 0 when
-/// p = q.
-///
-/// ```
-/// use grasp_fem_nonlinear::g2_offset;
-/// use grasp_geom::Vec2;
-/// // p at the origin, q at (0, 2): u points up; p̃ moved left by 0.1 → offset +0.05.
-/// let off = g2_offset(Vec2::zeros(), Vec2::new(0.0, 2.0), Vec2::new(-0.1, 0.3));
-/// assert!((off - 0.05).abs() < 1e-15);
-/// ```
-pub fn g2_offset(p: Vec2, q: Vec2, p_tilde: Vec2) -> f64 {
-    let pq = (q - p).norm();
-    if !(pq > 0.0 && pq.is_finite()) {
-        return 0.0;
-    }
-    g2_offset_raw((q - p) / pq, p_tilde - p) / pq
-}
+/// The (G2) offset, one definition for every model: the linear layer's
+/// [`grasp_fem_linear::g2_offset`], cross(u, p̃ − p) / |pq|.
+pub use grasp_fem_linear::g2_offset;
 
 /// cross(u, d) for a unit u.
 pub(crate) fn g2_offset_raw(u: Vec2, d: Vec2) -> f64 {

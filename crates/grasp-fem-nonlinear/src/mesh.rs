@@ -1,27 +1,39 @@
-//! The dimensionless FEM mesh of one squeeze: geometry spline, displacement basis, quadrature.
+//! The dimensionless view of one squeeze's FEM mesh: geometry, displacement basis, quadrature.
 //!
-//! Geometry: the periodic cubic B-spline with N control points through N points of the user's
-//! curve evenly spaced in arc length (`docs/mechanics.md` §2.1), scaled by 1/L with the origin at σ(0); node k
-//! sits at u = k, so arc length s maps to u ≈ s N / L. Displacements live in the periodic cubic
-//! spline space of `grasp_fem_linear::fem::low_level::basis` with a double knot at every contact whose
-//! tangent is held, so the bending moment may jump there (the holding couple).
+//! The discretisation is the linear layer's (`grasp_fem_linear::fem::low_level::mesh`): the
+//! periodic cubic B-spline with N control points through N points of the user's curve evenly
+//! spaced in arc length, its displacement space with a double knot at every contact whose
+//! tangent is held (the nearest integer knot moves onto the contact, so the bending moment may
+//! jump there), and its element quadrature, one Gauss rule per interval between knots
+//! (`QuadratureCuts::Spans`) (`docs/mechanics.md` §2.1, §4.2). This module only rescales it:
+//! lengths over the perimeter L with the origin at σ(0) (the geometry is the same interpolation
+//! of the same points, done in that frame: `Mesh::spline_in_frame`), derivatives in the mesh
+//! parameter u, as the energy of §4 is written.
+
+use std::sync::Arc;
 
 use grasp_fem_linear::fem::low_level::basis::{BasisEval, PeriodicBasis};
-use grasp_geom::quadrature::gauss_legendre_on;
-use grasp_geom::{Contour, CubicBSpline, CurveJet, ParametricCurve, Vec2};
+use grasp_fem_linear::fem::low_level::mesh::{
+    ContactKnot, Discretisation, Mesh as FemMesh, QuadratureCuts,
+};
+use grasp_geom::{CubicBSpline, CurveJet, ParametricCurve, Vec2};
 
 use crate::error::NonlinearError;
 use crate::strain::PointGeometry;
 
-/// Fewest elements a mesh may have.
-pub const MIN_ELEMENTS: usize = 8;
+/// Fewest elements a mesh may have (the linear layer's).
+pub const MIN_ELEMENTS: usize = grasp_fem_linear::fem::low_level::mesh::MIN_ELEMENTS;
+
+/// A held contact moves its nearest integer knot whatever its distance to it (in elements), so
+/// the number of unknowns is the same for every placement and no knot interval is new.
+const CONTACT_MERGE_DISTANCE: f64 = 0.5;
 
 /// One quadrature point: weight in u, reference geometry and the basis there.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct QuadPoint {
     /// Curve parameter u of the mesh.
     pub u: f64,
-    /// Gauss weight times the interval length (integrates over u; multiply by the speed for s).
+    /// Gauss weight in u (integrates over u; multiply by the speed for s).
     pub weight: f64,
     /// Reference geometry (dimensionless).
     pub geometry: PointGeometry,
@@ -34,107 +46,93 @@ pub struct QuadPoint {
 /// The mesh of one squeeze, in dimensionless units (lengths over the perimeter L).
 #[derive(Debug, Clone)]
 pub struct Mesh {
-    elements: usize,
+    fem: Arc<FemMesh>,
+    /// The mesh curve in units of L with the origin at σ(0).
+    geometry: Arc<CubicBSpline>,
     perimeter: f64,
     origin: Vec2,
-    geometry: CubicBSpline,
-    basis: PeriodicBasis,
+    disc: Discretisation,
     points: Vec<QuadPoint>,
     orientation: f64,
 }
 
 impl Mesh {
-    /// A mesh of `elements` spans for `contour`, with a double knot at every arc length in
-    /// `held` (contacts whose tangent is held).
+    /// The view of `fem` (the mesh of a curve of perimeter `fem.user_perimeter()` whose point
+    /// at s = 0 is `origin`) with a double knot at every mesh parameter in `held` (contacts
+    /// whose tangent is held).
+    ///
+    /// With `previous` (a view of the same mesh), only the elements near knots that moved are
+    /// evaluated again; the result is the same bit for bit.
     ///
     /// # Errors
-    /// [`NonlinearError::TooFewElements`]; [`NonlinearError::CoincidentContacts`] when two held
-    /// contacts fall within two elements of each other; geometry errors from the resampling.
-    pub fn new(contour: &Contour, elements: usize, held: &[f64]) -> Result<Self, NonlinearError> {
-        if elements < MIN_ELEMENTS {
-            return Err(NonlinearError::TooFewElements {
-                got: elements,
-                min: MIN_ELEMENTS,
-            });
-        }
-        let perimeter = contour.perimeter();
-        let origin = contour.point(0.0);
-        let samples: Vec<Vec2> = contour
-            .sample(elements)
+    /// [`NonlinearError::Fem`] when two held contacts would share a knot or a parameter is
+    /// not finite.
+    pub(crate) fn new(
+        fem: Arc<FemMesh>,
+        geometry: Arc<CubicBSpline>,
+        origin: Vec2,
+        held: &[f64],
+        previous: Option<&Mesh>,
+    ) -> Result<Self, NonlinearError> {
+        let knots: Vec<ContactKnot> = held
             .iter()
-            .map(|p| (p - origin) / perimeter)
+            .map(|&u| ContactKnot { u, multiplicity: 2 })
             .collect();
-        let geometry = CubicBSpline::interpolating(&samples)?;
-        let n = elements as f64;
-
-        // Displacement knots: the integers, with the one nearest each held contact replaced by
-        // two copies of the contact's parameter.
-        let mut knots: Vec<f64> = (0..elements).map(|k| k as f64).collect();
-        let mut replaced: Vec<usize> = Vec::new();
-        for &s in held {
-            let u = (contour.wrap(s) / perimeter * n).rem_euclid(n);
-            let nearest = (u.round() as usize) % elements;
-            for &r in &replaced {
-                let d = nearest.abs_diff(r);
-                if d.min(elements - d) < 2 {
-                    return Err(NonlinearError::CoincidentContacts {
-                        s_q: held[0],
-                        s_p: s,
-                    });
-                }
-            }
-            replaced.push(nearest);
-            knots[nearest] = u;
-            knots.push(u);
-        }
-        let basis = PeriodicBasis::from_knots(n, &knots).ok_or(NonlinearError::TooFewElements {
-            got: elements,
-            min: MIN_ELEMENTS,
-        })?;
-
-        // Quadrature on every interval between consecutive breakpoints of geometry and basis.
-        let mut breaks: Vec<f64> = (0..elements).map(|k| k as f64).collect();
-        breaks.extend(basis.breakpoints());
-        breaks.sort_by(f64::total_cmp);
-        breaks.dedup_by(|a, b| (*a - *b).abs() <= 1e-12);
-        let orientation = contour.orientation().sign();
-        let mut points = Vec::with_capacity(breaks.len() * 8);
-        for (i, &a) in breaks.iter().enumerate() {
-            let b = if i + 1 == breaks.len() {
-                n
-            } else {
-                breaks[i + 1]
-            };
-            let (k, _) = basis.interval_at(0.5 * (a + b));
-            for (u, w) in gauss_legendre_on(a, b) {
-                let jet = geometry.jet(u);
-                points.push(QuadPoint {
-                    u,
-                    weight: w,
+        let basis = fem.basis_with_contacts_merging(&knots, CONTACT_MERGE_DISTANCE)?;
+        let perimeter = fem.user_perimeter();
+        let orientation = fem.contour().orientation().sign();
+        let disc = match previous {
+            Some(old) if Arc::ptr_eq(&old.fem, &fem) => old.disc.with_basis(&fem, basis),
+            _ => fem.discretise_with(basis, QuadratureCuts::Spans),
+        };
+        let points = disc
+            .points()
+            .iter()
+            .map(|q| {
+                let jet = geometry.jet(q.u);
+                QuadPoint {
+                    u: q.u,
+                    weight: q.param_weight,
                     geometry: PointGeometry {
                         d1: jet.d1,
                         d2: jet.d2,
                         orientation,
                     },
                     position: jet.position,
-                    basis: basis.eval_on(k, u),
-                });
-            }
-        }
+                    basis: BasisEval {
+                        first: q.first,
+                        ders: q.param_basis,
+                    },
+                }
+            })
+            .collect();
         Ok(Self {
-            elements,
+            disc,
+            geometry,
+            fem,
             perimeter,
             origin,
-            geometry,
-            basis,
             points,
             orientation,
         })
     }
 
+    /// The linear layer's mesh this is a view of (physical units).
+    pub fn fem(&self) -> &FemMesh {
+        &self.fem
+    }
+
+    pub(crate) fn fem_arc(&self) -> &Arc<FemMesh> {
+        &self.fem
+    }
+
+    pub(crate) fn geometry_arc(&self) -> &Arc<CubicBSpline> {
+        &self.geometry
+    }
+
     /// Number of elements N.
     pub fn elements(&self) -> usize {
-        self.elements
+        self.fem.n_elements()
     }
 
     /// Perimeter L of the user's curve (the length unit of the mesh).
@@ -149,12 +147,12 @@ impl Mesh {
 
     /// Number of displacement basis functions (each carries two unknowns, x and y).
     pub fn dim(&self) -> usize {
-        self.basis.dim()
+        self.disc.basis().dim()
     }
 
     /// The displacement basis.
     pub fn basis(&self) -> &PeriodicBasis {
-        &self.basis
+        self.disc.basis()
     }
 
     /// Orientation sign of the curve (+1 counter-clockwise).
@@ -167,9 +165,13 @@ impl Mesh {
         &self.points
     }
 
-    /// Mesh parameter u of arc length `s` of the user's curve.
-    pub fn param_of(&self, s: f64) -> f64 {
-        (s / self.perimeter * self.elements as f64).rem_euclid(self.elements as f64)
+    /// Mesh parameter u of arc length `s` of the user's curve (nodes map to nodes; between
+    /// them mesh arc length is proportional to the user's).
+    ///
+    /// # Errors
+    /// [`NonlinearError::Fem`] for a non-finite `s`.
+    pub fn param_of(&self, s: f64) -> Result<f64, NonlinearError> {
+        Ok(self.fem.param_at_user_arc_length(s)?)
     }
 
     /// Geometry jet (dimensionless) at mesh parameter `u`.
@@ -179,12 +181,12 @@ impl Mesh {
 
     /// Basis at mesh parameter `u` (right-continuous).
     pub fn basis_at(&self, u: f64) -> BasisEval {
-        self.basis.eval(u)
+        self.basis().eval(u)
     }
 
     /// Dimensionless displacement δ and δ_u at `u` for the unknowns `x` (2 per basis function).
     pub fn displacement(&self, x: &[f64], u: f64) -> (Vec2, Vec2) {
-        let b = self.basis.eval(u);
+        let b = self.basis().eval(u);
         let m = self.dim();
         let mut d = Vec2::zeros();
         let mut du = Vec2::zeros();
@@ -201,16 +203,27 @@ impl Mesh {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use grasp_geom::Circle;
+    use grasp_geom::{Circle, Contour};
+
+    fn view(c: &Contour, n: usize, held: &[f64]) -> Result<Mesh, NonlinearError> {
+        let fem = Arc::new(FemMesh::new(c, n)?);
+        let geometry = Arc::new(fem.spline_in_frame(c.point(0.0), c.perimeter())?);
+        let held: Vec<f64> = held
+            .iter()
+            .map(|&s| fem.param_at_user_arc_length(s))
+            .collect::<Result<_, _>>()?;
+        Mesh::new(fem, geometry, c.point(0.0), &held, None)
+    }
 
     #[test]
-    fn quadrature_integrates_perimeter_and_area() {
+    fn quadrature_integrates_perimeter_and_curvature() {
         let c = Contour::new(Circle::new(Vec2::new(1.0, 2.0), 3.0).unwrap()).unwrap();
-        let m = Mesh::new(&c, 64, &[0.0, c.perimeter() / 3.0]).unwrap();
+        let m = view(&c, 64, &[0.0, c.perimeter() / 3.0]).unwrap();
+        // Two held contacts each move a knot and add one: 66 functions.
         assert_eq!(m.dim(), 66);
         // The interpolating spline's length converges to L (= 1 in mesh units) like h⁴.
         let err = |n: usize| {
-            let m = Mesh::new(&c, n, &[0.0, c.perimeter() / 3.0]).unwrap();
+            let m = view(&c, n, &[0.0, c.perimeter() / 3.0]).unwrap();
             let len: f64 = m
                 .points()
                 .iter()
@@ -221,24 +234,27 @@ mod tests {
         let (e1, e2) = (err(64), err(128));
         assert!(e1 < 1e-6 && (e1 / e2 - 16.0).abs() < 3.0, "{e1} {e2}");
         let kappa_l = 1.0 / (3.0 / c.perimeter());
+        let h = std::f64::consts::TAU / 64.0;
         for q in m.points().iter().step_by(37) {
-            // Curvature of the interpolant is second-order accurate: error below h² (h = 2π/64).
-            let h = std::f64::consts::TAU / 64.0;
+            // Curvature of the interpolant is second-order accurate: error below h².
             assert!((q.geometry.curvature() / kappa_l - 1.0).abs() < h * h);
+            // The scaled position is the physical mesh point.
+            let back = c.point(0.0) + c.perimeter() * q.position;
+            assert!((back - Vec2::new(1.0, 2.0)).norm() - 3.0 < 1e-5);
         }
     }
 
     #[test]
-    fn close_held_contacts_are_rejected() {
+    fn held_contacts_sharing_a_knot_are_rejected() {
         let c = Contour::new(Circle::new(Vec2::zeros(), 1.0).unwrap()).unwrap();
         let h = c.perimeter() / 40.0;
         assert!(matches!(
-            Mesh::new(&c, 40, &[0.0, 1.2 * h]),
-            Err(NonlinearError::CoincidentContacts { .. })
+            view(&c, 40, &[0.1 * h, 0.3 * h]),
+            Err(NonlinearError::Fem(_))
         ));
         assert!(matches!(
-            Mesh::new(&c, 4, &[]),
-            Err(NonlinearError::TooFewElements { .. })
+            view(&c, 40, &[f64::NAN]),
+            Err(NonlinearError::Fem(_))
         ));
     }
 }

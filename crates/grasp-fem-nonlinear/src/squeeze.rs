@@ -4,8 +4,11 @@
 // Index loops follow the block formulas of `docs/mechanics.md` §4.
 #![allow(clippy::needless_range_loop)]
 
+use std::sync::Arc;
+
+use grasp_fem_linear::fem::low_level::mesh::Mesh as FemMesh;
 use grasp_fem_linear::{ContactModel, Material};
-use grasp_geom::{Contour, Vec2};
+use grasp_geom::{Contour, CubicBSpline, Vec2};
 
 use crate::error::NonlinearError;
 use crate::kkt::Layout;
@@ -111,6 +114,10 @@ pub struct NonlinearModel {
     contour: Contour,
     material: Material,
     elements: usize,
+    /// The FEM mesh of the contour, built once and shared by every squeeze.
+    mesh: Arc<FemMesh>,
+    /// Its curve in units of the perimeter, origin at σ(0).
+    geometry: Arc<CubicBSpline>,
     support: Support,
     bending: Bending,
 }
@@ -118,8 +125,12 @@ pub struct NonlinearModel {
 impl NonlinearModel {
     /// A model with `elements` finite elements and the default [`Bending::Objective`].
     ///
+    /// Builds the FEM mesh of `contour` (the resampled curve) once; every
+    /// [`NonlinearModel::squeeze`] only adds its contact knots and quadrature.
+    ///
     /// # Errors
-    /// [`NonlinearError::Fem`] for an invalid material, [`NonlinearError::TooFewElements`].
+    /// [`NonlinearError::Fem`] for an invalid material or a resampled curve that is rejected
+    /// (e.g. self-intersecting on a very coarse mesh), [`NonlinearError::TooFewElements`].
     ///
     /// ```
     /// use grasp_fem_linear::Material;
@@ -151,10 +162,14 @@ impl NonlinearModel {
                 min: crate::mesh::MIN_ELEMENTS,
             });
         }
+        let mesh = Arc::new(FemMesh::new(&contour, elements)?);
+        let geometry = Arc::new(mesh.spline_in_frame(contour.point(0.0), contour.perimeter())?);
         Ok(Self {
             contour,
             material,
             elements,
+            mesh,
+            geometry,
             support,
             bending: Bending::default(),
         })
@@ -199,8 +214,42 @@ impl NonlinearModel {
     /// [`NonlinearError::NonFinite`], [`NonlinearError::CoincidentContacts`] when the contacts
     /// are closer than two elements.
     pub fn squeeze(&self, s_q: f64, s_p: f64) -> Result<Squeeze, NonlinearError> {
-        Squeeze::new(self, s_q, s_p)
+        Squeeze::new(
+            SqueezeSetup {
+                fem: Arc::clone(&self.mesh),
+                geometry: Arc::clone(&self.geometry),
+                origin: self.contour.point(0.0),
+                support: self.support,
+                bending: self.bending,
+                material: self.material,
+            },
+            s_q,
+            s_p,
+            None,
+        )
     }
+
+    /// The FEM mesh of the contour (physical units), shared by every squeeze of the model.
+    pub fn fem_mesh(&self) -> &FemMesh {
+        &self.mesh
+    }
+}
+
+/// What a squeeze needs of its model: the shared mesh and the mechanics.
+#[derive(Debug, Clone)]
+struct SqueezeSetup {
+    fem: Arc<FemMesh>,
+    geometry: Arc<CubicBSpline>,
+    origin: Vec2,
+    support: Support,
+    bending: Bending,
+    material: Material,
+}
+
+/// [`Contour::wrap`] from the perimeter alone (the same arithmetic, so the same bits).
+fn wrap(s: f64, l: f64) -> f64 {
+    let w = s.rem_euclid(l);
+    if w >= l { 0.0 } else { w }
 }
 
 /// A sparse constraint row over the displacement unknowns.
@@ -218,6 +267,7 @@ pub struct Squeeze {
     pub(crate) mesh: Mesh,
     pub(crate) support: Support,
     pub(crate) bending: Bending,
+    pub(crate) material: Material,
     /// EA L² / EI.
     pub(crate) ea: f64,
     /// EI / L² (N): the force unit.
@@ -248,27 +298,32 @@ pub struct Squeeze {
 }
 
 impl Squeeze {
-    fn new(model: &NonlinearModel, s_q: f64, s_p: f64) -> Result<Self, NonlinearError> {
+    fn new(
+        model: SqueezeSetup,
+        s_q: f64,
+        s_p: f64,
+        previous: Option<&Mesh>,
+    ) -> Result<Self, NonlinearError> {
         for (name, value) in [("s_q", s_q), ("s_p", s_p)] {
             if !value.is_finite() {
                 return Err(NonlinearError::NonFinite { name, value });
             }
         }
-        let contour = &model.contour;
-        let l = contour.perimeter();
-        let n = model.elements as f64;
-        let (sq, sp) = (contour.wrap(s_q), contour.wrap(s_p));
+        let l = model.fem.user_perimeter();
+        let n = model.fem.n_elements() as f64;
+        let (sq, sp) = (wrap(s_q, l), wrap(s_p, l));
         let gap = (sq - sp).abs().min(l - (sq - sp).abs());
         if gap < 2.0 * l / n {
             return Err(NonlinearError::CoincidentContacts { s_q, s_p });
         }
+        let u_q = model.fem.param_at_user_arc_length(sq)?;
+        let u_p = model.fem.param_at_user_arc_length(sp)?;
         let held: Vec<f64> = match model.support {
-            Support::Contact(ContactModel::Clamped) => vec![sq, sp],
-            Support::Contact(ContactModel::Point) => vec![sq],
+            Support::Contact(ContactModel::Clamped) => vec![u_q, u_p],
+            Support::Contact(ContactModel::Point) => vec![u_q],
             Support::MeanRotation => vec![],
         };
-        let mesh = Mesh::new(contour, model.elements, &held)?;
-        let (u_q, u_p) = (mesh.param_of(sq), mesh.param_of(sp));
+        let mesh = Mesh::new(model.fem, model.geometry, model.origin, &held, previous)?;
         let q_hat = mesh.jet(u_q).position;
         let p_hat = mesh.jet(u_p).position;
         let direction = (q_hat - p_hat).normalize();
@@ -346,6 +401,7 @@ impl Squeeze {
             mesh,
             support: model.support,
             bending: model.bending,
+            material,
             ea,
             force_unit: ei / (l * l),
             energy_unit: ei / l,
@@ -385,6 +441,39 @@ impl Squeeze {
             sq_model.row_scale = hmax / cmax;
         }
         Ok(sq_model)
+    }
+
+    /// Moves the pushing finger to p = σ(s_p), q staying where it is: the model's mesh is
+    /// reused, the quadrature points are evaluated again only near the knots that moved, and
+    /// the constraint rows and band layout are rebuilt. The result is the squeeze that [`NonlinearModel::squeeze`] builds
+    /// for (s_q, s_p), bit for bit. On error `self` is unchanged.
+    ///
+    /// # Errors
+    /// As [`NonlinearModel::squeeze`].
+    ///
+    /// ```
+    /// use grasp_fem_linear::Material;
+    /// use grasp_fem_nonlinear::{NonlinearModel, Support};
+    /// use grasp_geom::{Contour, Ellipse, Vec2};
+    /// let shape = Contour::new(Ellipse::new(Vec2::zeros(), 4e-3, 2.5e-3)?)?;
+    /// let model = NonlinearModel::new(shape, Material::new(1e6, 1e-4, 1e-4)?, 64, Support::Point)?;
+    /// let l = model.contour().perimeter();
+    /// let mut sq = model.squeeze(0.0, 0.4 * l)?;
+    /// sq.move_p(0.55 * l)?;
+    /// assert_eq!(sq.arc_lengths(), model.squeeze(0.0, 0.55 * l)?.arc_lengths());
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn move_p(&mut self, s_p: f64) -> Result<(), NonlinearError> {
+        let setup = SqueezeSetup {
+            fem: Arc::clone(self.mesh.fem_arc()),
+            geometry: Arc::clone(self.mesh.geometry_arc()),
+            origin: self.mesh.origin(),
+            support: self.support,
+            bending: self.bending,
+            material: self.material,
+        };
+        *self = Squeeze::new(setup, self.s_q, s_p, Some(&self.mesh))?;
+        Ok(())
     }
 
     /// Number of displacement unknowns (two per basis function).
@@ -455,7 +544,7 @@ impl Squeeze {
                 value: solution.dofs.len() as f64,
             });
         }
-        let (r, _) = deformed_jet(self, &solution.dofs, self.mesh.param_of(s));
+        let (r, _) = deformed_jet(self, &solution.dofs, self.mesh.param_of(s)?);
         Ok(self.to_physical(r))
     }
 

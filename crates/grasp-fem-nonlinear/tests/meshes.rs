@@ -109,3 +109,44 @@ fn the_nearest_grasp_at_a_force_is_the_mirror_chord() {
     assert!((root.shift + 0.3e-3).abs() < 1e-9 * l);
     assert!(root.offset.abs() < 1e-9);
 }
+
+#[test]
+fn moving_p_gives_the_fresh_squeeze_bit_for_bit() {
+    // One squeeze per still finger, p moved along the curve (as a sweep over p does), must be
+    // exactly the squeeze built from scratch for each placement, in every contact model.
+    let ei = material().bending_stiffness();
+    let e = ellipse();
+    let l = e.perimeter();
+    let force = 0.5 * ei / (R * R);
+    for support in [Support::Clamped, Support::Point, Support::MeanRotation] {
+        let model = NonlinearModel::new(e.clone(), material(), 48, support).unwrap();
+        let s_q = 0.07 * l;
+        let mut moved = model.squeeze(s_q, 0.45 * l).unwrap();
+        let mut checked = 0;
+        // Placements on and off the nodes, on both sides of the far node, and a rejected one.
+        for frac in [0.5, 0.61, 0.3173, 0.55 + 0.5 / 48.0, 0.9] {
+            let s_p = frac * l;
+            let fresh = model.squeeze(s_q, s_p).unwrap();
+            moved.move_p(s_p).unwrap();
+            assert_eq!(moved.arc_lengths(), fresh.arc_lengths());
+            assert_eq!(moved.contacts(), fresh.contacts());
+            assert_eq!(moved.dof_count(), fresh.dof_count());
+            let a = moved.solve(force, &NewtonParams::default()).unwrap();
+            let b = fresh.solve(force, &NewtonParams::default()).unwrap();
+            assert_eq!(a.dofs, b.dofs, "{support:?} at {frac}");
+            assert_eq!(a.p_tilde, b.p_tilde);
+            assert_eq!(a.couple_q, b.couple_q);
+            assert_eq!(moved.max_strain(&a).unwrap(), fresh.max_strain(&b).unwrap());
+            checked += 1;
+        }
+        assert_eq!(checked, 5);
+        // p onto q is refused and leaves the squeeze as it was.
+        let before = moved.arc_lengths();
+        assert!(matches!(
+            moved.move_p(s_q + 0.5 * l / 48.0),
+            Err(NonlinearError::CoincidentContacts { .. })
+        ));
+        assert_eq!(moved.arc_lengths(), before);
+        assert!(moved.move_p(f64::NAN).is_err());
+    }
+}

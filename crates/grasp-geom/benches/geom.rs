@@ -7,7 +7,7 @@ use std::f64::consts::TAU;
 use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use grasp_geom::{Contour, CubicBSpline, G1Solver, Vec2, resample};
+use grasp_geom::{Contour, CubicBSpline, G1Solver, Vec2};
 
 fn star(m: usize) -> CubicBSpline {
     let pts: Vec<Vec2> = (0..m)
@@ -44,16 +44,5 @@ fn g1_one_q(c: &mut Criterion) {
     g.finish();
 }
 
-fn resample_mesh(c: &mut Criterion) {
-    let contour = Contour::new(star(200)).expect("valid");
-    let mut g = c.benchmark_group("resample");
-    for n in [200usize, 1000] {
-        g.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, &n| {
-            b.iter(|| resample(&contour, n).expect("valid"))
-        });
-    }
-    g.finish();
-}
-
-criterion_group!(benches, contour_new, g1_one_q, resample_mesh);
+criterion_group!(benches, contour_new, g1_one_q);
 criterion_main!(benches);

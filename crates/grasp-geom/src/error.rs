@@ -94,12 +94,4 @@ pub enum GeomError {
         /// Control points of the fit.
         control_points: usize,
     },
-    /// A resampling size is too small for a periodic cubic B-spline.
-    #[error("{got} nodes requested, at least {min} are needed")]
-    TooFewNodes {
-        /// Number of nodes requested.
-        got: usize,
-        /// Minimum number.
-        min: usize,
-    },
 }

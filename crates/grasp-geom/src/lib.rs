@@ -14,8 +14,7 @@
 //!
 //! Main entry points: [`Contour`] (validated curve with its arc-length parametrisation),
 //! [`force_closure`] and [`g1_arcs`] / [`G1Solver`] (condition (G1) and, for a fixed finger q,
-//! the arcs of p that satisfy it), [`inflections`] and [`monotone_pieces`], [`resample()`] (the
-//! FEM mesh), and, behind the `proptest` feature, bounded shape strategies in `strategies`.
+//! the arcs of p that satisfy it), [`inflections`] and [`monotone_pieces`], and, behind the `proptest` feature, bounded shape strategies in `strategies`.
 
 pub mod bspline;
 pub mod closure;
@@ -29,7 +28,6 @@ pub mod frame;
 pub mod inflection;
 mod intersect;
 pub mod quadrature;
-pub mod resample;
 #[cfg(feature = "proptest")]
 pub mod strategies;
 
@@ -47,7 +45,6 @@ pub use error::GeomError;
 pub use fit::{FitParams, FittedCurve, fit_closed};
 pub use frame::CentredFrame;
 pub use inflection::{inflections, monotone_pieces};
-pub use resample::{Resampled, resample};
 
 /// Planar vector type used throughout the workspace.
 pub type Vec2 = nalgebra::Vector2<f64>;

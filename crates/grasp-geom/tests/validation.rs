@@ -4,7 +4,7 @@ use std::f64::consts::{PI, TAU};
 
 use grasp_geom::{
     Circle, Contour, CubicBSpline, Ellipse, FrictionCone, GeomError, Vec2, force_closure_at,
-    g1_arcs, resample,
+    g1_arcs,
 };
 
 fn pts(v: &[(f64, f64)]) -> Vec<Vec2> {
@@ -163,7 +163,4 @@ fn bad_arguments_and_sizes() {
         g1_arcs(&c, f64::NAN, 0.3),
         Err(GeomError::NonFiniteArgument { .. })
     ));
-    for n in 0..4 {
-        assert!(matches!(resample(&c, n), Err(GeomError::TooFewNodes { got, min: 4 }) if got == n));
-    }
 }

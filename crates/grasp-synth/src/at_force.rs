@@ -502,7 +502,27 @@ impl<'a> Ctx<'a> {
         coarse: bool,
         info: &mut ForceInfo,
     ) -> Result<Option<(Squeeze, Sample)>, SynthError> {
-        let sq = match self.model.squeeze(s_q, self.contour.wrap(s_p)) {
+        self.solve_reusing(s_q, s_p, near, coarse, None, info)
+    }
+
+    /// As [`Ctx::solve`], moving p of `reuse` (a squeeze of the same q) instead of building
+    /// the squeeze afresh (the same squeeze, bit for bit, for less work).
+    fn solve_reusing(
+        &self,
+        s_q: f64,
+        s_p: f64,
+        near: Option<&Solution>,
+        coarse: bool,
+        reuse: Option<Squeeze>,
+        info: &mut ForceInfo,
+    ) -> Result<Option<(Squeeze, Sample)>, SynthError> {
+        let built = match reuse {
+            Some(mut sq) if sq.arc_lengths().0 == self.contour.wrap(s_q) => {
+                sq.move_p(self.contour.wrap(s_p)).map(|()| sq)
+            }
+            _ => self.model.squeeze(s_q, self.contour.wrap(s_p)),
+        };
+        let sq = match built {
             Ok(sq) => sq,
             Err(e) if no_equilibrium(&e) => return Ok(None),
             Err(e) => return Err(e.into()),
@@ -551,14 +571,19 @@ impl<'a> Ctx<'a> {
             // Samples in order, each warm-started from the previous one.
             let mut states: Vec<Option<Sample>> = Vec::with_capacity(s.len());
             let mut prev: Option<Solution> = None;
+            let mut last: Option<Squeeze> = None;
             for &x in &s {
                 out.info.samples += 1;
-                let got = self.solve(s_q, x, prev.as_ref(), true, &mut out.info)?;
+                let got =
+                    self.solve_reusing(s_q, x, prev.as_ref(), true, last.take(), &mut out.info)?;
                 prev = got.as_ref().map(|(_, smp)| smp.state.clone());
                 if got.is_none() {
                     out.info.failed_samples += 1;
                 }
-                states.push(got.map(|(_, smp)| smp));
+                states.push(got.map(|(sq, smp)| {
+                    last = Some(sq);
+                    smp
+                }));
             }
             let r: Vec<f64> = states
                 .iter()

@@ -149,6 +149,36 @@ impl<'a> ExactSolution<'a> {
         Ok(Vec2::new(r[1], r[2]) / self.engine.bending())
     }
 
+    /// σ + `factor` δ at `n` points evenly spaced in arc length from s = 0: the deformed
+    /// curve under `factor` times this solution's load (the model is linear).
+    ///
+    /// # Errors
+    /// As [`ExactSolution::displacement_at`] (never for a finite perimeter).
+    pub fn deformed_curve_scaled(&self, n: usize, factor: f64) -> Result<Vec<Vec2>, FemError> {
+        let contour = self.engine.contour();
+        let l = contour.perimeter();
+        (0..n)
+            .map(|k| {
+                let s = k as f64 * l / n as f64;
+                Ok(contour.point(s) + self.displacement_at(s)? * factor)
+            })
+            .collect()
+    }
+
+    /// The factor on this solution's load at which it leaves linear theory's range (strain
+    /// [`crate::fem::LINEAR_STRAIN_LIMIT`], rotation [`crate::fem::LINEAR_ROTATION_LIMIT`],
+    /// |δ_p| equal to `displacement_ratio` |pq|, whichever comes first); see
+    /// [`crate::linear_limit_factor`].
+    pub fn linear_limit_factor(&self, displacement_ratio: f64) -> Option<f64> {
+        crate::linear_limit_factor(
+            (self.max_strain(), crate::fem::LINEAR_STRAIN_LIMIT),
+            (self.max_rotation(), crate::fem::LINEAR_ROTATION_LIMIT),
+            self.displacement_p(),
+            (self.compliance.q - self.compliance.p).norm(),
+            displacement_ratio,
+        )
+    }
+
     /// Rotation θ(s) of the tangent (rad, counter-clockwise positive).
     ///
     /// # Errors

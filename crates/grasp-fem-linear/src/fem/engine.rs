@@ -856,15 +856,34 @@ impl FemSolution<'_> {
 
     /// The deformed curve σ + δ at `n` points evenly spaced in the user's arc length.
     pub fn deformed_curve(&self, n: usize) -> Vec<Vec2> {
+        self.deformed_curve_scaled(n, 1.0)
+    }
+
+    /// σ + `factor` δ at `n` points evenly spaced in the user's arc length from s = 0: the
+    /// deformed curve under `factor` times this solution's load (the model is linear).
+    pub fn deformed_curve_scaled(&self, n: usize, factor: f64) -> Vec<Vec2> {
         let l = self.engine.user.perimeter();
         (0..n)
             .map(|k| {
                 let s = k as f64 * l / n as f64;
                 let u = self.engine.mesh.param_at_user_arc_length(s).unwrap_or(0.0);
                 self.engine.user.point(s)
-                    + self.disc.displacement(&self.dofs, u) * self.engine.length
+                    + self.disc.displacement(&self.dofs, u) * self.engine.length * factor
             })
             .collect()
+    }
+
+    /// The factor on this solution's load at which it leaves linear theory's range (strain
+    /// [`LINEAR_STRAIN_LIMIT`], rotation [`LINEAR_ROTATION_LIMIT`], |δ_p| equal to
+    /// `displacement_ratio` |pq|, whichever comes first); see [`crate::linear_limit_factor`].
+    pub fn linear_limit_factor(&self, displacement_ratio: f64) -> Option<f64> {
+        crate::linear_limit_factor(
+            (self.max_strain, LINEAR_STRAIN_LIMIT),
+            (self.max_rotation, LINEAR_ROTATION_LIMIT),
+            self.displacement_p(),
+            (self.compliance.q - self.compliance.p).norm(),
+            displacement_ratio,
+        )
     }
 
     /// Tangent rotation φ = n·δ_s at arc length `s` (radians).

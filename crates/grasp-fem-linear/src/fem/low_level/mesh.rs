@@ -14,7 +14,7 @@
 //!   may jump as well, the rotation's continuity then being a constraint) ([`ContactKnot`]);
 //!   the geometry is the uniform spline whatever the displacement knots.
 
-use grasp_geom::{Contour, CubicBSpline, CurvePoint, ParametricCurve, Vec2};
+use grasp_geom::{Contour, CubicBSpline, CurveJet, CurvePoint, ParametricCurve, Vec2};
 
 use super::basis::{BasisEval, PeriodicBasis};
 use crate::FemError;
@@ -33,6 +33,8 @@ pub struct Mesh {
     contour: Contour,
     n_elements: usize,
     user_perimeter: f64,
+    /// The user's curve points the mesh interpolates (node k is `samples[k]`).
+    samples: Vec<Vec2>,
     /// Mesh arc length of node k, k = 0..=N.
     node_arc_lengths: Vec<f64>,
 }
@@ -63,7 +65,8 @@ impl Mesh {
                 min: MIN_ELEMENTS,
             });
         }
-        let spline = CubicBSpline::interpolating(&user.sample(n_elements))?;
+        let samples = user.sample(n_elements);
+        let spline = CubicBSpline::interpolating(&samples)?;
         let contour = Contour::new(spline)?;
         let node_arc_lengths = (0..=n_elements)
             .map(|k| {
@@ -78,8 +81,39 @@ impl Mesh {
             contour,
             n_elements,
             user_perimeter: user.perimeter(),
+            samples,
             node_arc_lengths,
         })
+    }
+
+    /// The mesh curve in another frame: the same interpolation of the same N points of the
+    /// user's curve, each mapped to (x − `origin`) / `unit` before interpolating (so a shape
+    /// far from the origin keeps its digits; the parameter u is unchanged).
+    ///
+    /// # Errors
+    /// [`FemError::NonFinite`] when `unit` is not finite and positive; [`FemError::Geom`] when
+    /// the mapped points do not form a spline (a non-finite `origin`).
+    ///
+    /// ```
+    /// use grasp_fem_linear::fem::low_level::mesh::Mesh;
+    /// use grasp_geom::{Contour, Ellipse, ParametricCurve, Vec2};
+    /// let user = Contour::new(Ellipse::new(Vec2::new(1e3, 0.0), 2.0, 1.0)?)?;
+    /// let mesh = Mesh::new(&user, 64)?;
+    /// let origin = user.point(0.0);
+    /// let local = mesh.spline_in_frame(origin, user.perimeter())?;
+    /// let back = origin + user.perimeter() * local.jet(2.5).position;
+    /// assert!((back - mesh.point_at_param(2.5).position).norm() < 1e-9);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn spline_in_frame(&self, origin: Vec2, unit: f64) -> Result<CubicBSpline, FemError> {
+        if !(unit.is_finite() && unit > 0.0) {
+            return Err(FemError::NonFinite {
+                name: "frame unit",
+                value: unit,
+            });
+        }
+        let local: Vec<Vec2> = self.samples.iter().map(|p| (p - origin) / unit).collect();
+        Ok(CubicBSpline::interpolating(&local)?)
     }
 
     /// The mesh curve (arc length s_h, frames, curvature of the discretised geometry).
@@ -164,6 +198,40 @@ impl Mesh {
     /// [`FemError::NonFinite`] for a bad parameter; [`FemError::CoincidentContacts`] when two
     /// contacts would share a knot (closer than the merge distance to the same knot, or equal).
     pub fn basis_with_contacts(&self, contacts: &[ContactKnot]) -> Result<PeriodicBasis, FemError> {
+        self.basis_with_contacts_merging(contacts, KNOT_MERGE_DISTANCE)
+    }
+
+    /// As [`Mesh::basis_with_contacts`] with another merge distance (in elements, clamped to
+    /// `[0, 0.5]`). At 0.5 every contact replaces its nearest integer knot, so the dimension is
+    /// the same for every placement of the contacts (N plus the extra multiplicities) and no
+    /// knot is ever inserted; at 0 a contact off a node is always inserted.
+    ///
+    /// # Errors
+    /// As [`Mesh::basis_with_contacts`].
+    ///
+    /// ```
+    /// use grasp_fem_linear::fem::low_level::mesh::{ContactKnot, Mesh};
+    /// use grasp_geom::{Circle, Contour, Vec2};
+    /// let mesh = Mesh::new(&Contour::new(Circle::new(Vec2::zeros(), 1.0)?)?, 16)?;
+    /// let knot = |u| ContactKnot { u, multiplicity: 2 };
+    /// // The contact at 3.45 moves the knot at 3 and gets a second copy: 17 functions.
+    /// let b = mesh.basis_with_contacts_merging(&[knot(3.45)], 0.5)?;
+    /// assert_eq!(b.dim(), 17);
+    /// assert!(!b.knots().contains(&3.0));
+    /// // With the default merge distance it is inserted beside the knot at 3: 18 functions.
+    /// assert_eq!(mesh.basis_with_contacts(&[knot(3.45)])?.dim(), 18);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn basis_with_contacts_merging(
+        &self,
+        contacts: &[ContactKnot],
+        merge_distance: f64,
+    ) -> Result<PeriodicBasis, FemError> {
+        let merge_distance = if merge_distance.is_nan() {
+            KNOT_MERGE_DISTANCE
+        } else {
+            merge_distance.clamp(0.0, 0.5)
+        };
         let n = self.n_elements;
         let period = n as f64;
         // One entry per integer knot (possibly moved) plus inserted ones: (position, multiplicity).
@@ -181,7 +249,7 @@ impl Mesh {
             let mult = c.multiplicity.clamp(1, super::basis::MAX_MULTIPLICITY);
             let nearest = u.round();
             let k = (nearest as usize) % n;
-            if (u - nearest).abs() <= KNOT_MERGE_DISTANCE {
+            if (u - nearest).abs() <= merge_distance {
                 if moved[k] {
                     return Err(FemError::CoincidentContacts {
                         s_q: knots[k].0,
@@ -208,14 +276,62 @@ impl Mesh {
 
     /// Quadrature points of every element for a displacement space on this mesh.
     pub fn discretise(&self, basis: PeriodicBasis) -> Discretisation {
-        Discretisation::new(self, basis, 1)
+        Discretisation::new(self, basis, 1, QuadratureCuts::ArcLengthPieces, None)
+    }
+
+    /// As [`Mesh::discretise`] with the element intervals cut where `cuts` says (and at every
+    /// displacement knot).
+    pub fn discretise_with(&self, basis: PeriodicBasis, cuts: QuadratureCuts) -> Discretisation {
+        Discretisation::new(self, basis, 1, cuts, None)
+    }
+
+    /// Identifies this mesh's geometry for [`Discretisation::with_basis`].
+    fn key(&self) -> MeshKey {
+        MeshKey {
+            n_elements: self.n_elements,
+            pieces: self.contour.pieces().len(),
+            perimeter: self.contour.perimeter().to_bits(),
+        }
     }
 
     /// As [`Mesh::discretise`] with every quadrature interval split into `splits` equal parts
     /// (a finer rule, to check that the default one already integrates to rounding).
     pub fn discretise_refined(&self, basis: PeriodicBasis, splits: usize) -> Discretisation {
-        Discretisation::new(self, basis, splits.max(1))
+        Discretisation::new(
+            self,
+            basis,
+            splits.max(1),
+            QuadratureCuts::ArcLengthPieces,
+            None,
+        )
     }
+}
+
+/// With [`QuadratureCuts::Spans`], how close (in elements) a displacement knot may come to a
+/// geometry knot before the geometry knot is no longer a cut.
+pub const SPAN_CUT_MERGE: f64 = 1e-12;
+
+/// Where the element intervals of a [`Discretisation`] are cut, besides every displacement
+/// knot (each interval gets the 8-point Gauss–Legendre rule).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum QuadratureCuts {
+    /// At every piece of the curve's adaptive arc-length subdivision (each span at least
+    /// halved): integrates the stiffness to rounding.
+    #[default]
+    ArcLengthPieces,
+    /// At the geometry's knots (the integers) only, but not within [`SPAN_CUT_MERGE`] of a
+    /// displacement knot: half the points or fewer, for integrands
+    /// evaluated many times (a nonlinear energy at every Newton step); the rule is still exact
+    /// for polynomials of degree 15 in u on each interval.
+    Spans,
+}
+
+/// What ties a discretisation to the mesh it was built on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct MeshKey {
+    n_elements: usize,
+    pieces: usize,
+    perimeter: u64,
 }
 
 /// A knot requested at a contact: multiplicity 2 lets the bending moment jump (a couple acts),
@@ -244,6 +360,14 @@ pub struct QuadraturePoint {
     pub first: usize,
     /// Values, first and second arc-length derivatives of the four functions.
     pub basis: [[f64; 4]; 3],
+    /// Gauss weight in the parameter: `Σ param_weight f(u) ≈ ∫ f du` (`weight` is this times
+    /// the speed).
+    pub param_weight: f64,
+    /// The mesh curve's jet (position and u-derivatives) at the point.
+    pub jet: CurveJet,
+    /// Derivatives 0..=3 with respect to u of the four functions (for models written in the
+    /// mesh parameter).
+    pub param_basis: [[f64; 4]; 4],
 }
 
 /// An element interval: a maximal parameter interval on which both geometry and displacement
@@ -270,12 +394,47 @@ pub struct Discretisation {
     basis: PeriodicBasis,
     elements: Vec<Element>,
     points: Vec<QuadraturePoint>,
+    splits: usize,
+    cuts: QuadratureCuts,
+    mesh: MeshKey,
 }
 
 impl Discretisation {
-    fn new(mesh: &Mesh, basis: PeriodicBasis, splits: usize) -> Self {
+    /// The quadrature of `basis` on `mesh`; elements of `previous` (a discretisation of the
+    /// same mesh and splits) whose interval and local knots are unchanged are copied.
+    fn new(
+        mesh: &Mesh,
+        basis: PeriodicBasis,
+        splits: usize,
+        cut_at: QuadratureCuts,
+        previous: Option<&Discretisation>,
+    ) -> Self {
+        let previous =
+            previous.filter(|d| d.splits == splits && d.cuts == cut_at && d.mesh == mesh.key());
+        let mut reuse = previous.map(|d| (d, 0usize));
+        let m = basis.dim() as isize;
         let contour = mesh.contour();
-        let mut cuts: Vec<f64> = contour.pieces().iter().map(|p| p.u0).collect();
+        let mut cuts: Vec<f64> = match cut_at {
+            QuadratureCuts::ArcLengthPieces => contour.pieces().iter().map(|p| p.u0).collect(),
+            QuadratureCuts::Spans => {
+                // A geometry knot within SPAN_CUT_MERGE of a displacement knot is dropped: the
+                // geometry is smooth enough across it, and an interval of 1e-14 would give the
+                // basis derivatives no digits.
+                let knots = basis.breakpoints();
+                (0..mesh.n_elements)
+                    .map(|k| k as f64)
+                    .filter(|&k| {
+                        let i = knots.partition_point(|&t| t < k);
+                        let near = |j: usize| {
+                            knots
+                                .get(j)
+                                .is_some_and(|&t| (t - k).abs() <= SPAN_CUT_MERGE)
+                        };
+                        !(near(i) || (i > 0 && near(i - 1)))
+                    })
+                    .collect()
+            }
+        };
         cuts.extend(basis.breakpoints());
         cuts.push(basis.period());
         cuts.sort_by(f64::total_cmp);
@@ -297,6 +456,33 @@ impl Discretisation {
             let mid = 0.5 * (u0 + u1);
             let (k, _) = basis.interval_at(mid);
             let start = points.len();
+            if let Some((old, j)) = reuse.as_mut() {
+                while *j < old.elements.len() && old.elements[*j].u0 < u0 {
+                    *j += 1;
+                }
+                if let Some(e) = old.elements.get(*j).filter(|e| e.u0 == u0 && e.u1 == u1) {
+                    // The four functions on an interval depend on the knots t_{k−2} … t_{k+3}
+                    // only: where those are the same numbers, so is every point (bit for bit),
+                    // up to the block index of the first function.
+                    let (ko, _) = old.basis.interval_at(mid);
+                    let same = (-2..=3).all(|d| old.basis.knot(ko + d) == basis.knot(k + d));
+                    if same {
+                        let first = (k - 1).rem_euclid(m) as usize;
+                        points.extend(
+                            old.points[e.points.clone()]
+                                .iter()
+                                .map(|q| QuadraturePoint { first, ..*q }),
+                        );
+                        elements.push(Element {
+                            u0,
+                            u1,
+                            first,
+                            points: start..points.len(),
+                        });
+                        continue;
+                    }
+                }
+            }
             let mut first = 0;
             for (u, wu) in grasp_geom::quadrature::gauss_legendre_on(u0, u1) {
                 let jet = contour.curve().jet(u);
@@ -314,6 +500,9 @@ impl Discretisation {
                     speed_rate,
                     first,
                     basis,
+                    param_weight: wu,
+                    jet,
+                    param_basis: e.ders,
                 });
             }
             elements.push(Element {
@@ -327,7 +516,32 @@ impl Discretisation {
             basis,
             elements,
             points,
+            splits,
+            cuts: cut_at,
+            mesh: mesh.key(),
         }
+    }
+
+    /// The discretisation of another displacement space on the same mesh, equal bit for bit to
+    /// [`Mesh::discretise`] (or [`Mesh::discretise_refined`] with this one's splits) of
+    /// `basis`, but only the elements whose interval or nearby knots changed are computed
+    /// again: moving one contact knot re-evaluates a few elements, not the whole loop. On
+    /// another mesh than this one's everything is computed.
+    ///
+    /// ```
+    /// use grasp_fem_linear::fem::low_level::mesh::{ContactKnot, Mesh};
+    /// use grasp_geom::{Contour, Ellipse, Vec2};
+    /// let mesh = Mesh::new(&Contour::new(Ellipse::new(Vec2::zeros(), 2.0, 1.0)?)?, 32)?;
+    /// let at = |u| -> Result<_, grasp_fem_linear::FemError> {
+    ///     mesh.basis_with_contacts(&[ContactKnot { u: 3.0, multiplicity: 2 }, ContactKnot { u, multiplicity: 2 }])
+    /// };
+    /// let before = mesh.discretise(at(14.5)?);
+    /// let moved = before.with_basis(&mesh, at(20.25)?);
+    /// assert_eq!(moved.points(), mesh.discretise(at(20.25)?).points());
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn with_basis(&self, mesh: &Mesh, basis: PeriodicBasis) -> Discretisation {
+        Discretisation::new(mesh, basis, self.splits, self.cuts, Some(self))
     }
 
     /// The displacement space.
@@ -501,6 +715,129 @@ mod tests {
             .map(|q| q.weight * q.geometry.position.x * q.geometry.normal.x)
             .sum();
         assert!((a / mesh.contour().signed_area() + 1.0).abs() < 1e-13);
+    }
+
+    /// Largest distance between the mesh point of user arc length s and σ(s), over 4 points
+    /// inside every span.
+    fn geometric_error(user: &Contour, n: usize) -> f64 {
+        let mesh = Mesh::new(user, n).unwrap();
+        let l = user.perimeter();
+        (0..4 * n)
+            .map(|k| {
+                let s = (k as f64 + 0.5) * l / (4 * n) as f64;
+                let u = mesh.param_at_user_arc_length(s).unwrap();
+                (mesh.point_at_param(u).position - user.point(s)).norm()
+            })
+            .fold(0.0, f64::max)
+    }
+
+    fn geometric_orders(user: &Contour) -> Vec<f64> {
+        let e: Vec<f64> = [64, 128, 256, 512]
+            .iter()
+            .map(|&n| geometric_error(user, n))
+            .collect();
+        e.windows(2).map(|w| (w[0] / w[1]).log2()).collect()
+    }
+
+    #[test]
+    fn mesh_converges_like_h4_on_a_smooth_curve() {
+        let user = Contour::new(Ellipse::new(Vec2::zeros(), 0.02, 0.008).unwrap()).unwrap();
+        for order in geometric_orders(&user) {
+            assert!((3.7..4.5).contains(&order), "order {order}");
+        }
+    }
+
+    #[test]
+    fn mesh_converges_like_h3_on_a_cubic_spline_input() {
+        // A cubic B-spline is only C² (σ''' jumps at its knots), so the interpolation error
+        // falls like h³ until the mesh resolves every original span.
+        let pts: Vec<Vec2> = (0..24)
+            .map(|i| {
+                let th = std::f64::consts::TAU * i as f64 / 24.0;
+                let r = 0.02 * (1.0 + 0.2 * (3.0 * th).cos());
+                Vec2::new(r * th.cos(), r * th.sin())
+            })
+            .collect();
+        let blob = Contour::new(CubicBSpline::interpolating(&pts).unwrap()).unwrap();
+        for order in geometric_orders(&blob) {
+            assert!((2.9..4.5).contains(&order), "order {order}");
+        }
+    }
+
+    #[test]
+    fn a_moved_basis_reuses_elements_and_equals_a_fresh_discretisation() {
+        let mesh = ellipse_mesh(40);
+        let knots = |u: &[f64], m: usize| -> Vec<ContactKnot> {
+            u.iter()
+                .map(|&u| ContactKnot { u, multiplicity: m })
+                .collect()
+        };
+        for (merge, mult, splits, spans) in [
+            (0.5, 2, 1, false),
+            (KNOT_MERGE_DISTANCE, 2, 1, false),
+            (0.5, 3, 2, false),
+            (0.5, 2, 1, true),
+        ] {
+            let basis = |u: &[f64]| {
+                mesh.basis_with_contacts_merging(&knots(u, mult), merge)
+                    .unwrap()
+            };
+            let build = |b| {
+                if spans {
+                    mesh.discretise_with(b, QuadratureCuts::Spans)
+                } else {
+                    mesh.discretise_refined(b, splits)
+                }
+            };
+            let mut disc = build(basis(&[2.0, 10.3]));
+            // p moves along, across the wrap, onto a node and past q.
+            for u_p in [10.6, 11.45, 17.0, 39.7, 0.6, 25.5] {
+                let fresh = build(basis(&[5.2, u_p]));
+                let moved = disc.with_basis(&mesh, basis(&[5.2, u_p]));
+                assert_eq!(moved.points(), fresh.points(), "{merge} {mult} {u_p}");
+                assert_eq!(moved.elements(), fresh.elements());
+                assert_eq!(moved.basis(), fresh.basis());
+                disc = moved;
+            }
+        }
+        // Another mesh is never reused.
+        let other = ellipse_mesh(41);
+        let d = mesh.discretise(mesh.uniform_basis());
+        assert_eq!(
+            d.with_basis(&other, other.uniform_basis()).points(),
+            other.discretise(other.uniform_basis()).points()
+        );
+    }
+
+    #[test]
+    fn span_cuts_integrate_like_arc_length_pieces() {
+        // One 8-point rule per span converges like h¹⁶ for smooth integrands: the difference
+        // from the finer arc-length pieces falls by far more than 1000 from 24 to 48 elements.
+        let diff = |n: usize, f: &dyn Fn(&QuadraturePoint) -> f64| -> f64 {
+            let mesh = ellipse_mesh(n);
+            let basis = mesh
+                .basis_with_contacts(&[ContactKnot {
+                    u: 7.4,
+                    multiplicity: 2,
+                }])
+                .unwrap();
+            let fine = mesh.discretise(basis.clone());
+            let coarse = mesh.discretise_with(basis, QuadratureCuts::Spans);
+            assert!(coarse.points().len() < fine.points().len());
+            let sum =
+                |d: &Discretisation| -> f64 { d.points().iter().map(|q| q.weight * f(q)).sum() };
+            let (a, b) = (sum(&fine), sum(&coarse));
+            (a - b).abs() / a.abs()
+        };
+        // Perimeter, and the bending energy density of a smooth field (κ²).
+        for f in [
+            &(|_: &QuadraturePoint| 1.0) as &dyn Fn(&QuadraturePoint) -> f64,
+            &|q: &QuadraturePoint| q.geometry.curvature.powi(2),
+        ] {
+            let (d24, d48) = (diff(24, f), diff(48, f));
+            assert!(d24 < 1e-9, "{d24}");
+            assert!(d48 < d24 / 1000.0 || d48 < 1e-14, "{d24} {d48}");
+        }
     }
 
     #[test]
