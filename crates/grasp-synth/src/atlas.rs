@@ -550,7 +550,7 @@ impl Accumulator {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use grasp_geom::{CubicBSpline, Ellipse};
+    use grasp_geom::{CubicBSpline, Ellipse, Vec2};
 
     /// The pairing rule of [`GraspAtlas::mirror_groups`] by a plain scan of every pair of
     /// points, written out independently as the reference for its windowed search.
