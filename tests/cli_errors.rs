@@ -490,7 +490,7 @@ fn inputs_past_the_size_limits_are_refused_with_the_limit_named() {
     // Fingers past the engines' limits.
     let line = grasp(&["synth", &data("bean_mm.json"), "--nodes", "100000"]).fails_with(2);
     assert!(
-        line.contains("--fingers") && line.contains("8000"),
+        line.contains("--fingers") && line.contains("20000"),
         "{line}"
     );
     let line = grasp(&[

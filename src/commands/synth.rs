@@ -9,11 +9,11 @@ use crate::error::Error;
 use crate::format::Shape;
 use crate::plot::{self, Point};
 
-/// Most still-finger placements accepted with the exact engine: the sweep costs O(N²) (8000
-/// placements take about 7 s and 230 MB on two cores; 20 000 took 53 s and 1.3 GB).
-pub const MAX_FINGERS: usize = 8_000;
+/// Most still-finger placements accepted with the exact engine: the sweep costs O(N²) time and
+/// O(N) memory (20 000 placements take about 6 s and 110 MB on two cores).
+pub const MAX_FINGERS: usize = 20_000;
 /// Most placements (and elements) with the FEM engine, whose sweep grows faster than N²
-/// (1000 take about 4 s on two cores, 2000 take 11 s).
+/// (1000 take about 0.2 s on two cores, 1500 about 0.5 s).
 pub const MAX_FEM_FINGERS: usize = 1_500;
 
 /// What to compute.
