@@ -3,7 +3,7 @@
 use grasp::fem_linear::ContactModel;
 use grasp::fem_linear::exact::ExactEngine;
 use grasp::fem_linear::fem::FemEngine;
-use grasp::fem_nonlinear::{NewtonParams, NonlinearModel, Support, g2_offset};
+use grasp::fem_nonlinear::{NewtonParams, NonlinearModel, Squeeze, Support, g2_offset};
 use serde_json::json;
 
 use crate::XtaskError;
@@ -11,12 +11,48 @@ use crate::report::{Section, num};
 use crate::reproduce::run::Run;
 use crate::study::{self, Fixture};
 
+/// The loads of the elastica table, as P R²/EI.
+const ELASTICA_LOADS: [f64; 4] = [0.5, 1.0, 2.0, 5.0];
+
 pub(crate) fn ring_checks(
     run: &mut Run<'_>,
     sec: &mut Section,
     fig4: &Fixture,
 ) -> Result<(), XtaskError> {
     let ring = study::ring(fig4.material)?;
+    closed_form_check(run, sec, &ring)?;
+    elastica_check(run, sec, &ring)
+}
+
+/// The ring against the closed form: the exact engine and the FEM in both contact models.
+fn closed_form_check(
+    run: &mut Run<'_>,
+    sec: &mut Section,
+    ring: &Fixture,
+) -> Result<(), XtaskError> {
+    let rows = closed_form_rows(run, ring)?;
+    sec.text(format!(
+        "**Ring against the closed form** (R = {} mm, the fixtures' material). Loaded diameter: \
+         (π/4 − 2/π) P R³/EI + (π/4) P R/EA; other diameter (inextensible): (2/π − 1/2) P R³/EI, \
+         whose neglected axial part is of relative size h²/R² ≈ {}. By symmetry the contact \
+         tangents do not turn, so both contact models must agree.",
+        num(study::RING_RADIUS * 1e3, 2),
+        num((ring.material.height / study::RING_RADIUS).powi(2), 2)
+    ));
+    sec.table(
+        &[
+            "model",
+            "engine",
+            "rel. error, loaded diameter",
+            "rel. error, other diameter",
+        ],
+        rows,
+    );
+    Ok(())
+}
+
+/// Computes the closed-form errors of each engine, puts them and returns the table rows.
+fn closed_form_rows(run: &mut Run<'_>, ring: &Fixture) -> Result<Vec<Vec<String>>, XtaskError> {
     let (short_cf, long_cf) = study::ring_closed_form(&ring.material);
     let mut rows = Vec::new();
     for model in [ContactModel::Clamped, ContactModel::Point] {
@@ -51,41 +87,80 @@ pub(crate) fn ring_checks(
             ]);
         }
     }
+    Ok(rows)
+}
+
+/// The nonlinear model against the elastica on its symmetric branch, then what a default
+/// solve does past the sway bifurcation.
+fn elastica_check(run: &mut Run<'_>, sec: &mut Section, ring: &Fixture) -> Result<(), XtaskError> {
+    let elements = run.sizes.nonlinear.min(200);
+    let squeezes = ring_squeezes(ring, elements)?;
+    let (rows, failures) = elastica_rows(run, ring, &squeezes);
     sec.text(format!(
-        "**Ring against the closed form** (R = {} mm, the fixtures' material). Loaded diameter: \
-         (π/4 − 2/π) P R³/EI + (π/4) P R/EA; other diameter (inextensible): (2/π − 1/2) P R³/EI, \
-         whose neglected axial part is of relative size h²/R² ≈ {}. By symmetry the contact \
-         tangents do not turn, so both contact models must agree.",
-        num(study::RING_RADIUS * 1e3, 2),
-        num((ring.material.height / study::RING_RADIUS).powi(2), 2)
+        "**Large deflection against the elastica.** Shooting on a quarter ring (inextensible, \
+         tangent horizontal at the load, vertical at the side, internal force P/2; RK4, secant \
+         on the moment at the load), written in `xtask/src/study.rs` independently of the FEM, \
+         against the nonlinear model ({elements} elements; the `clamped` support holds both \
+         tangents, as the symmetric elastica has them; `point` leaves p's free). Differences of \
+         order h²/R² come from the model's extensibility."
     ));
     sec.table(
         &[
-            "model",
-            "engine",
-            "rel. error, loaded diameter",
-            "rel. error, other diameter",
+            "P R²/EI",
+            "elastica / R",
+            "linear theory / R",
+            "clamped FEM / R",
+            "rel. diff.",
+            "point FEM / R",
+            "rel. diff.",
         ],
         rows,
     );
-    // Elastica.
-    let ei = ring.material.bending_stiffness();
-    let r = study::RING_RADIUS;
-    let mut rows = Vec::new();
-    let elements = run.sizes.nonlinear.min(200);
+    if !failures.is_empty() {
+        sec.text(format!(
+            "Nonlinear solves on the symmetric branch that stopped (reported by the library, not \
+             hidden): {}.",
+            failures.join("; ")
+        ));
+    }
+    let events = sway_events(run, ring, &squeezes);
+    sec.text(format!(
+        "The table follows the symmetric branch, which the elastica describes; under a dead load \
+         it loses stability by a sideways sway of p. Solved by default (stability checked, \
+         branches switched) at P R²/EI = 5 the library follows the stable path: {}.",
+        events.join("; ")
+    ));
+    Ok(())
+}
+
+/// The ring squeezed across a diameter in the nonlinear model, with each support.
+fn ring_squeezes(ring: &Fixture, elements: usize) -> Result<Vec<(Support, Squeeze)>, XtaskError> {
     let half = 0.5 * ring.contour.perimeter();
     let mut squeezes = Vec::new();
     for support in [Support::Clamped, Support::Point] {
         let model = NonlinearModel::new(ring.contour.clone(), ring.material, elements, support)?;
         squeezes.push((support, model.squeeze(0.0, half)?));
     }
+    Ok(squeezes)
+}
+
+/// Solves each squeeze on the symmetric branch at each load; puts the numbers and returns the
+/// table rows and the failed solves.
+fn elastica_rows(
+    run: &mut Run<'_>,
+    ring: &Fixture,
+    squeezes: &[(Support, Squeeze)],
+) -> (Vec<Vec<String>>, Vec<String>) {
+    let ei = ring.material.bending_stiffness();
+    let r = study::RING_RADIUS;
+    let mut rows = Vec::new();
     let mut failures = Vec::new();
     let symmetric = NewtonParams {
         check_stability: false,
         switch_branches: false,
         ..study::newton()
     };
-    for load in [0.5, 1.0, 2.0, 5.0] {
+    for load in ELASTICA_LOADS {
         let p = load * ei / (r * r);
         let el = study::elastica_shortening(r, ei, p);
         let lin = load * (std::f64::consts::PI / 4.0 - 2.0 / std::f64::consts::PI) * r;
@@ -98,7 +173,7 @@ pub(crate) fn ring_checks(
             el.map_or("no convergence".into(), |e| num(e / r, 5)),
             num(lin / r, 4),
         ];
-        for (support, sq) in &squeezes {
+        for (support, sq) in squeezes {
             // The elastica is the symmetric branch; past the sway bifurcation that branch is
             // unstable, and a default solve leaves it (reported below), so follow it here.
             match sq.solve(p, &symmetric) {
@@ -129,37 +204,17 @@ pub(crate) fn ring_checks(
         }
         rows.push(row);
     }
-    sec.text(format!(
-        "**Large deflection against the elastica.** Shooting on a quarter ring (inextensible, \
-         tangent horizontal at the load, vertical at the side, internal force P/2; RK4, secant \
-         on the moment at the load), written in `xtask/src/study.rs` independently of the FEM, \
-         against the nonlinear model ({elements} elements; the `clamped` support holds both \
-         tangents, as the symmetric elastica has them; `point` leaves p's free). Differences of \
-         order h²/R² come from the model's extensibility."
-    ));
-    sec.table(
-        &[
-            "P R²/EI",
-            "elastica / R",
-            "linear theory / R",
-            "clamped FEM / R",
-            "rel. diff.",
-            "point FEM / R",
-            "rel. diff.",
-        ],
-        rows,
-    );
-    if !failures.is_empty() {
-        sec.text(format!(
-            "Nonlinear solves on the symmetric branch that stopped (reported by the library, not \
-             hidden): {}.",
-            failures.join("; ")
-        ));
-    }
-    // What a default solve does past the sway bifurcation: it follows the stable path.
+    (rows, failures)
+}
+
+/// What a default solve does past the sway bifurcation (it follows the stable path): puts the
+/// numbers and returns one phrase per event and per support.
+fn sway_events(run: &mut Run<'_>, ring: &Fixture, squeezes: &[(Support, Squeeze)]) -> Vec<String> {
+    let ei = ring.material.bending_stiffness();
+    let r = study::RING_RADIUS;
     let mut events = Vec::new();
     let p5 = 5.0 * ei / (r * r);
-    for (support, sq) in &squeezes {
+    for (support, sq) in squeezes {
         match sq.solve(p5, &study::newton()) {
             Ok(sol) => {
                 let key = format!("elastica.load5.{}", support.name());
@@ -185,11 +240,5 @@ pub(crate) fn ring_checks(
             Err(e) => events.push(format!("`{}`: {e}", support.name())),
         }
     }
-    sec.text(format!(
-        "The table follows the symmetric branch, which the elastica describes; under a dead load \
-         it loses stability by a sideways sway of p. Solved by default (stability checked, \
-         branches switched) at P R²/EI = 5 the library follows the stable path: {}.",
-        events.join("; ")
-    ));
-    Ok(())
+    events
 }
