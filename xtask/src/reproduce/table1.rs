@@ -31,79 +31,12 @@ pub(super) fn table1_section(
     let mut all = Vec::new();
     let mut rows = Vec::new();
     for (k, fx) in table.iter().enumerate() {
-        let n = run.sizes.table[k];
-        let mut runs = Vec::new();
-        for model in [ContactModel::Clamped, ContactModel::Point] {
-            for engine in [Engine::EXACT, Engine::FEM_UNIFORM] {
-                runs.push(study::atlas(fx, engine, model, n)?);
-            }
-        }
-        // The library's default FEM after the four runs above (runs[4], runs[5]).
-        for model in [ContactModel::Clamped, ContactModel::Point] {
-            runs.push(study::atlas(fx, Engine::FEM_C1, model, n)?);
-        }
+        let runs = shape_atlases(fx, run.sizes.table[k])?;
         for r in &runs {
-            let key = format!(
-                "table1.{}.{}.{}",
-                fx.file,
-                model_name(r.model),
-                key_of(r.engine)
-            );
-            run.put(&format!("{key}.n"), json!(r.n));
-            run.put(&format!("{key}.grasps"), json!(r.atlas.grasps.len()));
-            run.put(&format!("{key}.segments"), json!(r.atlas.segments.len()));
-            run.put(&format!("{key}.pairs"), json!(distinct_groups(&r.atlas)));
-            run.put(&format!("{key}.regions"), json!(r.atlas.regions.len()));
-            run.put(
-                &format!("{key}.short_segments"),
-                json!(short_segments(&r.atlas)),
-            );
-            run.put(&format!("{key}.seconds"), json!(r.seconds));
-            rows.push(vec![
-                format!("`{}`", fx.file),
-                r.model.name().to_string(),
-                r.engine.name().to_string(),
-                r.n.to_string(),
-                r.atlas.grasps.len().to_string(),
-                r.atlas.segments.len().to_string(),
-                distinct_groups(&r.atlas).to_string(),
-                short_segments(&r.atlas).to_string(),
-                r.atlas.regions.len().to_string(),
-                num(r.seconds, 3),
-            ]);
+            put_atlas(run, fx, r);
+            rows.push(atlas_row(fx, r));
         }
-        // Rows 1–2 with the paper's model and the exact engine.
-        let main = &runs[0];
-        let title = format!(
-            "{} (L = {} mm), exact engine, Clamped, N = {}",
-            fx.file,
-            num(fx.perimeter_out(), 4),
-            main.n
-        );
-        let file = run.picture(
-            &format!("table1-{}", &fx.file[7..]),
-            &figures::atlas_svg(fx, &main.atlas, &title),
-        )?;
-        sec.figure(
-            &file,
-            format!(
-                "Table I, rows 1–2, shape {}: {} segment pairs ({} up to the q ↔ p mirror), \
-                 chart of (s_p, s_q) in mm.",
-                &fx.file[7..],
-                main.atlas.segments.len(),
-                distinct_groups(&main.atlas)
-            ),
-        );
-        let point = &runs[2];
-        let title = format!(
-            "{} — Point contact model, exact engine, N = {}",
-            fx.file, point.n
-        );
-        let file = run.picture(
-            &format!("table1-{}-point", &fx.file[7..]),
-            &figures::atlas_svg(fx, &point.atlas, &title),
-        )?;
-        sec.figure(&file, format!("The same shape in the `Point` contact model (tangent at p free): {} segment pairs.", point.atlas.segments.len()));
+        shape_pictures(run, &mut sec, fx, &runs)?;
         all.push(runs);
     }
     sec.text(format!(
@@ -134,6 +67,118 @@ pub(super) fn table1_section(
         ],
         rows,
     );
+    dense_comparison(run, &mut sec, table, &all)?;
+    Ok((sec, all))
+}
+
+/// The atlases of one shape: exact and uniform-FEM in both models (runs 0–3, model-major),
+/// then the library's default FEM in both models (runs 4 and 5).
+fn shape_atlases(fx: &Fixture, n: usize) -> Result<Vec<AtlasRun>, XtaskError> {
+    let mut runs = Vec::new();
+    for model in [ContactModel::Clamped, ContactModel::Point] {
+        for engine in [Engine::EXACT, Engine::FEM_UNIFORM] {
+            runs.push(study::atlas(fx, engine, model, n)?);
+        }
+    }
+    // The library's default FEM after the four runs above (runs[4], runs[5]).
+    for model in [ContactModel::Clamped, ContactModel::Point] {
+        runs.push(study::atlas(fx, Engine::FEM_C1, model, n)?);
+    }
+    Ok(runs)
+}
+
+/// Puts the counts and the time of one atlas.
+fn put_atlas(run: &mut Run<'_>, fx: &Fixture, r: &AtlasRun) {
+    let key = format!(
+        "table1.{}.{}.{}",
+        fx.file,
+        model_name(r.model),
+        key_of(r.engine)
+    );
+    run.put(&format!("{key}.n"), json!(r.n));
+    run.put(&format!("{key}.grasps"), json!(r.atlas.grasps.len()));
+    run.put(&format!("{key}.segments"), json!(r.atlas.segments.len()));
+    run.put(&format!("{key}.pairs"), json!(distinct_groups(&r.atlas)));
+    run.put(&format!("{key}.regions"), json!(r.atlas.regions.len()));
+    run.put(
+        &format!("{key}.short_segments"),
+        json!(short_segments(&r.atlas)),
+    );
+    run.put(&format!("{key}.seconds"), json!(r.seconds));
+}
+
+/// The table row of one atlas.
+fn atlas_row(fx: &Fixture, r: &AtlasRun) -> Vec<String> {
+    vec![
+        format!("`{}`", fx.file),
+        r.model.name().to_string(),
+        r.engine.name().to_string(),
+        r.n.to_string(),
+        r.atlas.grasps.len().to_string(),
+        r.atlas.segments.len().to_string(),
+        distinct_groups(&r.atlas).to_string(),
+        short_segments(&r.atlas).to_string(),
+        r.atlas.regions.len().to_string(),
+        num(r.seconds, 3),
+    ]
+}
+
+/// Rows 1–2 of one shape (the paper's model, exact engine) and the same in the `Point` model.
+fn shape_pictures(
+    run: &mut Run<'_>,
+    sec: &mut Section,
+    fx: &Fixture,
+    runs: &[AtlasRun],
+) -> Result<(), XtaskError> {
+    // Rows 1–2 with the paper's model and the exact engine.
+    let main = &runs[0];
+    let title = format!(
+        "{} (L = {} mm), exact engine, Clamped, N = {}",
+        fx.file,
+        num(fx.perimeter_out(), 4),
+        main.n
+    );
+    let file = run.picture(
+        &format!("table1-{}", &fx.file[7..]),
+        &figures::atlas_svg(fx, &main.atlas, &title),
+    )?;
+    sec.figure(
+        &file,
+        format!(
+            "Table I, rows 1–2, shape {}: {} segment pairs ({} up to the q ↔ p mirror), \
+             chart of (s_p, s_q) in mm.",
+            &fx.file[7..],
+            main.atlas.segments.len(),
+            distinct_groups(&main.atlas)
+        ),
+    );
+    let point = &runs[2];
+    let title = format!(
+        "{} — Point contact model, exact engine, N = {}",
+        fx.file, point.n
+    );
+    let file = run.picture(
+        &format!("table1-{}-point", &fx.file[7..]),
+        &figures::atlas_svg(fx, &point.atlas, &title),
+    )?;
+    sec.figure(
+        &file,
+        format!(
+            "The same shape in the `Point` contact model (tangent at p free): {} segment pairs.",
+            point.atlas.segments.len()
+        ),
+    );
+    Ok(())
+}
+
+/// The paper's dense inverse, timed for one q and extrapolated to a chart, against the
+/// measured sweeps of `all`.
+fn dense_comparison(
+    run: &mut Run<'_>,
+    sec: &mut Section,
+    table: &[Fixture],
+    all: &[Vec<AtlasRun>],
+) -> Result<(), XtaskError> {
     let mut dense_rows = Vec::new();
     for (k, fx) in table.iter().enumerate() {
         let n = run.sizes.table[k];
@@ -168,7 +213,7 @@ pub(super) fn table1_section(
         ],
         dense_rows,
     );
-    Ok((sec, all))
+    Ok(())
 }
 
 pub(super) fn key_of(e: Engine) -> &'static str {
