@@ -1,6 +1,7 @@
 //! Fig. 5: the atlas of the second shape at two discretisations.
 
 use grasp::fem_linear::ContactModel;
+use grasp::synth::GraspAtlas;
 use serde_json::json;
 
 use super::run::Run;
@@ -8,7 +9,7 @@ use super::table1::{distinct_groups, key_of};
 use crate::XtaskError;
 use crate::figures;
 use crate::report::{Section, num};
-use crate::study::{self, Engine, Fixture};
+use crate::study::{self, AtlasRun, Engine, Fixture};
 
 /// Fig. 5: 500 against 1000 points on the second shape.
 pub(super) fn fig5_section(run: &mut Run<'_>, fx: &Fixture) -> Result<Section, XtaskError> {
@@ -20,6 +21,36 @@ pub(super) fn fig5_section(run: &mut Run<'_>, fx: &Fixture) -> Result<Section, X
          graspable segments.",
     );
     let (n1, n2) = run.sizes.fig5;
+    let (rows, atlases) = fig5_atlases(run, fx, (n1, n2))?;
+    sec.table(
+        &[
+            "engine (Clamped)",
+            "N",
+            "grasps",
+            "segment pairs",
+            "pairs (mirror merged)",
+            "time (s)",
+        ],
+        rows,
+    );
+    let window = 3.0 * fx.contour.perimeter() / n1 as f64;
+    let fresh = new_pairs(run, &atlases, window);
+    sec.text(new_pairs_text(fx, &atlases, (n1, n2), window, &fresh));
+    for (i, a) in atlases.iter().take(2).enumerate() {
+        let n = [n1, n2][i];
+        picture(run, &mut sec, fx, n, &a.atlas)?;
+    }
+    Ok(sec)
+}
+
+/// Computes the `Clamped` atlases with the paper's FEM and the exact engine at both N (in
+/// that order: FEM n1, FEM n2, exact n1, exact n2); puts their counts and returns the table
+/// rows and the atlases.
+fn fig5_atlases(
+    run: &mut Run<'_>,
+    fx: &Fixture,
+    (n1, n2): (usize, usize),
+) -> Result<(Vec<Vec<String>>, Vec<AtlasRun>), XtaskError> {
     let mut rows = Vec::new();
     let mut atlases = Vec::new();
     for engine in [Engine::FEM_UNIFORM, Engine::EXACT] {
@@ -40,37 +71,86 @@ pub(super) fn fig5_section(run: &mut Run<'_>, fx: &Fixture) -> Result<Section, X
             atlases.push(r);
         }
     }
-    sec.table(
-        &[
-            "engine (Clamped)",
-            "N",
-            "grasps",
-            "segment pairs",
-            "pairs (mirror merged)",
-            "time (s)",
-        ],
-        rows,
-    );
-    // Which FEM pairs at n2 are new against n1, and are they in the exact atlas?
-    let window = 3.0 * fx.contour.perimeter() / n1 as f64;
+    Ok((rows, atlases))
+}
+
+/// The segment pairs found at the finer N and not at the coarser one.
+struct NewPairs {
+    /// New FEM pairs: index at the finer N and the fraction of it on the exact chart.
+    fem: Vec<(usize, f64)>,
+    /// How many of the new FEM pairs lie on the exact chart.
+    real: usize,
+    /// New pairs of the exact engine.
+    exact: usize,
+}
+
+/// Which FEM pairs at n2 are new against n1, and are they in the exact atlas? Puts the counts.
+fn new_pairs(run: &mut Run<'_>, atlases: &[AtlasRun], window: f64) -> NewPairs {
     let (fem1, fem2, ex2) = (&atlases[0].atlas, &atlases[1].atlas, &atlases[3].atlas);
-    let mut new_pairs = Vec::new();
+    let mut fem = Vec::new();
     for k in 0..fem2.segments.len() {
         if study::segment_presence(fem2, k, fem1, window) < 0.5 {
             let real = study::segment_presence(fem2, k, ex2, window);
-            new_pairs.push((k, real));
+            fem.push((k, real));
         }
     }
-    let real = new_pairs.iter().filter(|(_, f)| *f >= 0.5).count();
-    run.put("fig5.fem_new_segments_at_finer", json!(new_pairs.len()));
+    let real = fem.iter().filter(|(_, f)| *f >= 0.5).count();
+    run.put("fig5.fem_new_segments_at_finer", json!(fem.len()));
     run.put("fig5.fem_new_segments_real", json!(real));
     let ex1 = &atlases[2].atlas;
-    let exact_new = (0..ex2.segments.len())
+    let exact = (0..ex2.segments.len())
         .filter(|&k| study::segment_presence(ex2, k, ex1, window) < 0.5)
         .count();
-    run.put("fig5.exact_new_segments_at_finer", json!(exact_new));
-    let (ex1_pairs, ex2_pairs) = (ex1.segments.len(), ex2.segments.len());
-    let verdict = if new_pairs.is_empty() && exact_new == 0 {
+    run.put("fig5.exact_new_segments_at_finer", json!(exact));
+    NewPairs { fem, real, exact }
+}
+
+/// The paragraph comparing the two N, ending with the verdict on the paper's claim.
+fn new_pairs_text(
+    fx: &Fixture,
+    atlases: &[AtlasRun],
+    (n1, n2): (usize, usize),
+    window: f64,
+    fresh: &NewPairs,
+) -> String {
+    let (fem1, fem2) = (&atlases[0].atlas, &atlases[1].atlas);
+    let (ex1_pairs, ex2_pairs) = (
+        atlases[2].atlas.segments.len(),
+        atlases[3].atlas.segments.len(),
+    );
+    let NewPairs {
+        fem: new_pairs,
+        real,
+        exact: exact_new,
+    } = fresh;
+    let (real, exact_new) = (*real, *exact_new);
+    let verdict = verdict(fem1, ex1_pairs, (n1, n2), fresh);
+    format!(
+        "With the paper's literal discretisation (uniform C² mesh, `Clamped`), going from N = {n1} \
+         to N = {n2} the number of segment pairs {} (the paper found one more). {} segment pair(s) at N = {n2} have no counterpart at N = {n1} (fewer than \
+         half of their chart points within {} mm); of these {} lie on the exact engine's chart \
+         at N = {n2} (real) and {} do not (mesh artefacts). The exact engine, which has no \
+         discretisation error, finds {ex1_pairs} and {ex2_pairs} segment pairs at the two N, {} \
+         of them new at N = {n2}. {verdict}",
+        count_change(fem1.segments.len(), fem2.segments.len()),
+        new_pairs.len(),
+        num(window / fx.unit, 2),
+        real,
+        new_pairs.len() - real,
+        exact_new
+    )
+}
+
+/// Whether the finer N found real pairs, none, or mesh artefacts.
+fn verdict(
+    fem1: &GraspAtlas,
+    ex1_pairs: usize,
+    (n1, n2): (usize, usize),
+    fresh: &NewPairs,
+) -> String {
+    let new_pairs = &fresh.fem;
+    let real = fresh.real;
+    if new_pairs.is_empty() && fresh.exact == 0 {
         format!(
             "Neither engine finds a new pair at N = {n2} on this shape. The shape is ours, not \
              the paper's, so this does not contradict Fig. 5; it says that here N = {n1} already \
@@ -95,40 +175,33 @@ pub(super) fn fig5_section(run: &mut Run<'_>, fx: &Fixture) -> Result<Section, X
             "{} of the new FEM pairs are not on the exact chart: mesh artefacts, not real pairs.",
             new_pairs.len() - real
         )
-    };
-    sec.text(format!(
-        "With the paper's literal discretisation (uniform C² mesh, `Clamped`), going from N = {n1} \
-         to N = {n2} the number of segment pairs {} (the paper found one more). {} segment pair(s) at N = {n2} have no counterpart at N = {n1} (fewer than \
-         half of their chart points within {} mm); of these {} lie on the exact engine's chart \
-         at N = {n2} (real) and {} do not (mesh artefacts). The exact engine, which has no \
-         discretisation error, finds {ex1_pairs} and {ex2_pairs} segment pairs at the two N, {} \
-         of them new at N = {n2}. {verdict}",
-        count_change(fem1.segments.len(), fem2.segments.len()),
-        new_pairs.len(),
-        num(window / fx.unit, 2),
-        real,
-        new_pairs.len() - real,
-        exact_new
-    ));
-    for (i, a) in atlases.iter().take(2).enumerate() {
-        let n = [n1, n2][i];
-        let title = format!(
-            "{}: paper's FEM (uniform C² mesh, Clamped), N = {n}",
-            fx.file
-        );
-        let file = run.picture(
-            &format!("fig5-fem-{n}"),
-            &figures::atlas_svg(fx, &a.atlas, &title),
-        )?;
-        sec.figure(
-            &file,
-            format!(
-                "Fig. 5 reproduced, N = {n}: {} segment pairs.",
-                a.atlas.segments.len()
-            ),
-        );
     }
-    Ok(sec)
+}
+
+/// Draws the paper's-FEM atlas at `n` and adds it to the section.
+fn picture(
+    run: &mut Run<'_>,
+    sec: &mut Section,
+    fx: &Fixture,
+    n: usize,
+    atlas: &GraspAtlas,
+) -> Result<(), XtaskError> {
+    let title = format!(
+        "{}: paper's FEM (uniform C² mesh, Clamped), N = {n}",
+        fx.file
+    );
+    let file = run.picture(
+        &format!("fig5-fem-{n}"),
+        &figures::atlas_svg(fx, atlas, &title),
+    )?;
+    sec.figure(
+        &file,
+        format!(
+            "Fig. 5 reproduced, N = {n}: {} segment pairs.",
+            atlas.segments.len()
+        ),
+    );
+    Ok(())
 }
 
 pub(super) fn count_change(a: usize, b: usize) -> String {
