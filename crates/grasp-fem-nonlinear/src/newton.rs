@@ -117,10 +117,20 @@ const MODE_ITERATIONS: usize = 30;
 /// Relative change of the Rayleigh quotient at which inverse iteration stops.
 const MODE_TOLERANCE: f64 = 1e-8;
 
+/// Newton iterations allowed in a load step after its residual first falls below √tolerance.
+/// From there a quadratically convergent Newton reaches the tolerance in one or two steps; if it
+/// has not after this many, the residual sits on the rounding floor of the energy's gradient
+/// (above the tolerance), which no smaller load step lowers (the residual is relative to the
+/// force, so a smaller step raises the floor).
+const STALL_ITERATIONS: usize = 4;
+
 /// Why one load step failed.
 enum StepFailure {
     NoConvergence,
     Singular,
+    /// The residual stalled on its rounding floor, above the tolerance (see
+    /// `STALL_ITERATIONS`): the whole solve gives up, since cutting the load step cannot help.
+    Stalled,
 }
 
 /// A converged state on the branch being searched for its critical point.
@@ -337,6 +347,15 @@ impl Squeeze {
                     };
                     step = (2.0 * step).min(params.initial_load_step.max(step));
                 }
+                Err(StepFailure::Stalled) => {
+                    let residual = rec.residuals.last().copied().unwrap_or(f64::NAN);
+                    let sol = self.record_solution(x, f_now, last_multipliers, &rec, false);
+                    return Err(NonlinearError::NoConvergence {
+                        iterations: rec.iterations,
+                        residual,
+                        last: Box::new(sol),
+                    });
+                }
                 Err(fail) => {
                     if params.switch_branches
                         && step <= params.min_load_step
@@ -381,11 +400,13 @@ impl Squeeze {
                                     last: Box::new(sol),
                                 }
                             }
-                            StepFailure::NoConvergence => NonlinearError::NoConvergence {
-                                iterations: rec.iterations,
-                                residual,
-                                last: Box::new(sol),
-                            },
+                            StepFailure::NoConvergence | StepFailure::Stalled => {
+                                NonlinearError::NoConvergence {
+                                    iterations: rec.iterations,
+                                    residual,
+                                    last: Box::new(sol),
+                                }
+                            }
                         });
                     }
                     step = (0.5 * (target - lam)).max(params.min_load_step);
@@ -411,6 +432,9 @@ impl Squeeze {
         rec.energies.push(energy * self.energy_unit);
         let unit_load = self.unit_load();
         let zeros = vec![0.0; self.constraint_count()];
+        let basin = params.tolerance.sqrt();
+        // Iterations since the residual first fell below √tolerance.
+        let mut in_basin: Option<usize> = None;
         for _ in 0..=params.max_iterations {
             let (g, mut unshifted) = self.gradient_and_kkt(&x, force_hat);
             let (lambda, r) = self.project(&g);
@@ -442,6 +466,14 @@ impl Squeeze {
                         rec.residuals.push(res);
                         if res <= params.tolerance {
                             return Ok((x, lambda, kkt));
+                        }
+                        if let Some(k) = in_basin.as_mut() {
+                            *k += 1;
+                            if *k > STALL_ITERATIONS {
+                                return Err(StepFailure::Stalled);
+                            }
+                        } else if res <= basin {
+                            in_basin = Some(0);
                         }
                         if rec.iterations >= params.max_total_iterations
                             || rec.iterations_here >= params.max_iterations
@@ -1131,6 +1163,48 @@ impl Squeeze {
                     last: Box::new(self.record_solution(x0, f_hat, None, &rec, false)),
                 })
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::NonlinearModel;
+    use grasp_fem_linear::{ContactModel, Material};
+    use grasp_geom::{Circle, Contour, Vec2};
+
+    /// A tolerance below the rounding floor of the residual cannot be met at any load step:
+    /// the solve must give up as soon as Newton stalls on the floor (a handful of iterations
+    /// per step), not after cutting the load step down to its minimum (about 40 iterations
+    /// for each of ten cuts), and still report the last converged state.
+    #[test]
+    fn stall_on_rounding_floor_gives_up_at_once() {
+        let ring = Contour::new(Circle::new(Vec2::zeros(), 4e-3).unwrap()).unwrap();
+        let material = Material::new(1e6, 1e-4, 1e-4).unwrap();
+        let model = NonlinearModel::new(ring, material, 64, ContactModel::Clamped.into()).unwrap();
+        let l = model.contour().perimeter();
+        let squeeze = model.squeeze(0.0, 0.5 * l).unwrap();
+        let force = 0.5 * material.bending_stiffness() / (4e-3f64).powi(2);
+        // Reachable tolerance: converges.
+        let ok = squeeze.solve(force, &NewtonParams::default()).unwrap();
+        assert!(ok.info.converged);
+        let params = NewtonParams {
+            tolerance: 1e-15,
+            ..NewtonParams::default()
+        };
+        match squeeze.solve(force, &params) {
+            Err(NonlinearError::NoConvergence {
+                iterations,
+                residual,
+                ..
+            }) => {
+                // One step: at most the iterations to enter the basin plus the stall allowance.
+                assert!(iterations <= 12, "{iterations} iterations");
+                // It stalled close to the floor, far below √tolerance of the default.
+                assert!(residual < 1e-8, "{residual}");
+            }
+            other => panic!("expected NoConvergence, got {other:?}"),
         }
     }
 }
