@@ -2,7 +2,8 @@
 //! `tests/data/bean_mm.json`, `Clamped`, F L² / EI = 60 (p̃ moves up to about 16 % of |pq|),
 //! for N = 50, 100, 200 still fingers on a 200-element mesh, with warm-started samples (the
 //! default) and, at N = 50, with every sample solved along its whole load path (the baseline
-//! the warm start replaces). Table: `docs/performance.md`.
+//! the warm start replaces); and a small case (N = 16, 100 elements) that runs in seconds
+//! (`cargo bench --bench at_force -- small`). Table: `docs/performance.md`.
 
 use std::hint::black_box;
 use std::time::Duration;
@@ -52,6 +53,7 @@ fn at_force(c: &mut Criterion) {
                 black_box(ForceAtlas::compute(
                     &contour,
                     &material,
+                    1.0,
                     ContactModel::Clamped,
                     p,
                 ))
@@ -67,6 +69,7 @@ fn at_force(c: &mut Criterion) {
             black_box(ForceAtlas::compute(
                 &contour,
                 &material,
+                1.0,
                 ContactModel::Clamped,
                 p,
             ))
@@ -76,5 +79,32 @@ fn at_force(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, at_force);
+/// The small case, quick enough for every session (well under a minute): the same bean and
+/// force, N = 16 still fingers (M = 16 p samples), 100 elements.
+fn at_force_small(c: &mut Criterion) {
+    let (contour, material) = bean();
+    let l = contour.perimeter();
+    let force = 60.0 * material.bending_stiffness() / (l * l);
+    let mut group = c.benchmark_group("at_force_bean_clamped_small");
+    group.sample_size(10);
+    group.warm_up_time(Duration::from_secs(1));
+    group.measurement_time(Duration::from_secs(5));
+    let mut params = ForceParams::new(force, 16);
+    params.elements = 100;
+    group.bench_with_input(BenchmarkId::from_parameter(16), &params, |b, p| {
+        b.iter(|| {
+            black_box(ForceAtlas::compute(
+                &contour,
+                &material,
+                1.0,
+                ContactModel::Clamped,
+                p,
+            ))
+            .expect("atlas")
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, at_force_small, at_force);
 criterion_main!(benches);

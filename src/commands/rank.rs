@@ -141,7 +141,7 @@ pub fn rank(
         ));
     }
     let model = nonlinear_model(shape, req.contact, req.elements)?;
-    let strength = strength_params(shape, req.max_load)?;
+    let strength = strength_params(req.max_load)?;
     let (atlas, _) = synth::atlas(
         shape,
         &SynthRequest {

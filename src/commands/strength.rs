@@ -114,11 +114,12 @@ pub fn nonlinear_model(
     .map_err(|e| strength_error(e.into()))
 }
 
-/// Strength parameters for a request's largest load.
+/// Strength parameters for a request's largest load (the friction coefficient is the
+/// shape's, passed to each strength).
 ///
 /// # Errors
 /// [`Error::Request`] for a load that is not finite and positive.
-pub fn params(shape: &Shape, max_load: f64) -> Result<StrengthParams, Error> {
+pub fn params(max_load: f64) -> Result<StrengthParams, Error> {
     if !(max_load.is_finite() && max_load > 0.0 && max_load <= 1e6) {
         return Err(Error::request(
             "max_load",
@@ -126,7 +127,6 @@ pub fn params(shape: &Shape, max_load: f64) -> Result<StrengthParams, Error> {
         ));
     }
     Ok(StrengthParams {
-        friction: shape.friction,
         max_load,
         ..StrengthParams::default()
     })
@@ -161,8 +161,9 @@ pub fn strength(shape: &Shape, req: &StrengthRequest) -> Result<StrengthReport, 
     let s_q = c.wrap(shape.units.to_si(req.s_q));
     let s_p = c.wrap(shape.units.to_si(req.s_p));
     let model = nonlinear_model(shape, req.contact, req.elements)?;
-    let params = params(shape, req.max_load)?;
-    let st = grasp_synth::strength(&model, s_q, s_p, &params).map_err(strength_error)?;
+    let params = params(req.max_load)?;
+    let st =
+        grasp_synth::strength(&model, s_q, s_p, shape.friction, &params).map_err(strength_error)?;
     Ok(report(shape, req.contact, req.elements, &params, &st))
 }
 

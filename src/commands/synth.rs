@@ -497,17 +497,21 @@ pub fn atlas_at_forces(
     for &force in &req.forces {
         let mut params = grasp_synth::ForceParams::new(force, req.fingers);
         params.elements = elements;
-        params.friction = shape.friction;
-        let atlas =
-            grasp_synth::ForceAtlas::compute(&shape.contour, &shape.material, req.contact, &params)
-                .map_err(|e| match e {
-                    grasp_synth::SynthError::InvalidParameter {
-                        name: "force",
-                        value,
-                        reason,
-                    } => Error::request("force", format!("{value:e} N: must be {reason}")),
-                    other => Error::Synth(other),
-                })?;
+        let atlas = grasp_synth::ForceAtlas::compute(
+            &shape.contour,
+            &shape.material,
+            shape.friction,
+            req.contact,
+            &params,
+        )
+        .map_err(|e| match e {
+            grasp_synth::SynthError::InvalidParameter {
+                name: "force",
+                value,
+                reason,
+            } => Error::request("force", format!("{value:e} N: must be {reason}")),
+            other => Error::Synth(other),
+        })?;
         let lin_req = SynthRequest {
             fingers: req.fingers,
             elements: Some(elements),

@@ -102,8 +102,13 @@ pub fn section(fx: &Fixture, f1: f64, quick: bool) -> Result<BeyondPaper, XtaskE
     for (k, &mult) in MULTIPLES.iter().enumerate() {
         let mut params = ForceParams::new(mult * f1, fingers);
         params.elements = elements;
-        params.friction = fx.friction;
-        let at = ForceAtlas::compute(&fx.contour, &fx.material, ContactModel::Clamped, &params)?;
+        let at = ForceAtlas::compute(
+            &fx.contour,
+            &fx.material,
+            fx.friction,
+            ContactModel::Clamped,
+            &params,
+        )?;
         // How far the roots moved: for each grasp, the nearest linear grasp of its finger.
         let l = fx.contour.perimeter();
         let shift = at

@@ -40,12 +40,11 @@ pub fn fig6_readjusted(
         Support::MeanRotation,
     )?;
     let params = StrengthParams {
-        friction: fx.friction,
         steps: 4,
         newton: study::newton(),
         ..StrengthParams::default()
     };
-    match follow_grasp(&model, s_q, s_p, 2.0 * f1, &params).map_err(strength_error)? {
+    match follow_grasp(&model, s_q, s_p, fx.friction, 2.0 * f1, &params).map_err(strength_error)? {
         Ok(point) => Ok((fx.contour.wrap(point.s_p), f1)),
         Err(why) => Err(XtaskError::Missing(format!(
             "the Fig. 6 placement is lost before 2 f1 ({})",
@@ -82,10 +81,7 @@ pub fn strength_section(
         MAP_ELEMENTS,
         Support::Clamped,
     )?;
-    let params = StrengthParams {
-        friction: fx.friction,
-        ..StrengthParams::default()
-    };
+    let params = StrengthParams::default();
     let t = std::time::Instant::now();
     let map = strength_map(&model, &run.atlas, &params, &|| {}).map_err(strength_error)?;
     let seconds = t.elapsed().as_secs_f64();
@@ -157,8 +153,8 @@ pub fn strength_section(
         &fig6,
         s_q,
         s_p,
+        fx.friction,
         &StrengthParams {
-            friction: fx.friction,
             newton: study::newton(),
             ..StrengthParams::default()
         },

@@ -40,6 +40,13 @@ pub struct NewtonParams {
     /// Largest |u · φ(p)| / |φ(p)| of the critical mode φ for which a critical point counts as
     /// a bifurcation (a sway, orthogonal to the load) rather than a fold. Default 1e-3.
     pub bifurcation_alignment: f64,
+    /// Fail a load step as soon as its residual stalls on its rounding floor, well above the
+    /// tolerance (a few iterations after entering Newton's quadratic basin, see
+    /// `docs/mechanics.md` §4.3), instead of spending the step's whole `max_iterations` first; the
+    /// step is then cut as for any failure. Much cheaper where no equilibrium can be reached to
+    /// the tolerance, but a step that would have dipped below it by rounding luck late in its
+    /// budget now fails, so results near critical points can differ. Default false.
+    pub fail_stalled_steps: bool,
 }
 
 impl Default for NewtonParams {
@@ -56,6 +63,7 @@ impl Default for NewtonParams {
             switch_branches: true,
             critical_tolerance: 1e-6,
             bifurcation_alignment: 1e-3,
+            fail_stalled_steps: false,
         }
     }
 }
@@ -119,17 +127,24 @@ const MODE_TOLERANCE: f64 = 1e-8;
 
 /// Newton iterations allowed in a load step after its residual first falls below √tolerance.
 /// From there a quadratically convergent Newton reaches the tolerance in one or two steps; if it
-/// has not after this many, the residual sits on the rounding floor of the energy's gradient
-/// (above the tolerance), which no smaller load step lowers (the residual is relative to the
-/// force, so a smaller step raises the floor).
+/// has not after this many, the residual sits on its rounding floor (above the tolerance; high
+/// where the tangent is ill-conditioned, near a critical point), and more iterations at this
+/// force do not lower it: the step fails at once and the load step is cut as for any failure,
+/// instead of spending the step's whole iteration budget first.
 const STALL_ITERATIONS: usize = 4;
+
+/// A step counts as stalled only if the smallest residual it reached in the basin is above this
+/// multiple of the tolerance: a floor just above the tolerance is rounding noise that some later
+/// iterate may still dip below, as it did before this test existed, so such steps keep their
+/// whole budget.
+const STALL_FLOOR: f64 = 10.0;
 
 /// Why one load step failed.
 enum StepFailure {
     NoConvergence,
     Singular,
     /// The residual stalled on its rounding floor, above the tolerance (see
-    /// `STALL_ITERATIONS`): the whole solve gives up, since cutting the load step cannot help.
+    /// `STALL_ITERATIONS`).
     Stalled,
 }
 
@@ -295,7 +310,7 @@ impl Squeeze {
             let df = f_next - f_now;
             let x_pred: Vec<f64> = x.iter().zip(&tan).map(|(a, t)| a + df * t).collect();
             let pred_norm = (df * df * dot(&tan, &tan)).sqrt();
-            match self.newton_at(x_pred.clone(), f_next, params, &mut rec) {
+            match self.newton_at(x_pred.clone(), f_next, params, true, &mut rec) {
                 Ok((x_new, lambda, kkt)) => {
                     // A corrector much longer than the predictor means the iterates left the
                     // branch (a snap past a limit point): cut the step instead of accepting.
@@ -347,19 +362,12 @@ impl Squeeze {
                     };
                     step = (2.0 * step).min(params.initial_load_step.max(step));
                 }
-                Err(StepFailure::Stalled) => {
-                    let residual = rec.residuals.last().copied().unwrap_or(f64::NAN);
-                    let sol = self.record_solution(x, f_now, last_multipliers, &rec, false);
-                    return Err(NonlinearError::NoConvergence {
-                        iterations: rec.iterations,
-                        residual,
-                        last: Box::new(sol),
-                    });
-                }
                 Err(fail) => {
+                    // A stall is rounding, not a sign of a critical point: it only cuts the step.
                     if params.switch_branches
                         && step <= params.min_load_step
                         && rec.iterations < params.max_total_iterations
+                        && !matches!(fail, StepFailure::Stalled)
                     {
                         (x, lam, tangent, step) = self.restart_past_critical(
                             &x,
@@ -394,7 +402,9 @@ impl Squeeze {
                                 force: f_now * self.force_unit,
                                 last: Box::new(sol),
                             },
-                            StepFailure::NoConvergence if step <= params.min_load_step => {
+                            StepFailure::NoConvergence | StepFailure::Stalled
+                                if step <= params.min_load_step =>
+                            {
                                 NonlinearError::LimitPoint {
                                     force: f_now * self.force_unit,
                                     last: Box::new(sol),
@@ -417,12 +427,15 @@ impl Squeeze {
     }
 
     /// Newton iterations at one dimensionless force from `x`; returns the converged unknowns
-    /// and multipliers.
+    /// and multipliers. With `stall`, a step stuck on the residual's rounding floor fails early
+    /// (see `STALL_ITERATIONS`); an energy descent from a saddle (which may plateau before it
+    /// finds its way down) keeps its whole budget.
     fn newton_at(
         &self,
         mut x: Vec<f64>,
         force_hat: f64,
         params: &NewtonParams,
+        stall: bool,
         rec: &mut Record,
     ) -> Result<(Vec<f64>, Vec<f64>, Kkt), StepFailure> {
         let load_norm = self.load_norm() * force_hat.abs().max(f64::MIN_POSITIVE);
@@ -433,8 +446,8 @@ impl Squeeze {
         let unit_load = self.unit_load();
         let zeros = vec![0.0; self.constraint_count()];
         let basin = params.tolerance.sqrt();
-        // Iterations since the residual first fell below √tolerance.
-        let mut in_basin: Option<usize> = None;
+        // Iterations since the residual first fell below √tolerance, and the smallest since.
+        let mut in_basin: Option<(usize, f64)> = None;
         for _ in 0..=params.max_iterations {
             let (g, mut unshifted) = self.gradient_and_kkt(&x, force_hat);
             let (lambda, r) = self.project(&g);
@@ -467,13 +480,15 @@ impl Squeeze {
                         if res <= params.tolerance {
                             return Ok((x, lambda, kkt));
                         }
-                        if let Some(k) = in_basin.as_mut() {
+                        if !(stall && params.fail_stalled_steps) {
+                        } else if let Some((k, best)) = in_basin.as_mut() {
                             *k += 1;
-                            if *k > STALL_ITERATIONS {
+                            *best = best.min(res);
+                            if *k > STALL_ITERATIONS && *best > STALL_FLOOR * params.tolerance {
                                 return Err(StepFailure::Stalled);
                             }
                         } else if res <= basin {
-                            in_basin = Some(0);
+                            in_basin = Some((0, res));
                         }
                         if rec.iterations >= params.max_total_iterations
                             || rec.iterations_here >= params.max_iterations
@@ -815,7 +830,7 @@ impl Squeeze {
                 .zip(&phi)
                 .map(|(a, b)| a + sign * amp * b)
                 .collect();
-            let r = self.newton_at(start, f_s, &descent, rec);
+            let r = self.newton_at(start, f_s, &descent, false, rec);
             if let Ok((xs, _, k)) = r {
                 if k.negative_eigenvalues() == 0 {
                     let e = self.energy(&xs, f_s);
@@ -863,7 +878,7 @@ impl Squeeze {
         let mut p = *params;
         p.max_iterations = params.max_iterations.max(200);
         p.max_total_iterations = 400;
-        let (x, _, kkt) = self.newton_at(x, force_hat, &p, &mut rec).ok()?;
+        let (x, _, kkt) = self.newton_at(x, force_hat, &p, false, &mut rec).ok()?;
         Some((x, kkt, rec.iterations))
     }
 
@@ -1141,7 +1156,7 @@ impl Squeeze {
         let mut rec = Record::default();
         // The component of the guess in the null space of the (linear) constraints.
         let (_, x0) = self.project(guess);
-        match self.newton_at(x0.clone(), f_hat, params, &mut rec) {
+        match self.newton_at(x0.clone(), f_hat, params, true, &mut rec) {
             Ok((x, lambda, kkt)) => {
                 rec.load_steps = 1;
                 let stable = !params.check_stability || kkt.negative_eigenvalues() == 0;
@@ -1175,11 +1190,11 @@ mod tests {
     use grasp_geom::{Circle, Contour, Vec2};
 
     /// A tolerance below the rounding floor of the residual cannot be met at any load step:
-    /// the solve must give up as soon as Newton stalls on the floor (a handful of iterations
-    /// per step), not after cutting the load step down to its minimum (about 40 iterations
-    /// for each of ten cuts), and still report the last converged state.
+    /// each step must fail as soon as Newton stalls on the floor (a handful of iterations), not
+    /// after the step's whole budget of 40, so the solve gives up within about ten cuts of a
+    /// few iterations each instead of at the cap of 400.
     #[test]
-    fn stall_on_rounding_floor_gives_up_at_once() {
+    fn stall_on_rounding_floor_fails_each_step_at_once() {
         let ring = Contour::new(Circle::new(Vec2::zeros(), 4e-3).unwrap()).unwrap();
         let material = Material::new(1e6, 1e-4, 1e-4).unwrap();
         let model = NonlinearModel::new(ring, material, 64, ContactModel::Clamped.into()).unwrap();
@@ -1189,22 +1204,35 @@ mod tests {
         // Reachable tolerance: converges.
         let ok = squeeze.solve(force, &NewtonParams::default()).unwrap();
         assert!(ok.info.converged);
-        let params = NewtonParams {
+        let budget = NewtonParams {
             tolerance: 1e-15,
             ..NewtonParams::default()
         };
-        match squeeze.solve(force, &params) {
-            Err(NonlinearError::NoConvergence {
-                iterations,
-                residual,
-                ..
-            }) => {
-                // One step: at most the iterations to enter the basin plus the stall allowance.
-                assert!(iterations <= 12, "{iterations} iterations");
-                // It stalled close to the floor, far below √tolerance of the default.
-                assert!(residual < 1e-8, "{residual}");
-            }
-            other => panic!("expected NoConvergence, got {other:?}"),
+        // Without the stall test every step spends its whole budget: the cap of 400.
+        match squeeze.solve(force, &budget) {
+            Err(NonlinearError::NoConvergence { iterations, .. }) => assert_eq!(iterations, 400),
+            other => panic!("expected NoConvergence at the cap, got {other:?}"),
         }
+        let params = NewtonParams {
+            fail_stalled_steps: true,
+            ..budget
+        };
+        let last = match squeeze.solve(force, &params) {
+            Err(
+                NonlinearError::LimitPoint { last, .. }
+                | NonlinearError::NoConvergence { last, .. },
+            ) => last,
+            other => panic!("expected a failure, got {other:?}"),
+        };
+        let iterations = last.info.iterations;
+        assert!(iterations <= 100, "{iterations} iterations");
+        // Every step reached the floor, far below the default tolerance, before it stalled.
+        let best = last
+            .info
+            .residual_history
+            .iter()
+            .skip(1)
+            .fold(f64::INFINITY, |a, &b| a.min(b));
+        assert!(best < 1e-10, "{best}");
     }
 }

@@ -45,8 +45,6 @@ pub struct ForceParams {
     /// samples are refined in continuous arc length, so M sets which close pairs of roots are
     /// resolved, not the accuracy of a root. At least 8.
     pub p_samples: Option<usize>,
-    /// Friction coefficient μ at both contacts. Default 1.
-    pub friction: f64,
     /// Roots are refined in arc length to this fraction of L. Default 1e-9.
     pub root_tolerance: f64,
     /// Iteration cap of the refinement of one root (Brent's method). Default 100.
@@ -55,7 +53,10 @@ pub struct ForceParams {
     /// fall-back). Default true; false solves every sample along its whole path (slow; for
     /// checking).
     pub warm_start: bool,
-    /// The Newton solver of the full load path. Default [`NewtonParams::default`].
+    /// The Newton solver of the full load path. Default [`NewtonParams::default`] with
+    /// `fail_stalled_steps` (a placement with no equilibrium reachable to the tolerance, such as
+    /// p so close to q that the loop cannot carry F, is given up in tens of iterations instead
+    /// of hundreds; it is a gap in the samples either way).
     pub newton: NewtonParams,
 }
 
@@ -66,11 +67,13 @@ impl Default for ForceParams {
             fingers: 200,
             elements: 200,
             p_samples: None,
-            friction: 1.0,
             root_tolerance: 1e-9,
             max_root_iterations: 100,
             warm_start: true,
-            newton: NewtonParams::default(),
+            newton: NewtonParams {
+                fail_stalled_steps: true,
+                ..NewtonParams::default()
+            },
         }
     }
 }
@@ -122,9 +125,6 @@ impl ForceParams {
         }
         if self.p_grid() < MIN_FINGERS {
             return bad("p_samples", self.p_grid() as f64, "at least 8 samples");
-        }
-        if !(self.friction.is_finite() && self.friction >= 0.0) {
-            return bad("friction", self.friction, "finite and non-negative");
         }
         if !(self.root_tolerance.is_finite() && self.root_tolerance > 0.0) {
             return bad("root_tolerance", self.root_tolerance, "finite and positive");
@@ -245,11 +245,12 @@ struct Sample {
 }
 
 impl ForceAtlas {
-    /// Every grasp of `contour` made of `material` in contact model `model` at
-    /// `params.force`.
+    /// Every grasp of `contour` made of `material`, friction coefficient `friction` (μ) at both
+    /// contacts, in contact model `model` at `params.force`.
     ///
     /// # Errors
-    /// [`SynthError::InvalidParameter`] for bad parameters, [`SynthError::Fem`] for a bad
+    /// [`SynthError::InvalidParameter`] for bad parameters (also a negative or non-finite
+    /// `friction`), [`SynthError::Fem`] for a bad
     /// material, [`SynthError::Nonlinear`] when the model cannot be built or a solve fails
     /// other than by having no stable equilibrium, [`SynthError::RootNotConverged`].
     ///
@@ -263,7 +264,7 @@ impl ForceAtlas {
     /// let force = material.bending_stiffness() / 16e-6;
     /// let mut params = ForceParams::new(force, 16);
     /// params.elements = 64;
-    /// let atlas = ForceAtlas::compute(&ring, &material, ContactModel::Point, &params)?;
+    /// let atlas = ForceAtlas::compute(&ring, &material, 1.0, ContactModel::Point, &params)?;
     /// let l = ring.perimeter();
     /// assert_eq!(atlas.atlas.grasps.len(), 16);
     /// for g in &atlas.atlas.grasps {
@@ -274,18 +275,20 @@ impl ForceAtlas {
     pub fn compute(
         contour: &Contour,
         material: &Material,
+        friction: f64,
         model: ContactModel,
         params: &ForceParams,
     ) -> Result<Self, SynthError> {
         params.validate()?;
+        check_friction(friction)?;
         material.validate()?;
         check_force(params.force, material)?;
         let nl = NonlinearModel::new(contour.clone(), *material, params.elements, model.into())?;
         let n = params.fingers;
         let m = params.p_grid();
         let l = contour.perimeter();
-        let frames = GridFrames::from_contour(contour, m, params.friction);
-        let ctx = Ctx::new(contour, &nl, model, params, &frames);
+        let frames = GridFrames::from_contour(contour, m, friction);
+        let ctx = Ctx::new(contour, &nl, model, friction, params, &frames);
         let sweeps: Vec<Result<FingerResult, SynthError>> =
             (0..n).into_par_iter().map(|i| ctx.finger(i)).collect();
         let mut info = ForceInfo::default();
@@ -325,7 +328,7 @@ impl ForceAtlas {
                 max_root_iterations: params.max_root_iterations,
                 ..AtlasParams::default()
             },
-            friction: params.friction,
+            friction,
             engine: EngineKind::Fem,
             model,
             perimeter: l,
@@ -365,11 +368,13 @@ impl ForceAtlas {
     pub fn finger_grasps(
         contour: &Contour,
         material: &Material,
+        friction: f64,
         model: ContactModel,
         params: &ForceParams,
         finger: usize,
     ) -> Result<Vec<(Grasp, ForceGrasp)>, SynthError> {
         params.validate()?;
+        check_friction(friction)?;
         material.validate()?;
         check_force(params.force, material)?;
         if finger >= params.fingers {
@@ -380,8 +385,8 @@ impl ForceAtlas {
             });
         }
         let nl = NonlinearModel::new(contour.clone(), *material, params.elements, model.into())?;
-        let frames = GridFrames::from_contour(contour, params.p_grid(), params.friction);
-        let ctx = Ctx::new(contour, &nl, model, params, &frames);
+        let frames = GridFrames::from_contour(contour, params.p_grid(), friction);
+        let ctx = Ctx::new(contour, &nl, model, friction, params, &frames);
         let f = ctx.finger(finger)?;
         Ok(f.grasps.into_iter().zip(f.details).collect())
     }
@@ -399,6 +404,19 @@ fn check_force(force: f64, material: &Material) -> Result<(), SynthError> {
         });
     }
     Ok(())
+}
+
+/// A friction coefficient μ must be finite and non-negative.
+fn check_friction(friction: f64) -> Result<(), SynthError> {
+    if friction.is_finite() && friction >= 0.0 {
+        Ok(())
+    } else {
+        Err(SynthError::InvalidParameter {
+            name: "friction",
+            value: friction,
+            reason: "finite and non-negative",
+        })
+    }
 }
 
 fn add(a: &mut ForceInfo, b: &ForceInfo) {
@@ -421,6 +439,8 @@ struct Ctx<'a> {
     contour: &'a Contour,
     model: &'a NonlinearModel,
     contact: ContactModel,
+    /// Friction coefficient μ at both contacts.
+    friction: f64,
     params: &'a ForceParams,
     frames: &'a GridFrames,
     grasp: GraspParams,
@@ -457,6 +477,7 @@ impl<'a> Ctx<'a> {
         contour: &'a Contour,
         model: &'a NonlinearModel,
         contact: ContactModel,
+        friction: f64,
         params: &'a ForceParams,
         frames: &'a GridFrames,
     ) -> Self {
@@ -464,10 +485,11 @@ impl<'a> Ctx<'a> {
             contour,
             model,
             contact,
+            friction,
             params,
             frames,
             grasp: GraspParams {
-                friction: params.friction,
+                friction,
                 g2_tolerance: f64::MAX,
                 newton: params.newton,
             },
@@ -573,8 +595,10 @@ impl<'a> Ctx<'a> {
                     cache.borrow_mut().1.push((s[k], st.state.clone()));
                 }
             }
-            // Offset at any p of the run, warm-started from the nearest solved point.
-            let eval = |x: f64| -> Result<f64, SynthError> {
+            // Offset at any p of the run, warm-started from the nearest solved point: to the
+            // grid samples' tolerance where only its sign and size are used (the search for
+            // hidden pairs), to the solver's own for Brent's iterates.
+            let eval_at = |x: f64, coarse: bool| -> Result<f64, SynthError> {
                 let near = {
                     let c = cache.borrow();
                     c.1.iter()
@@ -583,7 +607,7 @@ impl<'a> Ctx<'a> {
                 };
                 let mut c = cache.borrow_mut();
                 c.0.refine_solves += 1;
-                match self.solve(s_q, x, near.as_ref(), false, &mut c.0)? {
+                match self.solve(s_q, x, near.as_ref(), coarse, &mut c.0)? {
                     Some((_, smp)) => {
                         c.1.push((x, smp.state));
                         Ok(smp.offset)
@@ -591,6 +615,8 @@ impl<'a> Ctx<'a> {
                     None => Err(SynthError::NonFiniteResidual { s_q, s_p: x }),
                 }
             };
+            let eval = |x: f64| eval_at(x, false);
+            let scan = |x: f64| eval_at(x, true);
             // The grasp (if accepted) of an exact zero sample, shared by its two edges.
             let mut zero: Option<(usize, Option<usize>)> = None;
             for k in 0..s.len() {
@@ -609,7 +635,7 @@ impl<'a> Ctx<'a> {
                     if r[k] != 0.0 && r[k + 1] != 0.0 {
                         let mut brackets = Vec::new();
                         let found = hidden_brackets(
-                            &eval,
+                            &scan,
                             (s[k], r[k]),
                             (s[k + 1], r[k + 1]),
                             cell_curvature(&r, &blocked, k),
@@ -772,7 +798,7 @@ impl<'a> Ctx<'a> {
         out: &mut FingerResult,
     ) -> Result<Option<usize>, SynthError> {
         let s_p = self.contour.wrap(s_p);
-        let closure = grasp_geom::force_closure_at(self.contour, s_q, s_p, self.params.friction)?;
+        let closure = grasp_geom::force_closure_at(self.contour, s_q, s_p, self.friction)?;
         if !closure.holds {
             out.info.rejected_friction += 1;
             return Ok(None);

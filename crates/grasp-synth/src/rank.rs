@@ -247,7 +247,8 @@ pub fn placement_tolerance(
     })
 }
 
-/// Scores every grasp of `atlas` (computed for `model`'s shape) and orders them. `progress`
+/// Scores every grasp of `atlas` (computed for `model`'s shape; its friction coefficient is the
+/// one used for the strengths and the friction term) and orders them. `progress`
 /// is called once per grasp done (from any thread); the result does not depend on the number
 /// of threads.
 ///
@@ -271,7 +272,7 @@ pub fn rank(
         .par_iter()
         .enumerate()
         .map(|(i, g)| {
-            let st = strength(model, g.s_q, g.s_p, &params.strength)?;
+            let st = strength(model, g.s_q, g.s_p, atlas.friction, &params.strength)?;
             let res = resistance(&engine, g.s_q, g.s_p, push, params.push_samples)
                 .map_err(crate::SynthError::from)?;
             progress();
@@ -318,7 +319,7 @@ pub fn rank(
     let max_tol = best(&|g| g.placement_tolerance);
     let max_stiff = best(&|g| g.stiffness);
     let max_res = best(&|g| g.resistance.work);
-    let cone = params.strength.friction.atan();
+    let cone = atlas.friction.atan();
     let ratio = |v: f64, m: f64| {
         if m > 0.0 && v.is_finite() {
             (v / m).clamp(0.0, 1.0)

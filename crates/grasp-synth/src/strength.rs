@@ -24,8 +24,6 @@ const PATH_MIN_LOAD_STEP: f64 = 2e-2;
 /// Parameters of [`strength`]. Forces are relative to EI / L², lengths to the perimeter L.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StrengthParams {
-    /// Friction coefficient μ at both contacts. Default 1.
-    pub friction: f64,
     /// Largest dimensionless force F L² / EI searched. Default 1e4.
     pub max_load: f64,
     /// The search also stops at the force at which linear theory would move p by this
@@ -60,7 +58,6 @@ pub struct StrengthParams {
 impl Default for StrengthParams {
     fn default() -> Self {
         Self {
-            friction: 1.0,
             max_load: 1e4,
             max_approach: 1.0,
             steps: 12,
@@ -84,9 +81,6 @@ impl StrengthParams {
     pub fn validate(&self) -> Result<(), StrengthError> {
         let bad = |name, value: f64| Err(StrengthError::InvalidParameter { name, value });
         let positive = |v: f64| v.is_finite() && v > 0.0;
-        if !(self.friction.is_finite() && self.friction >= 0.0) {
-            return bad("friction", self.friction);
-        }
         if !positive(self.max_load) {
             return bad("max_load", self.max_load);
         }
@@ -123,9 +117,9 @@ impl StrengthParams {
 
     /// The grasp check along the path: no branch switching, so the first loss of stability
     /// ends the solve at its last stable force (cheaper than locating and switching).
-    fn grasp_params(&self) -> GraspParams {
+    fn grasp_params(&self, friction: f64) -> GraspParams {
         GraspParams {
-            friction: self.friction,
+            friction,
             newton: NewtonParams {
                 switch_branches: false,
                 // Past a critical point the load step is cut to this before the solve gives
@@ -388,13 +382,14 @@ impl Follower<'_> {
     }
 }
 
-/// The strength of the grasp (s_q, s_p) of `model` (see the module docs and
-/// `docs/mechanics.md`, section 8). `s_p` should be a linear grasp (a root of the linear (G2)
-/// residual); any placement is accepted, and one that is not a root has its root searched
-/// near it at the first force step.
+/// The strength of the grasp (s_q, s_p) of `model` with friction coefficient `friction` (μ)
+/// at both contacts (see the module docs and `docs/mechanics.md`, section 8). `s_p` should be
+/// a linear grasp (a root of the linear (G2) residual); any placement is accepted, and one
+/// that is not a root has its root searched near it at the first force step.
 ///
 /// # Errors
-/// [`StrengthError::InvalidParameter`]; the nonlinear layer's errors for a bad placement
+/// [`StrengthError::InvalidParameter`] (also for a negative or non-finite `friction`); the
+/// nonlinear layer's errors for a bad placement
 /// (non-finite, coincident contacts). Solver failures along the path end the range instead
 /// ([`StrengthLimit::SolverFailure`]).
 ///
@@ -409,7 +404,7 @@ impl Follower<'_> {
 /// let model = NonlinearModel::new(ring, material, 48, Support::Point)?;
 /// let l = model.contour().perimeter();
 /// let params = StrengthParams { steps: 4, force_accuracy: 1e-2, ..Default::default() };
-/// let st = strength(&model, 0.0, 0.5 * l, &params)?;
+/// let st = strength(&model, 0.0, 0.5 * l, 1.0, &params)?;
 /// // A diametral grasp of a ring holds until the sway bifurcation, P R² / EI ≈ 1.946.
 /// let load = st.force * r * r / material.bending_stiffness();
 /// assert_eq!(st.limited_by, StrengthLimit::Bifurcation);
@@ -420,9 +415,11 @@ pub fn strength(
     model: &NonlinearModel,
     s_q: f64,
     s_p: f64,
+    friction: f64,
     params: &StrengthParams,
 ) -> Result<Strength, StrengthError> {
     params.validate()?;
+    check_friction(friction)?;
     let l = model.contour().perimeter();
     let unit = model.material().bending_stiffness() / (l * l);
     let mut f_max = params.max_load * unit;
@@ -430,7 +427,7 @@ pub fn strength(
         model,
         s_q,
         params,
-        grasp: params.grasp_params(),
+        grasp: params.grasp_params(friction),
         l,
         solves: 0,
         last_critical: None,
@@ -550,8 +547,9 @@ pub fn strength(
     })
 }
 
-/// The grasp (s_q, s_p) followed along its root to `force` (N) in `params.steps` equal steps:
-/// the root p at that force, or why the grasp was lost on the way (see [`strength`]).
+/// The grasp (s_q, s_p), friction coefficient `friction` at both contacts, followed along its
+/// root to `force` (N) in `params.steps` equal steps: the root p at that force, or why the
+/// grasp was lost on the way (see [`strength`]).
 ///
 /// # Errors
 /// As [`strength`].
@@ -559,10 +557,12 @@ pub fn follow_grasp(
     model: &NonlinearModel,
     s_q: f64,
     s_p: f64,
+    friction: f64,
     force: f64,
     params: &StrengthParams,
 ) -> Result<Result<StrengthPoint, StrengthLimit>, StrengthError> {
     params.validate()?;
+    check_friction(friction)?;
     if !(force.is_finite() && force > 0.0) {
         return Err(StrengthError::InvalidParameter {
             name: "force",
@@ -573,7 +573,7 @@ pub fn follow_grasp(
         model,
         s_q,
         params,
-        grasp: params.grasp_params(),
+        grasp: params.grasp_params(friction),
         l: model.contour().perimeter(),
         solves: 0,
         last_critical: None,
@@ -625,6 +625,18 @@ fn classify_critical(
         Some(PathEventKind::Bifurcation) => StrengthLimit::Bifurcation,
         _ => StrengthLimit::Instability,
     })
+}
+
+/// A friction coefficient μ must be finite and non-negative.
+fn check_friction(friction: f64) -> Result<(), StrengthError> {
+    if friction.is_finite() && friction >= 0.0 {
+        Ok(())
+    } else {
+        Err(StrengthError::InvalidParameter {
+            name: "friction",
+            value: friction,
+        })
+    }
 }
 
 fn ended(
@@ -728,8 +740,9 @@ pub fn fixed_tolerance(
     })
 }
 
-/// The strength of every grasp of a linear `atlas` (every root, in the atlas's order), in
-/// parallel; the result does not depend on the number of threads. `progress` is called once per
+/// The strength of every grasp of a linear `atlas` (every root, in the atlas's order, with the
+/// atlas's friction coefficient), in parallel; the result does not depend on the number of
+/// threads. `progress` is called once per
 /// grasp done (from any thread).
 ///
 /// # Errors
@@ -745,7 +758,7 @@ pub fn strength_map(
         .grasps
         .par_iter()
         .map(|g| {
-            let r = strength(model, g.s_q, g.s_p, params);
+            let r = strength(model, g.s_q, g.s_p, atlas.friction, params);
             progress();
             r
         })

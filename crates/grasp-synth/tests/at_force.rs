@@ -42,7 +42,7 @@ fn at_vanishing_force_it_is_the_linear_atlas_of_the_exact_engine() {
         let linear = GraspAtlas::compute(
             &contour,
             &material,
-            ForceParams::default().friction,
+            1.0,
             model,
             &AtlasParams::with_fingers(fingers),
         )
@@ -50,7 +50,7 @@ fn at_vanishing_force_it_is_the_linear_atlas_of_the_exact_engine() {
         let mut params = ForceParams::new(1e-6 * ei / (l * l), fingers);
         params.p_samples = Some(fingers);
         params.elements = 400;
-        let at = ForceAtlas::compute(&contour, &material, model, &params).unwrap();
+        let at = ForceAtlas::compute(&contour, &material, 1.0, model, &params).unwrap();
         let nl = &at.atlas;
         assert!(linear.grasps.len() >= 10, "{model:?}: a real test");
         assert_eq!(nl.grasps.len(), linear.grasps.len(), "{model:?}");
@@ -307,16 +307,22 @@ fn roots_at_a_large_force_match_a_shooting_rod() {
     let linear = GraspAtlas::compute(
         &contour,
         &material,
-        params.friction,
+        1.0,
         ContactModel::Clamped,
         &AtlasParams::with_fingers(8),
     )
     .unwrap();
     let mut checked = 0;
     for finger in [0, 2] {
-        let grasps =
-            ForceAtlas::finger_grasps(&contour, &material, ContactModel::Clamped, &params, finger)
-                .unwrap();
+        let grasps = ForceAtlas::finger_grasps(
+            &contour,
+            &material,
+            1.0,
+            ContactModel::Clamped,
+            &params,
+            finger,
+        )
+        .unwrap();
         assert!(!grasps.is_empty());
         for (g, d) in &grasps {
             assert_eq!(

@@ -25,7 +25,7 @@ fn ring_strength(support: Support, elements: usize) -> (f64, grasp_synth::Streng
         steps: 4,
         ..StrengthParams::default()
     };
-    let st = strength(&model, 0.0, 0.5 * l, &params).unwrap();
+    let st = strength(&model, 0.0, 0.5 * l, 1.0, &params).unwrap();
     (st.force * R * R / material().bending_stiffness(), st)
 }
 
