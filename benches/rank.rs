@@ -1,7 +1,8 @@
 //! `rank` (grasp-synth `rank`: a strength per grasp, then the score's terms) of the non-convex
-//! bean of `tests/data/bean_mm.json`, `Clamped`, on the exact linear atlas of N = 8 and 16 still
-//! fingers and a 32-element nonlinear mesh: small enough to run in well under a minute, the
-//! same work per grasp as `grasp rank` (40 fingers, 48 elements). Table: `docs/performance.md`.
+//! bean of `tests/data/bean_mm.json`, `Clamped`, on the first grasp of the exact linear
+//! atlas of N = 8 still fingers, 48-element nonlinear mesh (as `grasp rank`): the same work per
+//! grasp as the command (one grasp costs seconds here), run in about a minute. Table:
+//! `docs/performance.md`.
 
 use std::hint::black_box;
 use std::time::Duration;
@@ -38,22 +39,24 @@ fn bean() -> (Contour, Material) {
 
 fn bench_rank(c: &mut Criterion) {
     let (contour, material) = bean();
-    let model = NonlinearModel::new(contour.clone(), material, 32, Support::Clamped)
+    let model = NonlinearModel::new(contour.clone(), material, 48, Support::Clamped)
         .expect("nonlinear model");
     let mut group = c.benchmark_group("rank_bean_clamped");
     group.sample_size(10);
     group.warm_up_time(Duration::from_secs(1));
     group.measurement_time(Duration::from_secs(5));
-    for fingers in [8usize, 16] {
-        let atlas = GraspAtlas::compute(
-            &contour,
-            &material,
-            1.0,
-            ContactModel::Clamped,
-            &AtlasParams::with_fingers(fingers),
-        )
-        .expect("linear atlas");
-        group.bench_with_input(BenchmarkId::from_parameter(fingers), &atlas, |b, a| {
+    let full = GraspAtlas::compute(
+        &contour,
+        &material,
+        1.0,
+        ContactModel::Clamped,
+        &AtlasParams::with_fingers(8),
+    )
+    .expect("linear atlas");
+    for grasps in [1usize] {
+        let mut atlas = full.clone();
+        atlas.grasps.truncate(grasps);
+        group.bench_with_input(BenchmarkId::from_parameter(grasps), &atlas, |b, a| {
             b.iter(|| black_box(rank(&model, a, &RankParams::default(), &|| {})).expect("rank"))
         });
     }
