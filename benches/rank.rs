@@ -53,13 +53,12 @@ fn bench_rank(c: &mut Criterion) {
         &AtlasParams::with_fingers(8),
     )
     .expect("linear atlas");
-    for grasps in [1usize] {
-        let mut atlas = full.clone();
-        atlas.grasps.truncate(grasps);
-        group.bench_with_input(BenchmarkId::from_parameter(grasps), &atlas, |b, a| {
-            b.iter(|| black_box(rank(&model, a, &RankParams::default(), &|| {})).expect("rank"))
-        });
-    }
+    let grasps = 1usize;
+    let mut atlas = full;
+    atlas.grasps.truncate(grasps);
+    group.bench_with_input(BenchmarkId::from_parameter(grasps), &atlas, |b, a| {
+        b.iter(|| black_box(rank(&model, a, &RankParams::default(), &|| {})).expect("rank"))
+    });
     group.finish();
 }
 
