@@ -673,10 +673,17 @@ impl<'a> Ctx<'a> {
                             Err(SynthError::NonFiniteResidual { .. }) => brackets.clear(),
                             Err(e) => return Err(e),
                         }
+                        // A smooth dip below zero inside the cell crosses it no steeper than
+                        // the offset varies across the cell; a bracket's own secant is steeper
+                        // only where the offset jumps (the samples changed branch), and must not
+                        // widen the acceptance test there.
+                        let cell_slope =
+                            4.0 * l * r[k].abs().max(r[k + 1].abs()) / (s[k + 1] - s[k]);
                         for (lo, hi) in brackets {
                             out.info.sign_changes += 1;
                             if let Some(x) = self.refine(&eval, s_q, lo, hi)? {
-                                let slope = l * (hi.1 - lo.1) / (hi.0 - lo.0);
+                                let secant = l * (hi.1 - lo.1) / (hi.0 - lo.0);
+                                let slope = secant.abs().min(cell_slope);
                                 self.accept(i, s_q, x, slope, &mut out)?;
                             }
                         }
