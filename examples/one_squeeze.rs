@@ -38,10 +38,7 @@ fn run() -> Result<Vec<Row>, Box<dyn std::error::Error>> {
     let nonlinear = NonlinearModel::new(ring, material, 64, Support::Point)?;
     let squeeze = nonlinear.squeeze(s_q, s_p)?;
     // μ is the object's: say it.
-    let params = GraspParams {
-        friction: 0.8,
-        ..GraspParams::default()
-    };
+    let params = GraspParams::new(0.8);
 
     let mut rows = Vec::new();
     for load in [0.1, 0.5, 1.0] {

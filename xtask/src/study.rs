@@ -465,9 +465,8 @@ pub fn nonlinear_squeeze(
     let model = NonlinearModel::new(fx.contour.clone(), fx.material, elements, support)?;
     let sq = model.squeeze(s_q, s_p)?;
     let params = GraspParams {
-        friction: fx.friction,
         newton: newton(),
-        ..GraspParams::default()
+        ..GraspParams::new(fx.friction)
     };
     let check = sq.check_grasp(force, &params)?;
     let mesh = sq.mesh();
@@ -518,9 +517,8 @@ pub fn nonlinear_root(
 ) -> Result<NonlinearRoot, XtaskError> {
     let model = NonlinearModel::new(fx.contour.clone(), fx.material, elements, support)?;
     let params = GraspParams {
-        friction: fx.friction,
         newton: newton(),
-        ..GraspParams::default()
+        ..GraspParams::new(fx.friction)
     };
     let eval = |s: f64| -> Result<GraspCheck, XtaskError> {
         Ok(model.squeeze(s_q, s)?.check_grasp(force, &params)?)

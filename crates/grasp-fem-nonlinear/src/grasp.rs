@@ -19,7 +19,7 @@ pub(crate) fn g2_offset_raw(u: Vec2, d: Vec2) -> f64 {
 /// Parameters of the grasp check.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GraspParams {
-    /// Friction coefficient μ at both contacts (the paper uses 1).
+    /// Friction coefficient μ at both contacts: the object's, given to [`GraspParams::new`].
     pub friction: f64,
     /// Largest distance of p̃ from the line pq, relative to |pq|, that still counts as "on the
     /// segment" for (G2). Default 1e-6 (a root of the (G2) residual is never exact in floating
@@ -29,10 +29,18 @@ pub struct GraspParams {
     pub newton: NewtonParams,
 }
 
-impl Default for GraspParams {
-    fn default() -> Self {
+impl GraspParams {
+    /// The check for an object whose contacts have friction coefficient `friction` (μ is the
+    /// object's, so it has no default), with the default (G2) tolerance and Newton solver.
+    ///
+    /// ```
+    /// let params = grasp_fem_nonlinear::GraspParams::new(0.8);
+    /// assert_eq!(params.friction, 0.8);
+    /// assert_eq!(params.g2_tolerance, 1e-6);
+    /// ```
+    pub fn new(friction: f64) -> Self {
         Self {
-            friction: 1.0,
+            friction,
             g2_tolerance: 1e-6,
             newton: NewtonParams::default(),
         }
@@ -113,7 +121,7 @@ impl Squeeze {
     /// let material = Material::new(1e6, 1e-4, 1e-4)?;
     /// let model = NonlinearModel::new(oval, material, 96, Support::Point)?;
     /// let l = model.contour().perimeter();
-    /// let params = GraspParams { friction: 0.5, ..GraspParams::default() };
+    /// let params = GraspParams::new(0.5);
     /// let force = 0.5 * material.bending_stiffness() / (6e-3f64).powi(2);
     /// // The major axis is a grasp (mirror symmetry) ...
     /// assert!(model.squeeze(0.0, 0.5 * l)?.check_grasp(force, &params)?.is_grasp);

@@ -233,7 +233,7 @@ fn holding_couple_vanishes_at_a_grasp_on_a_mirror_line() {
             .squeeze(s_q, s_p)
             .unwrap();
         let f = 30.0 * sq.force_unit();
-        let check = sq.check_grasp(f, &GraspParams::default()).unwrap();
+        let check = sq.check_grasp(f, &GraspParams::new(1.0)).unwrap();
         let sol = &check.solution;
         assert!(
             (sol.p_tilde - sol.p).norm() > 0.05 * (sol.q - sol.p).norm(),
@@ -267,7 +267,7 @@ fn clamped_chord_perpendicular_to_a_mirror_line_is_a_grasp() {
         .squeeze(l - s_top, s_top)
         .unwrap();
     let f = 30.0 * sq.force_unit();
-    let check = sq.check_grasp(f, &GraspParams::default()).unwrap();
+    let check = sq.check_grasp(f, &GraspParams::new(1.0)).unwrap();
     let sol = &check.solution;
     let scale = f * (sol.q - sol.p).norm();
     assert!(check.g2_offset.abs() < 1e-9, "{}", check.g2_offset);
@@ -440,7 +440,7 @@ fn grasp_force_limit_by_continuation() {
         .unwrap()
         .squeeze(s_q, s_p)
         .unwrap();
-    let params = GraspParams::default();
+    let params = GraspParams::new(1.0);
     let f_max = 400.0 * sq.force_unit();
     let lim = sq.max_grasp_force(f_max, 8, 4, &params).unwrap();
     // Symmetric: p̃ stays on the chord, so the range ends by p̃ passing q or a limit point

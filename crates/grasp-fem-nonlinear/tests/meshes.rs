@@ -98,7 +98,7 @@ fn the_nearest_grasp_at_a_force_is_the_mirror_chord() {
     let ei = material().bending_stiffness();
     let model = NonlinearModel::new(e.clone(), material(), 96, Support::Point).unwrap();
     let (s_q, s_top) = (e.arc_length_at(1.5 * PI), e.arc_length_at(0.5 * PI));
-    let params = grasp_fem_nonlinear::GraspParams::default();
+    let params = grasp_fem_nonlinear::GraspParams::new(1.0);
     let start = s_top + 0.3e-3;
     let root = model
         .nearest_grasp(s_q, start, 1.0 * ei / (R * R), &params, 2e-3)

@@ -119,7 +119,6 @@ impl StrengthParams {
     /// ends the solve at its last stable force (cheaper than locating and switching).
     fn grasp_params(&self, friction: f64) -> GraspParams {
         GraspParams {
-            friction,
             newton: NewtonParams {
                 switch_branches: false,
                 // Past a critical point the load step is cut to this before the solve gives
@@ -127,7 +126,7 @@ impl StrengthParams {
                 min_load_step: self.newton.min_load_step.max(PATH_MIN_LOAD_STEP),
                 ..self.newton
             },
-            ..GraspParams::default()
+            ..GraspParams::new(friction)
         }
     }
 }
