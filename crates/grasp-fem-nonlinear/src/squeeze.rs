@@ -1,264 +1,32 @@
-//! One squeeze G(p, q): mesh, constraints, dead load, and the total potential energy with its
-//! exact gradient and Hessian (assembled into a banded KKT matrix).
+//! One squeeze G(p, q) of a model: its contacts on the mesh, its dead load and constraint rows
+//! (built in `constraints`), the band layout of its KKT matrix, and what a solution of it
+//! means on the loop (deformed points and curve, strain). The energy is in `energy`, the KKT
+//! assembly in `kkt`, the model in `model`.
 
 // Index loops follow the block formulas of `docs/mechanics.md` §4.
 #![allow(clippy::needless_range_loop)]
 
 use std::sync::Arc;
 
-use grasp_fem_linear::fem::low_level::mesh::Mesh as FemMesh;
 use grasp_fem_linear::{ContactModel, Material};
-use grasp_geom::{Contour, CubicBSpline, Vec2};
+use grasp_geom::Vec2;
 
+use crate::constraints;
+pub(crate) use crate::constraints::Row;
 use crate::error::NonlinearError;
 use crate::kkt::Layout;
 use crate::mesh::Mesh;
+use crate::model::SqueezeSetup;
+pub(crate) use crate::model::Support;
 use crate::strain::Bending;
 
-/// How the fingers hold the loop in the nonlinear model: one of the linear layer's
-/// [`ContactModel`]s, or the paper's Fig. 6 support that only the nonlinear model offers.
-///
-/// Every support fixes q (two scalar constraints, δ(q) = 0) and removes the rigid rotation with
-/// one more scalar constraint; `Clamped` adds a fourth. In the nonlinear model:
-/// - [`ContactModel::Clamped`], the paper's (C1)+(C2): the tangents at q and at p do not
-///   rotate, r'(q) × t(q) = 0 and r'(p) × t(p) = 0 (both exactly linear in δ);
-/// - [`ContactModel::Point`], physical point contact: q's tangent is held (r'(q) × t(q) = 0),
-///   p's is free. The holding couple at q is the (G2) residual.
-///
-/// [`Support::Clamped`] and [`Support::Point`] name the first two (and match them in patterns).
-///
-/// ```
-/// use grasp_fem_linear::ContactModel;
-/// use grasp_fem_nonlinear::Support;
-/// assert_eq!(Support::from(ContactModel::Point), Support::Point);
-/// assert_eq!(Support::Point.contact_model(), Some(ContactModel::Point));
-/// assert_eq!(Support::MeanRotation.contact_model(), None);
-/// assert_eq!(Support::MeanRotation.name(), "mean_rotation");
-/// ```
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Support {
-    /// A contact model shared with the linear layer.
-    Contact(ContactModel),
-    /// Footnote 5 of the paper (its Fig. 6): both contact tangents free; rotation is removed by
-    /// the mean-rotation (Tisserand) condition ∫ (σ − q) × δ ds = 0 about q.
-    MeanRotation,
-}
-
-#[allow(non_upper_case_globals)]
-impl Support {
-    /// [`ContactModel::Clamped`]: both contact tangents held (the paper's).
-    pub const Clamped: Support = Support::Contact(ContactModel::Clamped);
-    /// [`ContactModel::Point`]: q's tangent held, p's free.
-    pub const Point: Support = Support::Contact(ContactModel::Point);
-}
-
-impl Default for Support {
-    fn default() -> Self {
-        Support::Contact(ContactModel::default())
-    }
-}
-
-impl From<ContactModel> for Support {
-    fn from(m: ContactModel) -> Self {
-        Support::Contact(m)
-    }
-}
-
-impl Support {
-    /// Lower-case name, as used in files and on the command line (the contact model's name
-    /// for a contact model).
-    pub fn name(self) -> &'static str {
-        match self {
-            Support::Contact(m) => m.name(),
-            Support::MeanRotation => "mean_rotation",
-        }
-    }
-
-    /// The linear layer's contact model this support is, if it is one.
-    pub fn contact_model(self) -> Option<ContactModel> {
-        match self {
-            Support::Contact(m) => Some(m),
-            Support::MeanRotation => None,
-        }
-    }
-}
-
-/// Serialised by name (`clamped`, `point`, `mean_rotation`), as before the contact models
-/// were shared.
-#[cfg(feature = "serde")]
-impl serde::Serialize for Support {
-    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        s.serialize_str(self.name())
-    }
-}
-
-#[cfg(feature = "serde")]
-impl<'de> serde::Deserialize<'de> for Support {
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        let name = <std::borrow::Cow<'de, str>>::deserialize(d)?;
-        match name.as_ref() {
-            "clamped" => Ok(Support::Clamped),
-            "point" => Ok(Support::Point),
-            "mean_rotation" => Ok(Support::MeanRotation),
-            other => Err(serde::de::Error::unknown_variant(
-                other,
-                &["clamped", "point", "mean_rotation"],
-            )),
-        }
-    }
-}
-
-/// A shape, a material and a mesh size: the nonlinear model of one loop.
-#[derive(Debug, Clone)]
-pub struct NonlinearModel {
-    contour: Contour,
-    material: Material,
-    elements: usize,
-    /// The FEM mesh of the contour, built once and shared by every squeeze.
-    mesh: Arc<FemMesh>,
-    /// Its curve in units of the perimeter, origin at σ(0).
-    geometry: Arc<CubicBSpline>,
-    support: Support,
-    bending: Bending,
-}
-
-impl NonlinearModel {
-    /// A model with `elements` finite elements and the default [`Bending::Objective`].
-    ///
-    /// Builds the FEM mesh of `contour` (the resampled curve) once; every
-    /// [`NonlinearModel::squeeze`] only adds its contact knots and quadrature.
-    ///
-    /// # Errors
-    /// [`NonlinearError::Fem`] for an invalid material or a resampled curve that is rejected
-    /// (e.g. self-intersecting on a very coarse mesh), [`NonlinearError::TooFewElements`].
-    ///
-    /// ```
-    /// use grasp_fem_linear::Material;
-    /// use grasp_fem_nonlinear::{NewtonParams, NonlinearModel, Support};
-    /// use grasp_geom::{Circle, Contour, Vec2};
-    /// let ring = Contour::new(Circle::new(Vec2::zeros(), 4e-3)?)?;
-    /// let material = Material::new(1e6, 1e-4, 1e-4)?;
-    /// let model = NonlinearModel::new(ring, material, 64, Support::Point)?;
-    /// let l = model.contour().perimeter();
-    /// // Squeeze across a diameter with P R² / EI = 1.
-    /// let force = material.bending_stiffness() / (4e-3f64).powi(2);
-    /// let sol = model.squeeze(0.0, 0.5 * l)?.solve(force, &NewtonParams::default())?;
-    /// assert!(sol.info.relative_residual <= 1e-10);
-    /// // The loaded diameter shortens by 0.1669 R (planar elastica; linear theory: 0.1488 R).
-    /// let shortening = (sol.p_tilde - sol.p).norm() / 4e-3;
-    /// assert!((shortening / 0.1669 - 1.0).abs() < 5e-3, "{shortening}");
-    /// # Ok::<(), Box<dyn std::error::Error>>(())
-    /// ```
-    pub fn new(
-        contour: Contour,
-        material: Material,
-        elements: usize,
-        support: Support,
-    ) -> Result<Self, NonlinearError> {
-        material.validate()?;
-        if elements < crate::mesh::MIN_ELEMENTS {
-            return Err(NonlinearError::TooFewElements {
-                got: elements,
-                min: crate::mesh::MIN_ELEMENTS,
-            });
-        }
-        let mesh = Arc::new(FemMesh::new(&contour, elements)?);
-        let geometry = Arc::new(mesh.spline_in_frame(contour.point(0.0), contour.perimeter())?);
-        Ok(Self {
-            contour,
-            material,
-            elements,
-            mesh,
-            geometry,
-            support,
-            bending: Bending::default(),
-        })
-    }
-
-    /// The same model with another bending strain.
-    pub fn with_bending(mut self, bending: Bending) -> Self {
-        self.bending = bending;
-        self
-    }
-
-    /// The shape.
-    pub fn contour(&self) -> &Contour {
-        &self.contour
-    }
-
-    /// The material.
-    pub fn material(&self) -> &Material {
-        &self.material
-    }
-
-    /// Number of elements.
-    pub fn elements(&self) -> usize {
-        self.elements
-    }
-
-    /// The contact model.
-    pub fn support(&self) -> Support {
-        self.support
-    }
-
-    /// The bending strain.
-    pub fn bending(&self) -> Bending {
-        self.bending
-    }
-
-    /// Prepares the squeeze with q = σ(s_q) held and p = σ(s_p) pushed toward q: builds the
-    /// mesh, the constraints and the band layout once (the symbolic pass); every solve at any
-    /// force reuses them.
-    ///
-    /// # Errors
-    /// [`NonlinearError::NonFinite`], [`NonlinearError::CoincidentContacts`] when the contacts
-    /// are closer than two elements.
-    pub fn squeeze(&self, s_q: f64, s_p: f64) -> Result<Squeeze, NonlinearError> {
-        Squeeze::new(
-            SqueezeSetup {
-                fem: Arc::clone(&self.mesh),
-                geometry: Arc::clone(&self.geometry),
-                origin: self.contour.point(0.0),
-                support: self.support,
-                bending: self.bending,
-                material: self.material,
-            },
-            s_q,
-            s_p,
-            None,
-        )
-    }
-
-    /// The FEM mesh of the contour (physical units), shared by every squeeze of the model.
-    pub fn fem_mesh(&self) -> &FemMesh {
-        &self.mesh
-    }
-}
-
-/// What a squeeze needs of its model: the shared mesh and the mechanics.
-#[derive(Debug, Clone)]
-struct SqueezeSetup {
-    fem: Arc<FemMesh>,
-    geometry: Arc<CubicBSpline>,
-    origin: Vec2,
-    support: Support,
-    bending: Bending,
-    material: Material,
-}
-
-/// [`Contour::wrap`] from the perimeter alone (the same arithmetic, so the same bits).
+/// [`Contour::wrap`](grasp_geom::Contour::wrap) from the perimeter alone (the same arithmetic, so the same bits).
 fn wrap(s: f64, l: f64) -> f64 {
     let w = s.rem_euclid(l);
     if w >= l { 0.0 } else { w }
 }
 
-/// A sparse constraint row over the displacement unknowns.
-#[derive(Debug, Clone, PartialEq)]
-pub(crate) struct Row {
-    pub entries: Vec<(usize, f64)>,
-}
-
-/// One squeeze G(p, q) of a [`NonlinearModel`], ready to be solved at any force.
+/// One squeeze G(p, q) of a [`NonlinearModel`](crate::NonlinearModel), ready to be solved at any force.
 ///
 /// Internally everything is dimensionless: lengths over the perimeter L, forces over EI/L²,
 /// energies over EI/L.
@@ -298,7 +66,9 @@ pub struct Squeeze {
 }
 
 impl Squeeze {
-    fn new(
+    /// Builds the squeeze in steps: contacts on the mesh, the dead load at p, the constraint
+    /// rows of the support, the band layout of the KKT matrix, the scale of the rows.
+    pub(crate) fn new(
         model: SqueezeSetup,
         s_q: f64,
         s_p: f64,
@@ -329,68 +99,13 @@ impl Squeeze {
         let direction = (q_hat - p_hat).normalize();
         let m = mesh.dim();
 
-        let bp = mesh.basis_at(u_p);
-        let mut load = Vec::with_capacity(8);
-        for r in 0..4 {
-            let j = (bp.first + r) % m;
-            load.push((2 * j, bp.ders[0][r] * direction.x));
-            load.push((2 * j + 1, bp.ders[0][r] * direction.y));
-        }
-
-        let bq = mesh.basis_at(u_q);
-        let mut rows = Vec::new();
-        for c in 0..2 {
-            rows.push(Row {
-                entries: (0..4)
-                    .map(|r| (2 * ((bq.first + r) % m) + c, bq.ders[0][r]))
-                    .collect(),
-            });
-        }
-        // Tangent rows: cross(t, δ_s) with δ_s = δ_u / v, the rotation of the tangent.
-        let tangent_row = |u: f64| {
-            let b = mesh.basis_at(u);
-            let d1 = mesh.jet(u).d1;
-            let v = d1.norm();
-            let t = d1 / v;
-            let mut entries = Vec::with_capacity(8);
-            for r in 0..4 {
-                let j = (b.first + r) % m;
-                entries.push((2 * j, -t.y * b.ders[1][r] / v));
-                entries.push((2 * j + 1, t.x * b.ders[1][r] / v));
-            }
-            Row { entries }
-        };
-        if model.support != Support::MeanRotation {
-            rows.push(tangent_row(u_q));
-        }
-        if model.support == Support::Clamped {
-            rows.push(tangent_row(u_p));
-        }
-        let dense = (model.support == Support::MeanRotation).then(|| {
-            let mut coef = vec![0.0; 2 * m];
-            let mut inertia = 0.0;
-            for qp in mesh.points() {
-                let a = qp.position - q_hat;
-                let ds = qp.weight * qp.geometry.speed();
-                inertia += a.norm_squared() * ds;
-                for r in 0..4 {
-                    let j = (qp.basis.first + r) % m;
-                    let b = qp.basis.ders[0][r] * ds;
-                    coef[2 * j] -= a.y * b;
-                    coef[2 * j + 1] += a.x * b;
-                }
-            }
-            Row {
-                entries: coef
-                    .iter()
-                    .enumerate()
-                    .map(|(i, &c)| (i, c / inertia))
-                    .collect(),
-            }
-        });
+        let load = constraints::unit_load(&mesh, u_p, direction);
+        let rows = constraints::sparse_rows(&mesh, model.support, u_q, u_p);
+        let dense = (model.support == Support::MeanRotation)
+            .then(|| constraints::mean_rotation_row(&mesh, q_hat));
 
         // Symbolic pass: the band layout of the KKT matrix, once.
-        let far = (bq.first + 1 + m / 2) % m;
+        let far = (mesh.basis_at(u_q).first + 1 + m / 2) % m;
         let layout = Layout::new(&mesh, &rows, dense.is_some(), far);
         let dofs = 2 * m;
 
@@ -419,37 +134,17 @@ impl Squeeze {
             row_scale: 1.0,
             height_hat: material.height / l,
         };
-        // Balance the constraint rows against the largest stiffness entry.
-        let zero = vec![0.0; dofs];
-        let mut diag = vec![0.0; dofs];
-        sq_model.for_each_point(&zero, |_, _, dens, idx, ders| {
-            for (a, &i) in idx.iter().enumerate() {
-                let (r, c) = (a / 2, a % 2);
-                let (b1, b2) = (ders[1][r], ders[2][r]);
-                diag[i] += b1 * b1 * dens.hessian[c][c]
-                    + 2.0 * b1 * b2 * dens.hessian[c][2 + c]
-                    + b2 * b2 * dens.hessian[2 + c][2 + c];
-            }
-        });
-        let hmax = diag.iter().fold(0.0f64, |a, &b| a.max(b.abs()));
-        let cmax = sq_model
-            .rows
-            .iter()
-            .flat_map(|r| r.entries.iter().map(|e| e.1.abs()))
-            .fold(0.0f64, f64::max);
-        if hmax > 0.0 && cmax > 0.0 {
-            sq_model.row_scale = hmax / cmax;
-        }
+        sq_model.row_scale = constraints::row_scale(&sq_model, dofs);
         Ok(sq_model)
     }
 
     /// Moves the pushing finger to p = σ(s_p), q staying where it is: the model's mesh is
     /// reused, the quadrature points are evaluated again only near the knots that moved, and
-    /// the constraint rows and band layout are rebuilt. The result is the squeeze that [`NonlinearModel::squeeze`] builds
+    /// the constraint rows and band layout are rebuilt. The result is the squeeze that [`NonlinearModel::squeeze`](crate::NonlinearModel::squeeze) builds
     /// for (s_q, s_p), bit for bit. On error `self` is unchanged.
     ///
     /// # Errors
-    /// As [`NonlinearModel::squeeze`].
+    /// As [`NonlinearModel::squeeze`](crate::NonlinearModel::squeeze).
     ///
     /// ```
     /// use grasp_fem_linear::Material;
