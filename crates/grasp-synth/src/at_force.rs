@@ -641,7 +641,6 @@ impl<'a> Ctx<'a> {
                 }
             };
             let eval = |x: f64| eval_at(x, false);
-            let scan = |x: f64| eval_at(x, true);
             // The grasp (if accepted) of an exact zero sample, shared by its two edges.
             let mut zero: Option<(usize, Option<usize>)> = None;
             for k in 0..s.len() {
@@ -660,7 +659,10 @@ impl<'a> Ctx<'a> {
                     if r[k] != 0.0 && r[k + 1] != 0.0 {
                         let mut brackets = Vec::new();
                         let found = hidden_brackets(
-                            &scan,
+                            // Solved to the roots' tolerance: a sample-tolerance scan sees
+                            // its own rounding as dips that cross zero (16 antipodal grasps of
+                            // a ring became 36).
+                            &eval,
                             (s[k], r[k]),
                             (s[k + 1], r[k + 1]),
                             cell_curvature(&r, &blocked, k),
