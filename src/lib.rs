@@ -37,6 +37,7 @@ pub mod commands;
 pub mod error;
 pub mod format;
 mod grasps;
+pub mod json;
 pub mod numfmt;
 pub mod output;
 pub mod plot;

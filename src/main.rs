@@ -4,7 +4,7 @@
 //! numerical failure. Every error is one line on stderr; outputs are written atomically.
 
 use std::fmt::Write as _;
-use std::io::{IsTerminal as _, Write as _};
+use std::io::{IsTerminal as _, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Duration;
@@ -17,7 +17,7 @@ use grasp::error::{EXIT_BAD_INPUT, EXIT_NUMERICAL, Error};
 use grasp::fem_linear::{ContactModel, EngineKind, FemError};
 use grasp::fem_nonlinear::NonlinearError;
 use grasp::format::Shape;
-use grasp::output::Outputs;
+use grasp::output::{Outputs, StreamedFile};
 use grasp::plot::Figure;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
@@ -334,8 +334,8 @@ fn print(text: &str) {
     let _ = out.flush();
 }
 
-/// serde_json writes a non-finite number as `null`; only these keys may legitimately be null.
-const OPTIONAL_KEYS: [&str; 3] = ["nodes", "q", "p"];
+// serde_json writes a non-finite number as `null`; only these keys may legitimately be null.
+use grasp::json::OPTIONAL_KEYS;
 
 /// The JSON path of the first null that stands for a non-finite number, if any.
 fn non_finite_at(v: &serde_json::Value, key: &str, path: &mut String) -> bool {
@@ -427,6 +427,89 @@ fn emit<R: serde::Serialize>(
     queue_pictures(&mut out, picture, figure)?;
     out.write_all()?;
     print(&if json { doc } else { text(report) });
+    Ok(())
+}
+
+/// Standard output and the `-o` file at once; standard output only takes what it can (a
+/// closed pipe is not an error worth a message, as in [`print`]), the file must take all.
+struct Tee<'a> {
+    file: Option<&'a mut StreamedFile>,
+    stdout: Option<std::io::BufWriter<std::io::StdoutLock<'static>>>,
+}
+
+impl Write for Tee<'_> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.write_all(buf)?;
+        Ok(buf.len())
+    }
+
+    fn write_all(&mut self, buf: &[u8]) -> std::io::Result<()> {
+        if let Some(f) = self.file.as_mut() {
+            f.write_all(buf)?;
+        }
+        if let Some(out) = self.stdout.as_mut() {
+            if out.write_all(buf).is_err() {
+                self.stdout = None;
+            }
+        }
+        Ok(())
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        if let Some(f) = self.file.as_mut() {
+            f.flush()?;
+        }
+        if let Some(out) = self.stdout.as_mut() {
+            let _ = out.flush();
+        }
+        Ok(())
+    }
+}
+
+/// [`emit`] with the JSON document written as it is produced (`grasp::json`): to stdout with
+/// `--json`, and into a temporary file beside the `-o` file that is renamed over it only once
+/// the document is whole. Pictures are computed and every destination checked first; the
+/// pictures are written after the document.
+///
+/// A non-finite number stops the document where it stands (no library function returns one,
+/// by contract): the `-o` file is then left as it was, while stdout may hold the part written.
+fn emit_streamed<R: serde::Serialize>(
+    report: &R,
+    json: bool,
+    output: Option<&Path>,
+    picture: &PictureArgs,
+    figure: impl FnOnce() -> Figure,
+    text: impl FnOnce(&R) -> String,
+) -> Result<(), Error> {
+    let mut out = Outputs::default();
+    queue_pictures(&mut out, picture, figure)?;
+    out.check_all()?;
+    let mut file = output.map(StreamedFile::create).transpose()?;
+    {
+        let mut tee = Tee {
+            file: file.as_mut(),
+            stdout: json
+                .then(|| std::io::BufWriter::with_capacity(1 << 16, std::io::stdout().lock())),
+        };
+        let written = grasp::json::write_pretty(&mut tee, report);
+        if let (Err(e), Some(p)) = (&written, output) {
+            if !matches!(e, Error::NonFinite { .. }) {
+                return Err(Error::Write {
+                    path: p.to_path_buf(),
+                    message: e.line(),
+                });
+            }
+        }
+        written?;
+        let _ = tee.flush();
+    }
+    if let Some(f) = file {
+        f.commit()?;
+    }
+    out.write_all()?;
+    if !json {
+        print(&text(report));
+    }
     Ok(())
 }
 
@@ -612,7 +695,7 @@ fn run(cli: Cli) -> Result<(), Error> {
                 };
                 if reports.len() == 1 {
                     let report = reports.remove(0);
-                    return emit(
+                    return emit_streamed(
                         &report,
                         json,
                         output.as_deref(),
@@ -628,7 +711,7 @@ fn run(cli: Cli) -> Result<(), Error> {
                     forces: force,
                     atlases: reports,
                 };
-                return emit(
+                return emit_streamed(
                     &report,
                     json,
                     output.as_deref(),
@@ -647,7 +730,7 @@ fn run(cli: Cli) -> Result<(), Error> {
                 let _progress = Progress::start("computing the grasp atlas");
                 synth::atlas(&shape, &req)?
             };
-            emit(
+            emit_streamed(
                 &report,
                 json,
                 output.as_deref(),

@@ -50,13 +50,88 @@ fn check_destination(path: &Path) -> Result<PathBuf, Error> {
 /// # Errors
 /// [`Error::Write`] when the directory does not exist or is not writable.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
+    let mut file = StreamedFile::create(path)?;
+    file.write_all(bytes).map_err(|e| write_error(path, &e))?;
+    file.commit()
+}
+
+fn write_error(path: &Path, e: &std::io::Error) -> Error {
+    Error::Write {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
+}
+
+/// A file written as it is produced: the bytes go to a temporary file in the destination's
+/// directory, which [`StreamedFile::commit`] renames over the destination. Dropped without a
+/// commit (an error part way), the temporary file is removed and the destination is left as
+/// it was, so a reader never sees a half-written file.
+#[derive(Debug)]
+pub struct StreamedFile {
+    path: PathBuf,
+    target: PathBuf,
+    tmp: std::io::BufWriter<tempfile::NamedTempFile>,
+}
+
+impl StreamedFile {
+    /// Opens the temporary file for `path` (a symbolic link is written through, as by
+    /// [`write_atomic`]).
+    ///
+    /// # Errors
+    /// [`Error::Write`] when the directory does not exist or is not writable.
+    pub fn create(path: &Path) -> Result<Self, Error> {
+        let (tmp, target) = temporary_for(path)?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            target,
+            tmp: std::io::BufWriter::with_capacity(1 << 16, tmp),
+        })
+    }
+
+    /// Flushes the file to disk and renames it over the destination.
+    ///
+    /// # Errors
+    /// [`Error::Write`] when writing, syncing or renaming fails (the destination is then
+    /// unchanged and the temporary file removed).
+    pub fn commit(self) -> Result<(), Error> {
+        let path = self.path;
+        let tmp = self
+            .tmp
+            .into_inner()
+            .map_err(|e| write_error(&path, e.error()))?;
+        tmp.as_file()
+            .sync_all()
+            .map_err(|e| write_error(&path, &e))?;
+        tmp.persist(&self.target)
+            .map_err(|e| write_error(&path, &e.error))?;
+        Ok(())
+    }
+}
+
+impl Write for StreamedFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.tmp.write(buf)
+    }
+
+    fn write_all(&mut self, buf: &[u8]) -> std::io::Result<()> {
+        self.tmp.write_all(buf)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.tmp.flush()
+    }
+}
+
+/// A temporary file beside the file that a write to `path` replaces, with that file's
+/// permissions (or those of an ordinary new file), and the path it is to be renamed to.
+fn temporary_for(path: &Path) -> Result<(tempfile::NamedTempFile, PathBuf), Error> {
     let fail = |message: String| Error::Write {
         path: path.to_path_buf(),
         message,
     };
     let dir = check_destination(path)?;
     let target = resolve(path)?;
-    let mut tmp = tempfile::Builder::new()
+    let tmp = tempfile::Builder::new()
         .prefix(".grasp-")
         .suffix(".tmp")
         .tempfile_in(&dir)
@@ -76,11 +151,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
     tmp.as_file()
         .set_permissions(permissions)
         .map_err(|e| fail(e.to_string()))?;
-    tmp.write_all(bytes).map_err(|e| fail(e.to_string()))?;
-    tmp.as_file().sync_all().map_err(|e| fail(e.to_string()))?;
-    tmp.persist(&target)
-        .map_err(|e| fail(e.error.to_string()))?;
-    Ok(())
+    Ok((tmp, target))
 }
 
 /// Permissions of an ordinary new file: `rw-r--r--` on Unix, the temporary's elsewhere.
@@ -114,15 +185,25 @@ impl Outputs {
         self.files.push((path.to_path_buf(), bytes));
     }
 
+    /// Checks every queued destination (as [`Outputs::write_all`] does first), so that a
+    /// caller streaming another output can refuse before it starts.
+    ///
+    /// # Errors
+    /// The first [`Error::Write`].
+    pub fn check_all(&self) -> Result<(), Error> {
+        for (path, _) in &self.files {
+            check_destination(path)?;
+        }
+        Ok(())
+    }
+
     /// Writes every queued file atomically, in order, after checking every destination, so
     /// that one bad destination does not leave the others written.
     ///
     /// # Errors
     /// The first [`Error::Write`].
     pub fn write_all(self) -> Result<(), Error> {
-        for (path, _) in &self.files {
-            check_destination(path)?;
-        }
+        self.check_all()?;
         for (path, bytes) in &self.files {
             write_atomic(path, bytes)?;
         }

@@ -32,20 +32,20 @@ pub struct SynthRequest {
 /// One grasp, in file units.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct GraspOut {
-    /// Index i of the still finger, s_q = i L / N.
-    pub finger: usize,
-    /// Arc length of q.
-    pub s_q: f64,
-    /// Arc length of p.
-    pub s_p: f64,
-    /// q.
-    pub q: [f64; 2],
-    /// p.
-    pub p: [f64; 2],
     /// p̃ − p under the atlas force.
     pub displacement: [f64; 2],
+    /// Index i of the still finger, s_q = i L / N.
+    pub finger: usize,
     /// Friction margins (rad) at p and q.
     pub margins: [f64; 2],
+    /// p.
+    pub p: [f64; 2],
+    /// q.
+    pub q: [f64; 2],
+    /// Arc length of p.
+    pub s_p: f64,
+    /// Arc length of q.
+    pub s_q: f64,
 }
 
 /// An arc of the curve: `[start, end]` with `start` in [0, L) and `end = start + length`; an
@@ -55,19 +55,19 @@ pub type Range = [f64; 2];
 /// One row of a region: every p in `p_range` forms a grasp with q at `s_q`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RegionRowOut {
-    /// Arc length of q.
-    pub s_q: f64,
     /// Range of p.
     pub p_range: Range,
+    /// Arc length of q.
+    pub s_q: f64,
 }
 
 /// A degenerate graspable region.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RegionOut {
-    /// Range of q.
-    pub q_range: Range,
     /// Range of p.
     pub p_range: Range,
+    /// Range of q.
+    pub q_range: Range,
     /// Its rows.
     pub rows: Vec<RegionRowOut>,
 }
@@ -75,17 +75,17 @@ pub struct RegionOut {
 /// A pair of graspable segments.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SegmentOut {
-    /// Segment of q.
-    pub q_range: Range,
+    /// Whether the curve of the chart closes on itself.
+    pub closed: bool,
+    /// Turning points of the curve in s_q (0: s_p is a function of s_q along it).
+    pub folds: usize,
     /// Segment of p.
     pub p_range: Range,
     /// Number of the pair in pictures (from 1); a pair and its twin with the fingers swapped
     /// share it.
     pub pair: usize,
-    /// Whether the curve of the chart closes on itself.
-    pub closed: bool,
-    /// Turning points of the curve in s_q (0: s_p is a function of s_q along it).
-    pub folds: usize,
+    /// Segment of q.
+    pub q_range: Range,
     /// [s_q, s_p] along the curve (in order of s_q when it has no folds).
     pub samples: Vec<[f64; 2]>,
 }
@@ -95,47 +95,48 @@ pub struct SegmentOut {
 pub struct InfoOut {
     /// Still fingers with at least one (G1) arc.
     pub fingers_with_arcs: usize,
+    /// Roots rejected because p would pass q at the atlas force.
+    pub rejected_displacement: usize,
     /// Residual samples.
     pub samples: usize,
     /// Sign changes refined.
     pub sign_changes: usize,
-    /// Roots rejected because p would pass q at the atlas force.
-    pub rejected_displacement: usize,
 }
 
-/// Output of `grasp synth`.
+/// Output of `grasp synth`. Fields are declared in sorted order, the order in which the
+/// document has always listed them (`grasp::json` writes them as declared).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct AtlasReport {
-    /// Shape name.
-    pub name: String,
-    /// Units of every length here.
-    pub units: &'static str,
-    /// Perimeter L.
-    pub perimeter: f64,
-    /// N, the number of still-finger positions (`--fingers`).
-    pub nodes: usize,
+    /// `clamped` or `point`.
+    pub contact: &'static str,
     /// M, the finite elements of the FEM mesh (absent with the exact engine).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub elements: Option<usize>,
-    /// `clamped` or `point`.
-    pub contact: &'static str,
     /// `exact` or `fem` (the nonlinear model of the atlas at a force is a FEM).
     pub engine: &'static str,
-    /// `linear` (grasps independent of the force) or `nonlinear` (the grasps at `force`).
-    pub model: &'static str,
-    /// μ.
-    pub friction: f64,
     /// The force (N) at which displacements are reported (in the linear model grasps do not
     /// depend on it; in the nonlinear model they are the grasps at this force).
     pub force: f64,
+    /// μ.
+    pub friction: f64,
     /// Every isolated grasp, by still finger then s_p.
     pub grasps: Vec<GraspOut>,
+    /// Counters.
+    pub info: InfoOut,
+    /// `linear` (grasps independent of the force) or `nonlinear` (the grasps at `force`).
+    pub model: &'static str,
+    /// Shape name.
+    pub name: String,
+    /// N, the number of still-finger positions (`--fingers`).
+    pub nodes: usize,
+    /// Perimeter L.
+    pub perimeter: f64,
     /// Degenerate graspable regions.
     pub regions: Vec<RegionOut>,
     /// Graspable segment pairs.
     pub segments: Vec<SegmentOut>,
-    /// Counters.
-    pub info: InfoOut,
+    /// Units of every length here.
+    pub units: &'static str,
     /// Limits on the accuracy of this atlas (e.g. a FEM mesh past its accurate range), each
     /// stated in words; empty when there are none.
     pub warnings: Vec<String>,
@@ -464,16 +465,16 @@ pub const DEFAULT_FORCE_ELEMENTS: usize = 200;
 /// Output of `grasp synth --model nonlinear` with several forces: one atlas report per force.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ForceSeriesReport {
+    /// The atlas at each force (same form as `grasp synth`, model `nonlinear`).
+    pub atlases: Vec<AtlasReport>,
+    /// The forces (N), in the order asked.
+    pub forces: Vec<f64>,
+    /// Always `nonlinear`.
+    pub model: &'static str,
     /// Shape name.
     pub name: String,
     /// Units of every length here.
     pub units: &'static str,
-    /// Always `nonlinear`.
-    pub model: &'static str,
-    /// The forces (N), in the order asked.
-    pub forces: Vec<f64>,
-    /// The atlas at each force (same form as `grasp synth`, model `nonlinear`).
-    pub atlases: Vec<AtlasReport>,
 }
 
 /// The atlas at each requested force under the nonlinear model, and their reports.

@@ -110,6 +110,31 @@ pub fn force_closure_at(
     Ok(closure_of(&p, &q, alpha, contour.perimeter()))
 }
 
+/// [`force_closure_at`] for two points already located on `contour` (each as [`Contour::at`]
+/// gives it at s_q and s_p): the same result bit for bit, without locating them again.
+///
+/// # Errors
+/// [`GeomError::InvalidFriction`] for a negative or non-finite `mu`.
+///
+/// ```
+/// use grasp_geom::{Circle, Contour, Vec2, force_closure_at, force_closure_of};
+/// let c = Contour::new(Circle::new(Vec2::zeros(), 1.0)?)?;
+/// let (s_q, s_p) = (0.3, 0.3 + std::f64::consts::PI);
+/// let located = force_closure_of(&c, &c.at(s_q), &c.at(s_p), 0.5)?;
+/// assert_eq!(located, force_closure_at(&c, s_q, s_p, 0.5)?);
+/// assert!(located.holds);
+/// # Ok::<(), grasp_geom::GeomError>(())
+/// ```
+pub fn force_closure_of(
+    contour: &Contour,
+    q: &CurvePoint,
+    p: &CurvePoint,
+    mu: f64,
+) -> Result<ForceClosure, GeomError> {
+    let alpha = half_angle_of(mu)?;
+    Ok(closure_of(p, q, alpha, contour.perimeter()))
+}
+
 /// [`force_closure_at`] with the two arc lengths in the other order, `(s_p, s_q)`.
 ///
 /// # Errors

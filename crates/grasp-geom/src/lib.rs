@@ -38,7 +38,7 @@ pub use arc::{ArcInterval, wrap_arc_length};
 pub use bspline::CubicBSpline;
 #[allow(deprecated)]
 pub use closure::force_closure;
-pub use closure::{ForceClosure, G1Solver, force_closure_at, g1_arcs};
+pub use closure::{ForceClosure, G1Solver, force_closure_at, force_closure_of, g1_arcs};
 pub use cone::FrictionCone;
 pub use conic::{Circle, Ellipse};
 pub use contour::{Contour, CurvePoint, Orientation, Piece};

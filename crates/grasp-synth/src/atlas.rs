@@ -1,10 +1,10 @@
 //! The result of a synthesis: every grasp, degenerate region and graspable segment of a shape.
 
 use grasp_fem_linear::{ContactModel, EngineKind, LinearEngine, Material};
-use grasp_geom::{ArcInterval, Contour, GeomError};
+use grasp_geom::{ArcInterval, Contour, CurvePoint, GeomError};
 use rayon::prelude::*;
 
-use grasp_fem_linear::exact::{ExactEngine, ExactGrid};
+use grasp_fem_linear::exact::{ExactEngine, ExactFinger, ExactGrid};
 use grasp_fem_linear::fem::FemEngine;
 use grasp_fem_linear::{Compliance, FemError, FixedFinger};
 use grasp_geom::G1Solver;
@@ -13,7 +13,7 @@ use crate::grasps::{ChartPoint, Grasp, GraspRegion, RegionRow, SegmentPair};
 use crate::sweep::{
     Counters, FingerProbe, FingerSweep, GridFrames, Probe, SweepContext, sweep_finger,
 };
-use crate::trace::{FingerSamples, StripLinks, strip_links};
+use crate::trace::{FingerSamples, StripLinks, non_negative, strip_links};
 use crate::{AtlasParams, SynthError};
 
 /// Counters of a synthesis.
@@ -154,13 +154,15 @@ impl GraspAtlas {
                 } else {
                     None
                 };
-                Self::sweep(&engine, grid.as_ref(), &engine, friction, params)
+                // Swap symmetry holds in the `Clamped` model only (see `SwapStore`).
+                let swap = model == ContactModel::Clamped;
+                Self::sweep(&engine, grid.as_ref(), &engine, friction, params, swap)
             }
             EngineKind::Fem => {
                 let n = params.elements.unwrap_or(params.fingers);
                 let engine = FemEngine::new(contour.clone(), *material, model, n)?;
                 let oracle = ExactEngine::new(contour.clone(), *material, model)?;
-                let mut atlas = Self::sweep(&engine, None, &oracle, friction, params)?;
+                let mut atlas = Self::sweep(&engine, None, &oracle, friction, params, false)?;
                 if engine.rounding_dominates() {
                     atlas.warnings.push(AtlasWarning::FemRoundingDominates {
                         elements: n,
@@ -212,17 +214,20 @@ impl GraspAtlas {
             *engine.material(),
             engine.contact_model(),
         )?;
-        Self::sweep(engine, None, &oracle, friction, params)
+        Self::sweep(engine, None, &oracle, friction, params, false)
     }
 
     /// Section IV-A for every still finger in parallel, then Section IV-B. Candidate regions
     /// are confirmed with `oracle`, the exact engine of the same shape, material and model.
+    /// With a grid and `swap` (the caller's promise that the model is `Clamped`), a row takes
+    /// the samples of pairs that an earlier row has already computed swapped ([`SwapStore`]).
     fn sweep(
         engine: &dyn LinearEngine,
         grid: Option<&ExactGrid>,
         oracle: &ExactEngine,
         friction: f64,
         params: &AtlasParams,
+        swap: bool,
     ) -> Result<Self, SynthError> {
         let contour = engine.contour();
         let material = engine.material();
@@ -265,49 +270,77 @@ impl GraspAtlas {
                 Err(e) => Err(e.clone().into()),
             }
         };
-        let sweep_one = |i: usize| -> Result<(bool, FingerSweep), SynthError> {
+        let swap = swap && grid.is_some();
+        let sweep_one = |i: usize, store: &SwapStore| -> Result<Swept, SynthError> {
             let s_q = i as f64 * l / n as f64;
             let runs = frames.g1_runs(i * params.samples_per_cell);
             if runs.is_empty() {
-                return Ok((false, FingerSweep::default()));
+                return Ok((false, FingerSweep::default(), Vec::new()));
             }
-            let finger = engine.fixed_finger(s_q)?;
+            let mut kept = Vec::new();
+            // The row buffer is the thread's, reused without zeroing: only entries on the runs
+            // are ever read, and each row writes all of those (zeroing n entries per finger
+            // was 4 % of an atlas's work).
+            let mut row = if grid.is_some() {
+                RowBuffer::take(n)
+            } else {
+                Vec::new()
+            };
             let probe: Box<dyn Probe + '_> = match grid {
                 Some(grid) => {
-                    // Samples are asked only on the runs (the grid is the sample grid here).
-                    let row = grid.g2_sine_row_on(i, &runs);
+                    // Samples are asked only on the runs (the grid is the sample grid here);
+                    // with swap symmetry, those an earlier row already has come from it.
+                    if swap {
+                        let own = store.fill(i, &runs, &mut row);
+                        grid.g2_sine_row_on_into(i, &own, &mut row);
+                        kept = SwapStore::kept_part(i, &runs, &row);
+                    } else {
+                        grid.g2_sine_row_on_into(i, &runs, &mut row);
+                    }
+                    // q located once, by the grid (the engine is `oracle` here).
                     Box::new(GridProbe {
-                        finger,
+                        finger: oracle.finger_at(grid.point(i)),
                         grid,
                         i_q: i,
-                        row,
+                        row: &row,
                     })
                 }
                 None => Box::new(FingerProbe {
-                    finger,
+                    finger: engine.fixed_finger(s_q)?,
                     m,
                     oracle: oracle.fixed_finger(s_q)?,
                 }),
             };
             let exact = || g1_arcs(g1_solver()?, s_q);
-            Ok((
-                true,
-                sweep_finger(&ctx, probe.as_ref(), i, s_q, &runs, &exact)?,
-            ))
+            let sweep = sweep_finger(&ctx, probe.as_ref(), i, s_q, &runs, &exact)?;
+            drop(probe);
+            RowBuffer::give_back(row);
+            Ok((true, sweep, kept))
         };
         // Fingers go in bands: each band is swept in parallel, then the strips it closes are
         // followed and the samples no strip needs any more are dropped, so a band of rows (and
-        // finger 0's, for the last strip) is all the sample memory in use.
-        let band = (BAND_PER_THREAD * rayon::current_num_threads()).max(1);
+        // finger 0's, for the last strip) is all the sample memory in use. With swap symmetry
+        // the bands are the store's blocks, whatever the number of threads, so that which
+        // samples are taken swapped does not depend on it.
+        let band = if swap {
+            SWAP_BLOCK
+        } else {
+            (BAND_PER_THREAD * rayon::current_num_threads()).max(1)
+        };
+        let mut store = SwapStore::new(if swap { n } else { 0 });
         let mut acc = Accumulator::default();
         let mut strips = Vec::with_capacity(n);
         let mut start = 0;
         while start < n {
             let end = (start + band).min(n);
-            let sweeps: Vec<Result<(bool, FingerSweep), SynthError>> =
-                (start..end).into_par_iter().map(sweep_one).collect();
-            for sweep in sweeps {
-                acc.push(sweep?);
+            let sweeps: Vec<Result<Swept, SynthError>> = (start..end)
+                .into_par_iter()
+                .map(|i| sweep_one(i, &store))
+                .collect();
+            for (i, sweep) in (start..end).zip(sweeps) {
+                let (had_arcs, sweep, kept) = sweep?;
+                store.keep(i, kept);
+                acc.push((had_arcs, sweep));
             }
             // Strips (i, i + 1) for i from start − 1 (the previous band's last finger) on.
             let first = start.saturating_sub(1);
@@ -487,15 +520,27 @@ fn g1_arcs(solver: &G1Solver<'_>, s_q: f64) -> Result<Vec<ArcInterval>, SynthErr
 /// The exact engine's fixed finger, with grid samples answered from the table's row of q
 /// (O(N) for the whole row, cheaper per entry than single pairs).
 struct GridProbe<'a> {
-    finger: Box<dyn FixedFinger + 'a>,
+    finger: ExactFinger<'a>,
     grid: &'a ExactGrid,
     i_q: usize,
-    row: Vec<f64>,
+    row: &'a [f64],
 }
 
 impl Probe for GridProbe<'_> {
     fn compliance(&self, s_p: f64) -> Result<Compliance, FemError> {
         self.finger.compliance(s_p)
+    }
+
+    fn compliance_with_point(
+        &self,
+        s_p: f64,
+    ) -> Result<(Compliance, Option<CurvePoint>), FemError> {
+        let (c, point) = self.finger.compliance_with_point(s_p)?;
+        Ok((c, Some(point)))
+    }
+
+    fn q_point(&self) -> Option<CurvePoint> {
+        Some(*self.finger.q_point())
     }
 
     fn sample_residual(&self, index: usize, _s_p: f64) -> Result<f64, FemError> {
@@ -510,6 +555,176 @@ impl Probe for GridProbe<'_> {
 
 /// Still fingers swept per rayon thread in one band of the atlas.
 const BAND_PER_THREAD: usize = 64;
+
+/// A thread's buffer for one row of grid samples, kept between fingers.
+struct RowBuffer;
+
+thread_local! {
+    static ROW_BUFFER: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+impl RowBuffer {
+    /// The thread's buffer with `n` entries (zeros if new; otherwise whatever the last row
+    /// left there).
+    fn take(n: usize) -> Vec<f64> {
+        let mut row = ROW_BUFFER.with(|b| std::mem::take(&mut *b.borrow_mut()));
+        if row.len() != n {
+            row = vec![0.0; n];
+        }
+        row
+    }
+
+    /// Returns the buffer for the thread's next finger.
+    fn give_back(row: Vec<f64>) {
+        ROW_BUFFER.with(|b| *b.borrow_mut() = row);
+    }
+}
+
+/// One finger's sweep: whether it has (G1) runs, its sweep, and the samples it keeps for the
+/// swapped pairs of later rows.
+type Swept = (bool, FingerSweep, Vec<(usize, Vec<f64>)>);
+
+/// Still fingers per block of the swap store: a row takes a sample from the store only from a
+/// row of an earlier block, which is complete when the row's block (its band) starts.
+const SWAP_BLOCK: usize = 128;
+/// Most samples the swap store keeps (8 bytes each, so 64 MB); past it, rows are computed in
+/// full, as without the store.
+const SWAP_BUDGET: usize = 8 << 20;
+
+/// Residual samples of finished rows, kept for the swapped pairs of later rows.
+///
+/// **Swap symmetry of the `Clamped` model.** With both contact tangents held, the still finger
+/// at q and the squeezing finger at p play the same part: the loop is loaded by F at p and −F
+/// at q, and neither contact may rotate. Fixing q (position and tangent) and fixing p instead
+/// are two supports of the same rotation-free state; they differ by a rigid translation, which
+/// moves neither tangent. So the relative displacement δ_p − δ_q, and with it the compliance
+/// B, is the same for the pair (q, p) and for the pair (p, q): B(s_q, s_p) = B(s_p, s_q). The
+/// squeeze direction flips, u' = −u, and the (G2) sine, cross(u, B u) / |B u|, is odd in u
+/// twice over: sine(B, −u) = sine(B, u). Hence r(s_q, s_p) = r(s_p, s_q). (G1) is symmetric in
+/// every model (the segment and both cones are the same). In the `Point` model it fails: the
+/// tangent is held at q but free at p, and swapping moves the free tangent to the other
+/// contact, so B changes (`swapped_residuals_agree_only_in_the_clamped_model`).
+///
+/// Computed, the two residuals differ only by rounding (each is accumulated about its own
+/// still contact). A row therefore takes r(i, j) = r(j, i) from row j when row j is in an
+/// earlier block and sampled index i, and computes every other sample itself; the roots are
+/// refined in continuous arc length as before, so they move only by rounding.
+struct SwapStore {
+    /// Per finger: the samples kept (unwrapped start index, values).
+    rows: Vec<Vec<(usize, Vec<f64>)>>,
+    /// Samples kept so far.
+    kept: usize,
+}
+
+impl SwapStore {
+    /// A store for `n` fingers (0: no swap reuse).
+    fn new(n: usize) -> Self {
+        Self {
+            rows: vec![Vec::new(); n],
+            kept: 0,
+        }
+    }
+
+    /// r(j, i) as row j sampled it, if kept. Only fingers j < i are kept for i, at the
+    /// unwrapped index i (row j's runs start after j).
+    fn get(&self, j: usize, i: usize) -> Option<f64> {
+        for (a, v) in self.rows.get(j)? {
+            if i < *a {
+                return None;
+            }
+            if i < a + v.len() {
+                return Some(v[i - a]);
+            }
+        }
+        None
+    }
+
+    /// Fills `row` (finger `i`'s) on `runs` with the samples that earlier blocks' rows kept,
+    /// and returns the runs still to be computed by the row itself: the samples not kept, and
+    /// both ends of every cell whose kept samples change sign or vanish, or that has one end
+    /// not kept (its sign is not known yet). Those ends start
+    /// Brent's refinement, so the roots are refined from the row's own values, exactly as
+    /// without the store; a kept sample only ever stands where no root is bracketed.
+    fn fill(&self, i: usize, runs: &[(usize, usize)], row: &mut [f64]) -> Vec<(usize, usize)> {
+        let n = row.len();
+        let first_of_block = (i / SWAP_BLOCK) * SWAP_BLOCK;
+        // Per sample of the runs, in order: whether it was taken from the store.
+        let mut taken: Vec<bool> = Vec::with_capacity(runs.iter().map(|r| r.1 - r.0 + 1).sum());
+        for &(a, b) in runs {
+            for k in a..=b {
+                // Indices past n are the p behind q; those in an earlier block may be kept.
+                let j = k.wrapping_sub(n);
+                let kept = (k >= n && j < first_of_block)
+                    .then(|| self.get(j, i))
+                    .flatten();
+                if let Some(v) = kept {
+                    row[j] = v;
+                }
+                taken.push(kept.is_some());
+            }
+        }
+        let mut own: Vec<(usize, usize)> = Vec::with_capacity(runs.len() + 2);
+        let mut add = |k: usize| match own.last_mut() {
+            Some(last) if last.1 + 1 == k => last.1 = k,
+            _ => own.push((k, k)),
+        };
+        let mut t = 0;
+        for &(a, b) in runs {
+            let flags = &mut taken[t..t + (b - a + 1)];
+            t += b - a + 1;
+            let value = |k: usize| row[k % n];
+            for k in a..b {
+                let (fx, fy) = (flags[k - a], flags[k + 1 - a]);
+                // A cell with one end still to be computed may bracket a root: its kept end
+                // is computed too. One with both ends kept, if they bracket one.
+                let recompute = match (fx, fy) {
+                    (false, false) => false,
+                    (true, true) => {
+                        let (x, y) = (value(k), value(k + 1));
+                        non_negative(x) != non_negative(y) || x == 0.0 || y == 0.0
+                    }
+                    _ => true,
+                };
+                if recompute {
+                    flags[k - a] = false;
+                    flags[k + 1 - a] = false;
+                }
+            }
+            if a == b && row[a % n] == 0.0 {
+                flags[0] = false;
+            }
+            for (k, &f) in (a..=b).zip(flags.iter()) {
+                if !f {
+                    add(k);
+                }
+            }
+        }
+        own
+    }
+
+    /// The part of finger `i`'s row that later blocks can ask for: the samples on `runs` of p
+    /// in a later block, before the row wraps past n.
+    fn kept_part(i: usize, runs: &[(usize, usize)], row: &[f64]) -> Vec<(usize, Vec<f64>)> {
+        let n = row.len();
+        let from = (i / SWAP_BLOCK + 1) * SWAP_BLOCK;
+        runs.iter()
+            .filter_map(|&(a, b)| {
+                let (a, b) = (a.max(from), b.min(n - 1));
+                (a <= b).then(|| (a, row[a..=b].to_vec()))
+            })
+            .collect()
+    }
+
+    /// Keeps finger `i`'s samples, within the budget (decided in finger order, so the same
+    /// whatever the number of threads).
+    fn keep(&mut self, i: usize, part: Vec<(usize, Vec<f64>)>) {
+        let size: usize = part.iter().map(|(_, v)| v.len()).sum();
+        if size > 0 && self.kept + size <= SWAP_BUDGET {
+            self.kept += size;
+            self.rows[i] = part;
+        }
+    }
+}
 
 /// The per-finger sweeps gathered in finger order.
 #[derive(Default)]
@@ -623,5 +838,53 @@ mod tests {
         }
         // The cases include twins (a search that never matched would pass vacuously otherwise).
         assert!(paired > 0);
+    }
+    #[test]
+    fn swap_symmetry_moves_roots_only_by_rounding() {
+        // Clamped atlases with and without samples taken from the swapped pair: the same
+        // grasps (count, fingers), roots within 1e-12 L, the same regions and segments. N
+        // spans several blocks of the store (SWAP_BLOCK), so later rows take most of the
+        // pairs behind q from earlier rows.
+        let material = Material::new(1e6, 1e-4, 1e-4).unwrap();
+        let bean = Contour::new(
+            CubicBSpline::new(
+                [
+                    (5.0, 0.0),
+                    (3.5, 3.0),
+                    (0.0, 2.2),
+                    (-3.5, 3.2),
+                    (-5.5, 0.0),
+                    (-3.5, -3.2),
+                    (0.0, -2.6),
+                    (3.5, -3.0),
+                ]
+                .iter()
+                .map(|&(x, y)| Vec2::new(1e-3 * x, 1e-3 * y))
+                .collect(),
+            )
+            .unwrap(),
+        )
+        .unwrap();
+        let oval = Contour::new(Ellipse::new(Vec2::zeros(), 6e-3, 4e-3).unwrap()).unwrap();
+        for (contour, n) in [(&bean, 400), (&oval, 300)] {
+            let params = AtlasParams::with_fingers(n);
+            let engine =
+                ExactEngine::new(contour.clone(), material, ContactModel::Clamped).unwrap();
+            let grid = engine.grid(n).unwrap();
+            let run = |swap| {
+                GraspAtlas::sweep(&engine, Some(&grid), &engine, 1.0, &params, swap).unwrap()
+            };
+            let (plain, swapped) = (run(false), run(true));
+            let l = plain.perimeter;
+            assert!(plain.grasps.len() > 100, "{}", plain.grasps.len());
+            assert_eq!(plain.grasps.len(), swapped.grasps.len(), "N = {n}");
+            for (a, b) in plain.grasps.iter().zip(&swapped.grasps) {
+                assert_eq!((a.finger, a.s_q), (b.finger, b.s_q));
+                assert!((a.s_p - b.s_p).abs() <= 1e-12 * l, "{a:?} {b:?}");
+            }
+            assert_eq!(plain.regions.len(), swapped.regions.len());
+            assert_eq!(plain.segments.len(), swapped.segments.len());
+            assert_eq!(plain.info.samples, swapped.info.samples);
+        }
     }
 }

@@ -6,7 +6,7 @@
 //! in continuous arc length. See `docs/mechanics.md`, section 5.
 
 use grasp_fem_linear::{Compliance, ContactModel, EngineKind, FemError, FixedFinger};
-use grasp_geom::{ArcInterval, Contour, Vec2};
+use grasp_geom::{ArcInterval, Contour, CurvePoint, Vec2};
 use rayon::prelude::*;
 
 use crate::SynthError;
@@ -50,6 +50,22 @@ pub(crate) trait Probe {
     fn confirm_residual(&self, s_p: f64) -> Result<f64, FemError> {
         Ok(self.compliance(s_p)?.g2_sine())
     }
+    /// [`Probe::compliance`] and, if the probe located p on the contour to compute it, p's
+    /// frame (bit for bit `Contour::at(s_p)`), so that (G1) at a root needs no second location.
+    fn compliance_with_point(
+        &self,
+        s_p: f64,
+    ) -> Result<(Compliance, Option<CurvePoint>), FemError> {
+        Ok((self.compliance(s_p)?, None))
+    }
+    /// p's frame at `s_p` if the probe already has it (bit for bit `Contour::at(s_p)`).
+    fn known_point(&self, _s_p: f64) -> Option<CurvePoint> {
+        None
+    }
+    /// q's frame (bit for bit `Contour::at(s_q)`), if the probe has it.
+    fn q_point(&self) -> Option<CurvePoint> {
+        None
+    }
 }
 
 /// A fixed finger on a fine grid of `m` samples (its grid points go through
@@ -81,9 +97,13 @@ impl Probe for FingerProbe<'_> {
 /// inner probe gave, so nothing else changes.
 struct Recent<'a> {
     inner: &'a dyn Probe,
-    memo: std::cell::RefCell<[Option<(u64, Compliance)>; RECENT_COMPLIANCES]>,
+    memo: std::cell::RefCell<[Option<Remembered>; RECENT_COMPLIANCES]>,
     next: std::cell::Cell<usize>,
 }
+
+/// One continuous compliance a [`Recent`] keeps: the bits of its arc length, the compliance, and
+/// p's frame if the probe gave it.
+type Remembered = (u64, Compliance, Option<CurvePoint>);
 
 /// Continuous compliances a [`Recent`] keeps (Brent's best iterate is one of its last few).
 const RECENT_COMPLIANCES: usize = 4;
@@ -101,14 +121,24 @@ impl<'a> Recent<'a> {
 impl Probe for Recent<'_> {
     fn compliance(&self, s_p: f64) -> Result<Compliance, FemError> {
         let key = s_p.to_bits();
-        if let Some((_, c)) = self.memo.borrow().iter().flatten().find(|(k, _)| *k == key) {
+        if let Some((_, c, _)) = self.memo.borrow().iter().flatten().find(|m| m.0 == key) {
             return Ok(*c);
         }
-        let c = self.inner.compliance(s_p)?;
+        let (c, point) = self.inner.compliance_with_point(s_p)?;
         let slot = self.next.get();
-        self.memo.borrow_mut()[slot] = Some((key, c));
+        self.memo.borrow_mut()[slot] = Some((key, c, point));
         self.next.set((slot + 1) % RECENT_COMPLIANCES);
         Ok(c)
+    }
+
+    fn known_point(&self, s_p: f64) -> Option<CurvePoint> {
+        let key = s_p.to_bits();
+        let memo = self.memo.borrow();
+        memo.iter().flatten().find(|m| m.0 == key).and_then(|m| m.2)
+    }
+
+    fn q_point(&self) -> Option<CurvePoint> {
+        self.inner.q_point()
     }
 
     fn sample_residual(&self, index: usize, s_p: f64) -> Result<f64, FemError> {
@@ -797,7 +827,12 @@ fn push_grasp(
     out: &mut FingerSweep,
 ) -> Result<Option<usize>, SynthError> {
     let s_p = ctx.contour.wrap(s_p);
-    let closure = grasp_geom::force_closure_at(ctx.contour, s_q, s_p, ctx.friction)?;
+    // The frames of q and p as `force_closure_at` would locate them, taken from the probe
+    // where it has them (p at a root found by refinement was just located there).
+    let at = |known: Option<CurvePoint>, s: f64| known.map_or_else(|| ctx.contour.try_at(s), Ok);
+    let q_frame = at(probe.q_point(), s_q)?;
+    let p_frame = at(probe.known_point(s_p), s_p)?;
+    let closure = grasp_geom::force_closure_of(ctx.contour, &q_frame, &p_frame, ctx.friction)?;
     if !closure.holds {
         out.counters.rejected_friction += 1;
         return Ok(None);

@@ -2,7 +2,7 @@
 
 use std::cell::RefCell;
 
-use grasp_geom::Vec2;
+use grasp_geom::{CurvePoint, Vec2};
 use rayon::prelude::*;
 
 use super::moments::{self, DdMoments, Moments, Sym3};
@@ -38,6 +38,8 @@ pub struct ExactGrid {
     model: ContactModel,
     positions: Vec<Vec2>,
     tangents: Vec<Vec2>,
+    /// Each grid point's whole frame, as `Contour::at` gives it.
+    points: Vec<CurvePoint>,
     /// Moments of cell i = [s_i, s_{i+1}] about its start p_i.
     cells: Vec<Moments>,
     /// prefix[i]: moments of [0, s_i] about the origin; n + 1 entries.
@@ -89,6 +91,7 @@ impl ExactGrid {
             model: engine.contact_model(),
             positions: points.iter().map(|p| p.position).collect(),
             tangents: points.iter().map(|p| p.tangent).collect(),
+            points: points.iter().map(|p| p.point).collect(),
             cells,
             prefix,
             px: points.iter().map(|p| p.position.x).collect(),
@@ -121,6 +124,13 @@ impl ExactGrid {
     /// Unit tangent at s_i.
     pub fn tangent(&self, i: usize) -> Vec2 {
         self.tangents[i % self.n]
+    }
+
+    /// The whole frame at s_i, bit for bit what `Contour::at(s_i)` gives (s_i computed as
+    /// `i as f64 * L / n as f64`), for a still finger placed there without locating it again
+    /// ([`ExactEngine::finger_at`]).
+    pub fn point(&self, i: usize) -> &CurvePoint {
+        &self.points[i % self.n]
     }
 
     /// Compliance of the grid pair (q = point `i_q`, p = point `i_p`) in O(1), from the
@@ -197,6 +207,33 @@ impl ExactGrid {
         let mut out = vec![0.0; self.n];
         self.row_on_into(i_q % self.n, runs, &mut out);
         out
+    }
+
+    /// [`Self::g2_sine_row_on`] into `out` (n entries): the entries on the runs are written,
+    /// bitwise those of [`Self::g2_sine_row`], entry `i_q` is set to 0, and every other entry
+    /// is left as it was, so a caller can fill a row from several sources without a second
+    /// O(n) buffer.
+    ///
+    /// # Panics
+    /// If `out` does not have n entries.
+    ///
+    /// ```
+    /// # use grasp_fem_linear::exact::ExactEngine;
+    /// # use grasp_fem_linear::{ContactModel, Material};
+    /// # use grasp_geom::{Contour, Ellipse, Vec2};
+    /// # let contour = Contour::new(Ellipse::new(Vec2::zeros(), 0.03, 0.02)?)?;
+    /// # let engine = ExactEngine::new(contour, Material::new(1e6, 1e-3, 1e-4)?, ContactModel::Clamped)?;
+    /// let grid = engine.grid(30)?;
+    /// let mut row = vec![7.0; 30];
+    /// grid.g2_sine_row_on_into(4, &[(10, 12)], &mut row);
+    /// let full = grid.g2_sine_row(4);
+    /// assert_eq!(&row[10..=12], &full[10..=12]);
+    /// assert_eq!((row[4], row[9], row[13]), (0.0, 7.0, 7.0));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn g2_sine_row_on_into(&self, i_q: usize, runs: &[(usize, usize)], out: &mut [f64]) {
+        assert_eq!(out.len(), self.n, "a row has n entries");
+        self.row_on_into(i_q % self.n, runs, out);
     }
 
     /// The residuals of all n² pairs, row-major (row = q index, column = p index), rows in
@@ -515,5 +552,38 @@ mod tests {
                 }
             }
         }
+    }
+    #[test]
+    fn swapped_residuals_agree_only_in_the_clamped_model() {
+        // Reciprocity (proved at grasp-synth's swap store): in `Clamped` the residual of (q, p)
+        // is that of (p, q), so the chart is symmetric up to the rounding of each entry; in
+        // `Point` the free tangent moves to the other contact and the chart is not symmetric.
+        let xy = [
+            (0.03, 0.0),
+            (0.01, 0.02),
+            (0.0, 0.008),
+            (-0.02, 0.015),
+            (-0.01, -0.02),
+        ];
+        let pts = xy.iter().map(|&(x, y)| Vec2::new(x, y)).collect();
+        let contour = Contour::new(CubicBSpline::new(pts).unwrap()).unwrap();
+        let material = Material::new(1e6, 1e-3, 1e-4).unwrap();
+        let n = 160;
+        let largest_gap = |model| {
+            let e = ExactEngine::new(contour.clone(), material, model).unwrap();
+            let chart = e.grid(n).unwrap().g2_sine_chart();
+            let mut gap = 0.0f64;
+            for i in 0..n {
+                for j in i + 1..n {
+                    gap = gap.max((chart[i * n + j] - chart[j * n + i]).abs());
+                }
+            }
+            (gap, crate::LinearEngine::g2_sine_error_bound(&e))
+        };
+        let (gap, bound) = largest_gap(ContactModel::Clamped);
+        // Each entry is within the engine's bound of the true residual.
+        assert!(gap <= 2.0 * bound, "Clamped: {gap:e} > 2 × {bound:e}");
+        let (gap, _) = largest_gap(ContactModel::Point);
+        assert!(gap > 1e-3, "Point: {gap:e}");
     }
 }

@@ -19,7 +19,7 @@ mod moments;
 mod solution;
 
 use grasp_geom::quadrature::gauss_legendre_on;
-use grasp_geom::{Contour, ParametricCurve, Vec2};
+use grasp_geom::{Contour, CurvePoint, ParametricCurve, Vec2};
 use nalgebra::Matrix2;
 
 use crate::{Compliance, ContactModel, EngineKind, FemError, FixedFinger, LinearEngine, Material};
@@ -83,6 +83,8 @@ pub(crate) struct Located {
     pub(crate) piece: usize,
     pub(crate) position: Vec2,
     pub(crate) tangent: Vec2,
+    /// The whole frame, exactly as [`Contour::at`] gives it at `s`.
+    pub(crate) point: CurvePoint,
 }
 
 impl ExactEngine {
@@ -192,7 +194,46 @@ impl ExactEngine {
             piece,
             position: point.position,
             tangent: point.tangent,
+            point,
         })
+    }
+
+    /// The [`Located`] of a point of this contour as [`Contour::at`] gave it (no inversion of
+    /// arc length: the same values as [`Self::locate`] at `point.s`).
+    fn located_from(&self, point: &CurvePoint) -> Located {
+        Located {
+            s: point.s,
+            u: point.u,
+            piece: self.piece_of(point.s, point.u),
+            position: point.position,
+            tangent: point.tangent,
+            point: *point,
+        }
+    }
+
+    /// [`LinearEngine::fixed_finger`] for a still contact q already located on this engine's
+    /// contour (`q` as [`Contour::at`], or [`ExactGrid::point`], gives it): the same finger,
+    /// without inverting arc length again. A point of another curve gives that point's
+    /// answers on this one, so pass only points of [`Self::contour`].
+    ///
+    /// ```
+    /// use grasp_fem_linear::exact::ExactEngine;
+    /// use grasp_fem_linear::{ContactModel, FixedFinger, LinearEngine, Material};
+    /// use grasp_geom::{Contour, Ellipse, Vec2};
+    /// let oval = Contour::new(Ellipse::new(Vec2::zeros(), 6e-3, 4e-3)?)?;
+    /// let engine = ExactEngine::new(oval, Material::new(1e6, 1e-4, 1e-4)?, ContactModel::Clamped)?;
+    /// let l = engine.contour().perimeter();
+    /// let q = engine.contour().at(0.1 * l);
+    /// let (a, b) = (engine.finger_at(&q), engine.fixed_finger(0.1 * l)?);
+    /// assert_eq!(a.compliance(0.6 * l)?, b.compliance(0.6 * l)?);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn finger_at(&self, q: &CurvePoint) -> ExactFinger<'_> {
+        ExactFinger {
+            engine: self,
+            q: self.located_from(q),
+            parts: QParts::default(),
+        }
     }
 
     /// The piece holding parameter `u` near arc length `s` (agrees with `u`, which decides).
@@ -528,17 +569,27 @@ pub struct ExactFinger<'a> {
     parts: QParts,
 }
 
-impl FixedFinger for ExactFinger<'_> {
-    fn s_q(&self) -> f64 {
-        self.q.s
+impl ExactFinger<'_> {
+    /// q's frame, as [`Contour::at`] gives it at s_q.
+    pub fn q_point(&self) -> &CurvePoint {
+        &self.q.point
     }
 
-    fn compliance(&self, s_p: f64) -> Result<Compliance, FemError> {
+    /// [`FixedFinger::compliance`] and p's frame (as [`Contour::at`] gives it at `s_p`), which
+    /// locating p computes anyway.
+    ///
+    /// # Errors
+    /// As [`FixedFinger::compliance`].
+    pub fn compliance_with_point(&self, s_p: f64) -> Result<(Compliance, CurvePoint), FemError> {
+        let p = self.engine.locate("s_p", s_p)?;
+        Ok((self.compliance_located(&p)?, p.point))
+    }
+
+    fn compliance_located(&self, p: &Located) -> Result<Compliance, FemError> {
         let (engine, q) = (self.engine, &self.q);
-        let p = engine.locate("s_p", s_p)?;
-        engine.check_distinct(q, &p)?;
-        // As `compliance_located`, with q's partial pieces kept.
-        let (d, _) = engine.shorter_arc_with(q, &p, Some(&self.parts));
+        engine.check_distinct(q, p)?;
+        // As `ExactEngine::compliance_located`, with q's partial pieces kept.
+        let (d, _) = engine.shorter_arc_with(q, p, Some(&self.parts));
         let s = moments::parallel(&d, &engine.loop_inverse(p.position));
         build_compliance(
             q.s,
@@ -549,5 +600,16 @@ impl FixedFinger for ExactFinger<'_> {
             engine.model,
             engine.bending,
         )
+    }
+}
+
+impl FixedFinger for ExactFinger<'_> {
+    fn s_q(&self) -> f64 {
+        self.q.s
+    }
+
+    fn compliance(&self, s_p: f64) -> Result<Compliance, FemError> {
+        let p = self.engine.locate("s_p", s_p)?;
+        self.compliance_located(&p)
     }
 }
