@@ -434,7 +434,7 @@ fn emit<R: serde::Serialize>(
 /// closed pipe is not an error worth a message, as in [`print`]), the file must take all.
 struct Tee<'a> {
     file: Option<&'a mut StreamedFile>,
-    stdout: Option<std::io::BufWriter<std::io::StdoutLock<'static>>>,
+    stdout: Option<std::io::StdoutLock<'static>>,
 }
 
 impl Write for Tee<'_> {
@@ -488,10 +488,11 @@ fn emit_streamed<R: serde::Serialize>(
     {
         let mut tee = Tee {
             file: file.as_mut(),
-            stdout: json
-                .then(|| std::io::BufWriter::with_capacity(1 << 16, std::io::stdout().lock())),
+            stdout: json.then(|| std::io::stdout().lock()),
         };
-        let written = grasp::json::write_pretty(&mut tee, report);
+        // The serializer's many small writes land in one buffer; the tee sees large chunks.
+        let mut buffered = std::io::BufWriter::with_capacity(1 << 16, &mut tee);
+        let written = grasp::json::write_pretty(&mut buffered, report);
         if let (Err(e), Some(p)) = (&written, output) {
             if !matches!(e, Error::NonFinite { .. }) {
                 return Err(Error::Write {
@@ -501,6 +502,13 @@ fn emit_streamed<R: serde::Serialize>(
             }
         }
         written?;
+        if let Some(p) = output {
+            buffered.flush().map_err(|e| Error::Write {
+                path: p.to_path_buf(),
+                message: e.to_string(),
+            })?;
+        }
+        drop(buffered);
         let _ = tee.flush();
     }
     if let Some(f) = file {

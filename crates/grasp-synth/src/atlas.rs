@@ -270,7 +270,7 @@ impl GraspAtlas {
                 Err(e) => Err(e.clone().into()),
             }
         };
-        let swap = swap && grid.is_some();
+        let swap = swap && grid.is_some() && n <= SWAP_MAX_FINGERS;
         let sweep_one = |i: usize, store: &SwapStore| -> Result<Swept, SynthError> {
             let s_q = i as f64 * l / n as f64;
             let runs = frames.g1_runs(i * params.samples_per_cell);
@@ -587,6 +587,12 @@ type Swept = (bool, FingerSweep, Vec<(usize, Vec<f64>)>);
 /// Still fingers per block of the swap store: a row takes a sample from the store only from a
 /// row of an earlier block, which is complete when the row's block (its band) starts.
 const SWAP_BLOCK: usize = 128;
+/// Largest N for which the atlas takes samples from the swap store. A taken sample saves only
+/// the closed form (a few dozen vectorised flops) against a look-up in another row; measured
+/// by callgrind on an 8-point bean, the store saved 2 % of the workers' instructions at
+/// N = 1000, broke even at 2000 and cost 3 % at 4000, where the rows it reads no longer stay
+/// in cache.
+const SWAP_MAX_FINGERS: usize = 2000;
 /// Most samples the swap store keeps (8 bytes each, so 64 MB); past it, rows are computed in
 /// full, as without the store.
 const SWAP_BUDGET: usize = 8 << 20;
