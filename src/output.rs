@@ -236,6 +236,33 @@ mod tests {
         let _ = std::fs::remove_dir_all(&dir);
     }
 
+    #[test]
+    fn a_streamed_file_replaces_the_destination_only_when_committed() {
+        let dir = std::env::temp_dir().join(format!("grasp-output-stream-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("atlas.json");
+        std::fs::write(&path, b"old").unwrap();
+        // Abandoned part way (as when the JSON writer refuses a value): the old file stays
+        // whole and no temporary file is left.
+        let mut file = StreamedFile::create(&path).unwrap();
+        file.write_all(b"{\n  \"half\": ").unwrap();
+        drop(file);
+        assert_eq!(std::fs::read(&path).unwrap(), b"old");
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
+        // Written in many pieces and committed: the whole new text, nothing else beside it.
+        let mut file = StreamedFile::create(&path).unwrap();
+        for k in 0..10_000 {
+            write!(file, "{k},").unwrap();
+        }
+        file.commit().unwrap();
+        let text = String::from_utf8(std::fs::read(&path).unwrap()).unwrap();
+        assert!(text.starts_with("0,1,2,") && text.ends_with("9998,9999,"));
+        assert_eq!(text.split(',').count(), 10_001);
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
     #[cfg(unix)]
     #[test]
     fn a_symlink_is_written_through_and_stays_a_link() {
