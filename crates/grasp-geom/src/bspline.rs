@@ -262,6 +262,32 @@ impl ParametricCurve for CubicBSpline {
             acc + row[j] * (self.control_points[(i + m - 1 + j) % m] - base)
         })
     }
+
+    /// The same sums as `jet(u).position` and `jet(u).d1`, term for term, without the other
+    /// rows (the exact engine's arc integrals evaluate only these).
+    fn position_velocity(&self, u: f64) -> (Vec2, Vec2) {
+        let m = self.control_points.len();
+        let (i, t) = self.locate(u);
+        let s = 1.0 - t;
+        let t2 = t * t;
+        let t3 = t2 * t;
+        let value = [
+            s * s * s / 6.0,
+            (3.0 * t3 - 6.0 * t2 + 4.0) / 6.0,
+            (-3.0 * t3 + 3.0 * t2 + 3.0 * t + 1.0) / 6.0,
+            t3 / 6.0,
+        ];
+        let slope = [
+            -0.5 * s * s,
+            0.5 * (3.0 * t2 - 4.0 * t),
+            0.5 * (-3.0 * t2 + 2.0 * t + 1.0),
+            0.5 * t2,
+        ];
+        let base = self.control_points[i];
+        let p = |j: usize| self.control_points[(i + m - 1 + j) % m] - base;
+        let comb = |row: &[f64; 4]| (0..4).fold(Vec2::zeros(), |acc, j| acc + row[j] * p(j));
+        (base + comb(&value), comb(&slope))
+    }
 }
 
 #[cfg(test)]
@@ -286,6 +312,8 @@ mod tests {
         for k in 0..97 {
             let u = -3.0 + k as f64 * 0.137;
             assert_eq!(c.velocity(u), c.jet(u).d1, "u = {u}");
+            let j = c.jet(u);
+            assert_eq!(c.position_velocity(u), (j.position, j.d1), "u = {u}");
         }
     }
 

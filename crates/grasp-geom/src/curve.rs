@@ -50,6 +50,14 @@ impl ParametricCurve for Curve {
             Curve::Ellipse(c) => c.velocity(u),
         }
     }
+
+    fn position_velocity(&self, u: f64) -> (Vec2, Vec2) {
+        match self {
+            Curve::BSpline(c) => c.position_velocity(u),
+            Curve::Circle(c) => c.position_velocity(u),
+            Curve::Ellipse(c) => c.position_velocity(u),
+        }
+    }
 }
 
 impl From<CubicBSpline> for Curve {

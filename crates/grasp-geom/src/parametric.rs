@@ -82,6 +82,12 @@ pub trait ParametricCurve {
     fn velocity(&self, u: f64) -> Vec2 {
         self.jet(u).d1
     }
+    /// Position and first derivative, equal to `jet(u).position` and `jet(u).d1` (arc
+    /// integrals of the position need only these; a curve may compute them for less).
+    fn position_velocity(&self, u: f64) -> (Vec2, Vec2) {
+        let j = self.jet(u);
+        (j.position, j.d1)
+    }
 }
 
 /// A rigid motion of the plane: rotation by `angle` (radians, counter-clockwise) about the

@@ -164,12 +164,13 @@ impl ExactEngine {
             return DdMoments::default();
         }
         // Centre on the interval's start so that the double sums carry only the arc's own size.
-        let c = curve.jet(ua).position;
+        // Position and σ' only: the same sums as the jet's (`position_velocity`), bit for bit.
+        let c = curve.position_velocity(ua).0;
         let mut m = Moments::default();
         for (u, w) in gauss_legendre_on(ua, ub) {
-            let j = curve.jet(u);
-            let v = j.speed();
-            m.accumulate(w * v, j.position - c, j.d1 / v);
+            let (position, d1) = curve.position_velocity(u);
+            let v = d1.norm();
+            m.accumulate(w * v, position - c, d1 / v);
         }
         DdMoments::from_about(&m, c)
     }
