@@ -7,27 +7,40 @@
 //! for a root. This case (the Fig. 4 shape at twice the force f₁ of the report) had one.
 
 use std::path::Path;
+use std::sync::OnceLock;
 
 use grasp::Shape;
 use grasp::fem_linear::{ContactModel, g2_offset};
 use grasp::fem_nonlinear::{NewtonParams, NonlinearModel};
 use grasp::synth::{ForceAtlas, ForceParams};
 
+/// 2 f₁ of the report: f₁ moves the Fig. 4 placement's p by a tenth of |pq| in linear theory.
+const FORCE: f64 = 3.430_599_499_166_9e-7;
+
+/// The Fig. 4 shape and its atlas at 2 f₁ (48 still fingers, 120 elements, `Clamped`),
+/// computed once for both tests.
+fn fig4_atlas() -> &'static (Shape, ForceAtlas) {
+    static ATLAS: OnceLock<(Shape, ForceAtlas)> = OnceLock::new();
+    ATLAS.get_or_init(|| {
+        let shape = Shape::load(Path::new("fixtures/fig4.json")).unwrap();
+        let mut params = ForceParams::new(FORCE, 48);
+        params.elements = 120;
+        let atlas = ForceAtlas::compute(
+            &shape.contour,
+            &shape.material,
+            shape.friction,
+            ContactModel::Clamped,
+            &params,
+        )
+        .unwrap();
+        (shape, atlas)
+    })
+}
+
 #[test]
 fn every_grasp_at_a_force_is_a_root_of_its_own_load_path() {
-    let shape = Shape::load(Path::new("fixtures/fig4.json")).unwrap();
-    // 2 f₁ of the report: f₁ moves the Fig. 4 placement's p by a tenth of |pq| in linear theory.
-    let force = 3.430_599_499_166_9e-7;
-    let mut params = ForceParams::new(force, 48);
-    params.elements = 120;
-    let atlas = ForceAtlas::compute(
-        &shape.contour,
-        &shape.material,
-        shape.friction,
-        ContactModel::Clamped,
-        &params,
-    )
-    .unwrap();
+    let (shape, atlas) = fig4_atlas();
+    let force = FORCE;
     let grasps = &atlas.atlas.grasps;
     assert!(grasps.len() >= 30, "only {} grasps", grasps.len());
     let model = NonlinearModel::new(
@@ -60,4 +73,63 @@ fn every_grasp_at_a_force_is_a_root_of_its_own_load_path() {
             g.s_p
         );
     }
+}
+
+/// Regression: the same atlas's still finger 24 (s_q = 15.0 mm) has a real root at
+/// s_p ≈ 28.653 mm, where the load path from rest crosses the (G2) line. The chain of
+/// warm-started samples used to move onto another equilibrium branch at the sample just past
+/// it (offset −0.0196 instead of +0.0008), so the samples showed no sign change there and the
+/// root was lost. The root is found here by bisection on load-path solves alone (no atlas, no
+/// warm start), and the atlas must list it for that finger to 1e-4 L.
+#[test]
+fn a_warm_start_chain_that_changes_branch_does_not_lose_the_load_paths_root() {
+    let (shape, atlas) = fig4_atlas();
+    let force = FORCE;
+    let finger = 24;
+    let l = shape.contour.perimeter();
+    let s_q = finger as f64 * l / 48.0;
+    let model = NonlinearModel::new(
+        shape.contour.clone(),
+        shape.material,
+        120,
+        ContactModel::Clamped.into(),
+    )
+    .unwrap();
+    let offset = |s_p: f64| {
+        let sol = model
+            .squeeze(s_q, s_p)
+            .unwrap()
+            .solve(force, &NewtonParams::default())
+            .unwrap();
+        g2_offset(sol.p, sol.q, sol.p_tilde)
+    };
+    // A bracket of 1 mm (1/30 of L) about the root, checked, then halved to 1e-9 L.
+    let (mut lo, mut hi) = (28.0e-3, 29.0e-3);
+    let (f_lo, f_hi) = (offset(lo), offset(hi));
+    assert!(f_lo < 0.0 && f_hi > 0.0, "no bracket: {f_lo:e}, {f_hi:e}");
+    while hi - lo > 1e-9 * l {
+        let mid = 0.5 * (lo + hi);
+        if offset(mid) < 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let root = 0.5 * (lo + hi);
+    let grasps: Vec<_> = atlas
+        .atlas
+        .grasps
+        .iter()
+        .filter(|g| g.finger == finger)
+        .collect();
+    let nearest = grasps
+        .iter()
+        .map(|g| (g.s_p - root).abs())
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        nearest < 1e-4 * l,
+        "the load path's root s_p = {:.6} mm is not among the finger's grasps {:?} (mm)",
+        root * 1e3,
+        grasps.iter().map(|g| g.s_p * 1e3).collect::<Vec<_>>()
+    );
 }

@@ -196,6 +196,13 @@ pub struct ForceInfo {
     /// Roots where the load path from rest has no stable equilibrium, or reaches one whose
     /// offset is not zero (another branch than the warm-started samples followed).
     pub rejected_path: usize,
+    /// Warm-started samples whose offset or position along u the neighbouring samples do not
+    /// explain (the chain of warm starts may have moved onto another equilibrium), solved
+    /// again along their own load path from rest.
+    pub branch_checks: usize,
+    /// Of those, samples where the load path reached another equilibrium than the warm start
+    /// (the chain had changed branch; the load path's is kept).
+    pub branch_changes: usize,
 }
 
 /// Every squeeze grasp of one shape at one force under the nonlinear model.
@@ -236,12 +243,44 @@ const PATH_ROOT_SLACK: f64 = 1e3;
 /// ... plus this fraction of the displacement along u (the solver's own tolerance).
 const PATH_OFFSET_FLOOR: f64 = 1e-6;
 
-/// One solved sample: its offset, where p̃ sits along u, and the state.
+/// A warm-started sample is checked against its own load path from rest when its offset and
+/// position along u miss the values extrapolated linearly from the two samples before it by
+/// more than this many times their change over the last cell. On one equilibrium branch the
+/// miss is of the order of the cell's second difference, well below the change itself; a
+/// chain of warm starts that moved onto another equilibrium misses by the distance between the
+/// branches (Fig. 4 shape at twice f₁: a miss of five times the change).
+const BRANCH_JUMP: f64 = 2.0;
+/// ... plus this much (absolute, dimensionless), so that rounding in a flat stretch is no jump.
+const BRANCH_FLOOR: f64 = 1e-9;
+/// The load path's equilibrium at a checked sample is another one than the warm start's when
+/// their offsets or positions along u differ by more than this (dimensionless).
+const BRANCH_SAME: f64 = 1e-6;
+
+/// One solved sample: its offset, where p̃ sits along u, the state, and whether it came from
+/// a warm start (not from the load path).
 #[derive(Clone)]
 struct Sample {
     offset: f64,
     along: f64,
     state: Solution,
+    warm: bool,
+}
+
+impl Sample {
+    /// Whether `self` (sample k) is not explained by the linear extrapolation of samples
+    /// k − 2 and k − 1 (equally spaced), in offset and position along u.
+    fn jumps_from(&self, a: &Sample, b: &Sample) -> bool {
+        let miss = (self.offset - (2.0 * b.offset - a.offset)).abs()
+            + (self.along - (2.0 * b.along - a.along)).abs();
+        let change = (b.offset - a.offset).abs() + (b.along - a.along).abs();
+        miss > BRANCH_JUMP * change + BRANCH_FLOOR
+    }
+
+    /// Whether two solutions of one placement are different equilibria.
+    fn differs_from(&self, other: &Sample) -> bool {
+        (self.offset - other.offset).abs() > BRANCH_SAME
+            || (self.along - other.along).abs() > BRANCH_SAME
+    }
 }
 
 impl ForceAtlas {
@@ -432,6 +471,8 @@ fn add(a: &mut ForceInfo, b: &ForceInfo) {
     a.rejected_past_q += b.rejected_past_q;
     a.rejected_crossing += b.rejected_crossing;
     a.rejected_path += b.rejected_path;
+    a.branch_checks += b.branch_checks;
+    a.branch_changes += b.branch_changes;
 }
 
 /// Shared by every still finger.
@@ -562,22 +603,118 @@ impl<'a> Ctx<'a> {
             }
             _ => None,
         };
-        let state = match warm {
-            Some(s) => s,
-            None => {
-                info.path_solves += 1;
-                match sq.solve(force, &self.params.newton) {
-                    Ok(s) => s,
-                    Err(e) if no_equilibrium(&e) => return Ok(None),
-                    Err(e) => return Err(e.into()),
-                }
-            }
+        let sample = match warm {
+            Some(s) => sample_of(s, true),
+            None => match self.path_sample(&sq, info)? {
+                Some(smp) => smp,
+                None => return Ok(None),
+            },
         };
-        let sample = sample_of(state);
         if !(sample.offset.is_finite() && sample.along.is_finite()) {
             return Err(SynthError::NonFiniteResidual { s_q, s_p });
         }
         Ok(Some((sq, sample)))
+    }
+
+    /// The equilibrium of `sq` that the load path from rest reaches at F (the definition of
+    /// the grasp at a force); `None` when there is no stable one.
+    fn path_sample(
+        &self,
+        sq: &Squeeze,
+        info: &mut ForceInfo,
+    ) -> Result<Option<Sample>, SynthError> {
+        info.path_solves += 1;
+        match sq.solve(self.params.force, &self.params.newton) {
+            Ok(s) => Ok(Some(sample_of(s, false))),
+            Err(e) if no_equilibrium(&e) => Ok(None),
+            Err(e) => Err(e.into()),
+        }
+    }
+
+    /// The samples of one run of p, in order, each warm-started from the one before it. A
+    /// warm-started sample that the two before it do not explain ([`Sample::jumps_from`]) is
+    /// solved again along its load path from rest, and the chain goes on from the load path's
+    /// equilibrium: a chain of warm starts can move onto another equilibrium branch (whose
+    /// offset may not change sign where the load path's does), and the grasp at a force is by
+    /// definition the load path's equilibrium. Where the chain had changed branch at the second
+    /// sample (which has only one sample before it to be judged by), that one is solved again
+    /// too.
+    fn run_samples(
+        &self,
+        s_q: f64,
+        s: &[f64],
+        info: &mut ForceInfo,
+    ) -> Result<Vec<Option<Sample>>, SynthError> {
+        let mut states: Vec<Option<Sample>> = Vec::with_capacity(s.len());
+        let mut last: Option<Squeeze> = None;
+        for (k, &x) in s.iter().enumerate() {
+            info.samples += 1;
+            let near = states.last().and_then(|p| p.as_ref()).map(|p| &p.state);
+            let mut got = self.solve_reusing(s_q, x, near, true, last.take(), info)?;
+            if let Some((sq, smp)) = &mut got {
+                let before = (k >= 2).then(|| (states[k - 2].as_ref(), states[k - 1].as_ref()));
+                if let Some((Some(a), Some(b))) = before
+                    && smp.warm
+                    && smp.jumps_from(a, b)
+                {
+                    info.branch_checks += 1;
+                    match self.path_sample(sq, info)? {
+                        Some(path) => {
+                            if path.differs_from(smp) {
+                                info.branch_changes += 1;
+                                *smp = path;
+                                // The second sample was judged by nothing: check it too.
+                                if k == 2 && b.warm {
+                                    self.recheck(s_q, s[1], &mut states[1], info)?;
+                                }
+                            }
+                        }
+                        None => {
+                            info.branch_changes += 1;
+                            got = None;
+                        }
+                    }
+                }
+            }
+            if got.is_none() {
+                info.failed_samples += 1;
+            }
+            states.push(got.map(|(sq, smp)| {
+                last = Some(sq);
+                smp
+            }));
+        }
+        Ok(states)
+    }
+
+    /// Solves a warm-started sample again along its load path from rest, keeping the load
+    /// path's equilibrium.
+    fn recheck(
+        &self,
+        s_q: f64,
+        s_p: f64,
+        slot: &mut Option<Sample>,
+        info: &mut ForceInfo,
+    ) -> Result<(), SynthError> {
+        let sq = match self.model.squeeze(s_q, self.contour.wrap(s_p)) {
+            Ok(sq) => sq,
+            Err(e) if no_equilibrium(&e) => return Ok(()),
+            Err(e) => return Err(e.into()),
+        };
+        info.branch_checks += 1;
+        let path = self.path_sample(&sq, info)?;
+        let changed = match (&path, slot.as_ref()) {
+            (Some(p), Some(w)) => p.differs_from(w),
+            _ => true,
+        };
+        if changed {
+            info.branch_changes += 1;
+            if path.is_none() {
+                info.failed_samples += 1;
+            }
+            *slot = path;
+        }
+        Ok(())
     }
 
     /// Still finger `i`: samples on the (G1) arcs, roots, grasps.
@@ -590,23 +727,7 @@ impl<'a> Ctx<'a> {
         let mut out = FingerResult::default();
         for (a, b) in self.g1_runs(s_q) {
             let s: Vec<f64> = (a..=b).map(|k| k as f64 * h).collect();
-            // Samples in order, each warm-started from the previous one.
-            let mut states: Vec<Option<Sample>> = Vec::with_capacity(s.len());
-            let mut prev: Option<Solution> = None;
-            let mut last: Option<Squeeze> = None;
-            for &x in &s {
-                out.info.samples += 1;
-                let got =
-                    self.solve_reusing(s_q, x, prev.as_ref(), true, last.take(), &mut out.info)?;
-                prev = got.as_ref().map(|(_, smp)| smp.state.clone());
-                if got.is_none() {
-                    out.info.failed_samples += 1;
-                }
-                states.push(got.map(|(sq, smp)| {
-                    last = Some(sq);
-                    smp
-                }));
-            }
+            let states = self.run_samples(s_q, &s, &mut out.info)?;
             let r: Vec<f64> = states
                 .iter()
                 .map(|st| st.as_ref().map_or(f64::NAN, |x| x.offset))
@@ -895,13 +1016,14 @@ impl<'a> Ctx<'a> {
     }
 }
 
-fn sample_of(state: Solution) -> Sample {
+fn sample_of(state: Solution, warm: bool) -> Sample {
     let pq = (state.q - state.p).norm();
     let u: Vec2 = state.direction;
     Sample {
         offset: g2_offset(state.p, state.q, state.p_tilde),
         along: (state.p_tilde - state.p).dot(&u) / pq,
         state,
+        warm,
     }
 }
 
