@@ -13,7 +13,8 @@
 //! Speed: a sample is solved by Newton from the neighbouring sample's converged state at the
 //! same force ([`Squeeze::solve_near`]), not along the whole load path; the full path
 //! ([`Squeeze::solve`]) is the fall-back when that fails or lands on an unstable state, and it
-//! decides every accepted root.
+//! decides every accepted root. A warm sample that the two samples before it do not explain (the
+//! chain may have moved onto another equilibrium branch) is solved again along its load path.
 
 use std::cell::RefCell;
 
