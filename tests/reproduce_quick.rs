@@ -100,6 +100,29 @@ fn quick_reproduction_writes_every_file_with_library_numbers() {
         }
     }
 
+    // Every step's wall-clock time is in report.json (the last, writing it, cannot be), the
+    // steps cover every section, and together they fit in the run's time.
+    let keys: Vec<&str> = outcome.steps.iter().map(|(k, _)| *k).collect();
+    for k in [
+        "table1",
+        "fig5",
+        "fig6",
+        "strength",
+        "at_force",
+        "validation_literal",
+    ] {
+        assert!(keys.contains(&k), "no step {k} in {keys:?}");
+    }
+    assert_eq!(keys.last(), Some(&"report"));
+    let mut sum = 0.0;
+    for (k, s) in &outcome.steps[..outcome.steps.len() - 1] {
+        let recorded = number(&numbers, &format!("run.steps.{k}.seconds"));
+        assert!(close(recorded, *s) && *s >= 0.0, "{k}: {recorded} vs {s}");
+        sum += s;
+    }
+    assert!(sum <= number(&numbers, "run.seconds"), "steps {sum} s");
+    assert!(outcome.step_summary().contains("at_force"));
+
     // Perimeters, recomputed through the facade's parser.
     for stem in ["fig4", "table1-a", "table1-b", "table1-c"] {
         let shape = grasp::Shape::load(&fixtures().join(format!("{stem}.json"))).expect("fixture");

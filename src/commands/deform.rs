@@ -16,7 +16,8 @@ use crate::numfmt::{sig, sig_n};
 use crate::plot::{self, ContactMark};
 
 /// Elasticity model.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum Model {
     /// Linear (small deformation).
     Linear,

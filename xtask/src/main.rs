@@ -72,6 +72,7 @@ fn run(args: &[String]) -> Result<(), XtaskError> {
                 outcome.seconds,
                 settings.out.join("index.html").display()
             );
+            println!("{}", outcome.step_summary());
             Ok(())
         }
         "-h" | "--help" | "help" => {

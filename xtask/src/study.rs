@@ -189,11 +189,17 @@ impl LinearEngine for SignChangesOnly {
 }
 
 /// Seconds to build and invert the paper's dense bordered system for one q (Section V-C taken
-/// literally, `grasp_fem_linear::fem::low_level::dense::DenseReference`), on the uniform N-element mesh.
+/// literally, `grasp_fem_linear::fem::low_level::dense::DenseReference`), on the uniform
+/// N-element mesh, and the name of the LU that inverted it (faer's when xtask is built with
+/// `--features faer`, else the built-in blocked LU on nalgebra matrices).
 ///
 /// # Errors
 /// The linear layer's error.
-pub fn dense_seconds_per_q(fx: &Fixture, model: ContactModel, n: usize) -> Result<f64, XtaskError> {
+pub fn dense_seconds_per_q(
+    fx: &Fixture,
+    model: ContactModel,
+    n: usize,
+) -> Result<(f64, &'static str), XtaskError> {
     let fem = FemEngine::with_space(
         fx.contour.clone(),
         fx.material,
@@ -206,7 +212,7 @@ pub fn dense_seconds_per_q(fx: &Fixture, model: ContactModel, n: usize) -> Resul
     let seconds = t.elapsed().as_secs_f64();
     // One query, so the inverse is used and checked finite.
     dense.compliance(0.5 * fx.contour.perimeter())?;
-    Ok(seconds)
+    Ok((seconds, dense.lu().name()))
 }
 
 /// Periodic distance of two arc lengths on a loop of length `l`.

@@ -104,6 +104,21 @@ pub struct Outcome {
     pub files: Vec<String>,
     /// Seconds for the whole run.
     pub seconds: f64,
+    /// Wall-clock seconds of each step, in run order (keys as in `run.steps.<key>.seconds`;
+    /// the last, `report`, is not in report.json, which it writes).
+    pub steps: Vec<(&'static str, f64)>,
+}
+
+impl Outcome {
+    /// One line: every step's wall-clock seconds, in run order.
+    pub fn step_summary(&self) -> String {
+        let parts: Vec<String> = self
+            .steps
+            .iter()
+            .map(|(k, s)| format!("{k} {s:.1}"))
+            .collect();
+        format!("steps (s): {}", parts.join(", "))
+    }
 }
 
 /// The CPU named in /proc/cpuinfo and the number of hardware threads.
@@ -138,6 +153,8 @@ pub fn reproduce(settings: &Settings) -> Result<Outcome, XtaskError> {
         numbers: Map::new(),
         files: Vec::new(),
         bar: progress_bar(settings.progress),
+        current: None,
+        steps: Vec::new(),
     };
     let mut doc = Document {
         title: "Section VI of “On Two-Finger Grasping of Deformable Planar Objects”, reproduced"
@@ -145,7 +162,7 @@ pub fn reproduce(settings: &Settings) -> Result<Outcome, XtaskError> {
         ..Default::default()
     };
 
-    run.step("fixtures");
+    run.step("fixtures", "fixtures");
     let fig4 = Fixture::load(&settings.fixtures, "fig4")?;
     let table: Vec<Fixture> = TABLE1
         .iter()
@@ -170,12 +187,15 @@ pub fn reproduce(settings: &Settings) -> Result<Outcome, XtaskError> {
     doc.sections.push(val);
     run.bar.finish_and_clear();
 
+    // The report itself (Markdown, HTML, JSON) is written after this step's time is taken.
+    run.step("report", "writing the report");
     let seconds = t0.elapsed().as_secs_f64();
     run.put("run.seconds", json!(seconds));
     run.put("run.quick", json!(settings.quick));
     run.put("run.machine", json!(machine()));
     doc.preamble = preamble(settings, &run.sizes, seconds);
     let numbers = write_report(&mut run, &doc)?;
+    run.finish_step();
     if !failed.0.is_empty() {
         return Err(XtaskError::Failed(failed.0));
     }
@@ -183,6 +203,7 @@ pub fn reproduce(settings: &Settings) -> Result<Outcome, XtaskError> {
         numbers,
         files: run.files,
         seconds,
+        steps: run.steps,
     })
 }
 
@@ -244,7 +265,7 @@ fn paper_sections(
     fig4: &Fixture,
     table: &[Fixture],
 ) -> PaperResults {
-    run.step("Fig. 4");
+    run.step("fig4", "Fig. 4");
     let placement = match fig4_section(run, fig4) {
         Ok((sec, placement)) => {
             doc.sections.push(sec);
@@ -257,7 +278,7 @@ fn paper_sections(
     };
     run.done();
 
-    run.step("Table I");
+    run.step("table1", "Table I");
     let runs = match table1_section(run, table) {
         Ok((sec, runs)) => {
             doc.sections.push(sec);
@@ -270,14 +291,14 @@ fn paper_sections(
     };
     run.done();
 
-    run.step("Fig. 5");
+    run.step("fig5", "Fig. 5");
     match fig5_section(run, &table[1]) {
         Ok(sec) => doc.sections.push(sec),
         Err(e) => failed.section(doc, "fig5", "Fig. 5", &e),
     }
     run.done();
 
-    run.step("Fig. 6 (nonlinear)");
+    run.step("fig6", "Fig. 6 (nonlinear)");
     match placement
         .ok_or_else(no_placement)
         .and_then(|p| fig6_section(run, fig4, p))
@@ -297,7 +318,7 @@ fn beyond_sections(
     fig4: &Fixture,
     placement: Option<(f64, f64)>,
 ) {
-    run.step("beyond the paper: strength");
+    run.step("strength", "beyond the paper: strength");
     let report_root = run
         .numbers
         .get("fig6.mean_rotation.root_s_p_mm")
@@ -320,7 +341,7 @@ fn beyond_sections(
     }
     run.done();
 
-    run.step("Beyond the paper: grasps at a force");
+    run.step("at_force", "beyond the paper: grasps at a force");
     let quick = run.settings.quick;
     let beyond = run
         .numbers
@@ -345,6 +366,7 @@ fn beyond_sections(
         Ok(sec) => doc.sections.push(sec),
         Err(e) => failed.section(doc, "beyond", "Beyond the paper", &e),
     }
+    run.done();
 }
 
 /// The validation section: every check, each one's failure noted in its place.
@@ -362,25 +384,28 @@ fn validation_section(
         "The paper gives no validation of its FEM; these checks use mechanics that nobody here \
          wrote (closed forms, the elastica) and the exact curved-beam engine as the oracle.",
     );
-    run.step("validation: ring and symmetries");
+    run.step(
+        "validation_ring_symmetries",
+        "validation: ring and symmetries",
+    );
     let r = ring_checks(run, &mut val, fig4);
     failed.check(&mut val, "ring", r);
     let r = symmetry_checks(run, &mut val, fig4);
     failed.check(&mut val, "symmetries", r);
     run.done();
-    run.step("validation: convergence in N");
+    run.step("validation_convergence", "validation: convergence in N");
     let r = placement
         .ok_or_else(no_placement)
         .and_then(|p| convergence_checks(run, &mut val, fig4, p));
     failed.check(&mut val, "convergence", r);
     run.done();
-    run.step("validation: Theorem 2");
+    run.step("validation_theorem2", "validation: Theorem 2");
     let r = runs
         .ok_or_else(no_atlases)
         .and_then(|runs| theorem2_checks(run, &mut val, table, runs));
     failed.check(&mut val, "Theorem 2", r);
     run.done();
-    run.step("validation: literal discretisation");
+    run.step("validation_literal", "validation: literal discretisation");
     let r = runs
         .ok_or_else(no_atlases)
         .and_then(|runs| literal_checks(run, &mut val, table, runs));

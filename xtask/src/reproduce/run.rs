@@ -1,7 +1,9 @@
 //! The state of one reproduction run: its sizes, the numbers and files so far, the progress bar.
 
+use std::time::Instant;
+
 use indicatif::ProgressBar;
-use serde_json::{Map, Value};
+use serde_json::{Map, Value, json};
 
 use super::{Settings, Sizes};
 use crate::XtaskError;
@@ -12,6 +14,10 @@ pub(super) struct Run<'a> {
     pub(super) numbers: Map<String, Value>,
     pub(super) files: Vec<String>,
     pub(super) bar: ProgressBar,
+    /// The step under way: its key and when it started.
+    pub(super) current: Option<(&'static str, Instant)>,
+    /// Wall-clock seconds of every finished step, in run order.
+    pub(super) steps: Vec<(&'static str, f64)>,
 }
 
 impl Run<'_> {
@@ -19,12 +25,26 @@ impl Run<'_> {
         self.numbers.insert(key.to_string(), v);
     }
 
-    pub(super) fn step(&self, msg: &str) {
+    /// Starts step `key` (its report.json key, `run.steps.<key>.seconds`), shown as `msg`.
+    pub(super) fn step(&mut self, key: &'static str, msg: &str) {
+        self.finish_step();
         self.bar.set_message(msg.to_string());
+        self.current = Some((key, Instant::now()));
     }
 
-    pub(super) fn done(&self) {
+    /// Ends the step under way and advances the progress bar.
+    pub(super) fn done(&mut self) {
+        self.finish_step();
         self.bar.inc(1);
+    }
+
+    /// Records the step under way, if any.
+    pub(super) fn finish_step(&mut self) {
+        if let Some((key, t)) = self.current.take() {
+            let seconds = t.elapsed().as_secs_f64();
+            self.put(&format!("run.steps.{key}.seconds"), json!(seconds));
+            self.steps.push((key, seconds));
+        }
     }
 
     pub(super) fn write(&mut self, name: &str, bytes: &[u8]) -> Result<(), XtaskError> {

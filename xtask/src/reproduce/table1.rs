@@ -180,9 +180,11 @@ fn dense_comparison(
     all: &[Vec<AtlasRun>],
 ) -> Result<(), XtaskError> {
     let mut dense_rows = Vec::new();
+    let mut lu = "";
     for (k, fx) in table.iter().enumerate() {
         let n = run.sizes.table[k];
-        let per_q = study::dense_seconds_per_q(fx, ContactModel::Clamped, n)?;
+        let per_q;
+        (per_q, lu) = study::dense_seconds_per_q(fx, ContactModel::Clamped, n)?;
         run.put(
             &format!("table1.{}.dense_seconds_per_q", fx.file),
             json!(per_q),
@@ -197,11 +199,13 @@ fn dense_comparison(
             num(all[k][0].seconds, 3),
         ]);
     }
-    sec.text(
+    run.put("table1.dense_lu", json!(lu));
+    sec.text(format!(
         "The paper's own method, for comparison: the dense inverse of the bordered q-system \
          (Section V-C), timed here for one q on the same mesh; a chart needs N of them, so the \
-         chart column is that time × N (extrapolated, not run).",
-    );
+         chart column is that time × N (extrapolated, not run). LU used: {}.",
+        dense_lu_words(lu)
+    ));
     sec.table(
         &[
             "shape",
@@ -214,6 +218,17 @@ fn dense_comparison(
         dense_rows,
     );
     Ok(())
+}
+
+/// The LU named by `grasp_fem_linear::fem::low_level::dense::DenseLu::name`, in words.
+fn dense_lu_words(lu: &str) -> &'static str {
+    match lu {
+        "faer" => "faer's LU with partial pivoting (xtask built with `--features faer`)",
+        _ => {
+            "the library's blocked LU with partial pivoting on nalgebra matrices (build xtask \
+             with `--features faer` to time faer's)"
+        }
+    }
 }
 
 pub(super) fn key_of(e: Engine) -> &'static str {

@@ -100,6 +100,7 @@ impl PeriodicBandMatrix {
     }
 
     /// The dense 2m × 2m matrix (tests and the dense reference).
+    #[cfg(feature = "faer")]
     pub fn to_dense(&self) -> faer::Mat<f64> {
         let n = 2 * self.blocks.len();
         faer::Mat::from_fn(n, n, |a, b| self.entry(a, b))
