@@ -193,6 +193,7 @@ fn dense_comparison(
         dense_rows.push(vec![
             format!("`{}`", fx.file),
             n.to_string(),
+            lu.to_string(),
             num(per_q, 3),
             num(per_q * n as f64, 3),
             num(measured, 3),
@@ -210,6 +211,7 @@ fn dense_comparison(
         &[
             "shape",
             "N",
+            "LU",
             "dense inverse, one q (s)",
             "× N for the chart (s, extrapolated)",
             "FEM sweep, measured (s)",
