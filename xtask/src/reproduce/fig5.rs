@@ -11,8 +11,13 @@ use crate::figures;
 use crate::report::{Section, num};
 use crate::study::{self, AtlasRun, Engine, Fixture};
 
-/// Fig. 5: 500 against 1000 points on the second shape.
-pub(super) fn fig5_section(run: &mut Run<'_>, fx: &Fixture) -> Result<Section, XtaskError> {
+/// Fig. 5: 500 against 1000 points on the second shape. `known` holds atlases of the same
+/// shape already computed (Table I's); one with the same engine, model and N is reused.
+pub(super) fn fig5_section(
+    run: &mut Run<'_>,
+    fx: &Fixture,
+    known: &[AtlasRun],
+) -> Result<Section, XtaskError> {
     let mut sec = Section::new(
         "fig5",
         "Fig. 5: finer discretisation on the second shape",
@@ -21,7 +26,7 @@ pub(super) fn fig5_section(run: &mut Run<'_>, fx: &Fixture) -> Result<Section, X
          graspable segments.",
     );
     let (n1, n2) = run.sizes.fig5;
-    let (rows, atlases) = fig5_atlases(run, fx, (n1, n2))?;
+    let (rows, atlases) = fig5_atlases(run, fx, (n1, n2), known)?;
     sec.table(
         &[
             "engine (Clamped)",
@@ -44,18 +49,27 @@ pub(super) fn fig5_section(run: &mut Run<'_>, fx: &Fixture) -> Result<Section, X
 }
 
 /// Computes the `Clamped` atlases with the paper's FEM and the exact engine at both N (in
-/// that order: FEM n1, FEM n2, exact n1, exact n2); puts their counts and returns the table
-/// rows and the atlases.
+/// that order: FEM n1, FEM n2, exact n1, exact n2), taking those in `known` from there (the
+/// engines are deterministic, so the atlas is the same; its time is the one measured there);
+/// puts their counts and returns the table rows and the atlases.
 fn fig5_atlases(
     run: &mut Run<'_>,
     fx: &Fixture,
     (n1, n2): (usize, usize),
+    known: &[AtlasRun],
 ) -> Result<(Vec<Vec<String>>, Vec<AtlasRun>), XtaskError> {
     let mut rows = Vec::new();
     let mut atlases = Vec::new();
     for engine in [Engine::FEM_UNIFORM, Engine::EXACT] {
         for n in [n1, n2] {
-            let r = study::atlas(fx, engine, ContactModel::Clamped, n)?;
+            let model = ContactModel::Clamped;
+            let r = match known
+                .iter()
+                .find(|r| r.engine == engine && r.model == model && r.n == n)
+            {
+                Some(r) => r.clone(),
+                None => study::atlas(fx, engine, model, n)?,
+            };
             let key = format!("fig5.{}.{}", key_of(engine), n);
             run.put(&format!("{key}.segments"), json!(r.atlas.segments.len()));
             run.put(&format!("{key}.pairs"), json!(distinct_groups(&r.atlas)));

@@ -292,7 +292,9 @@ fn paper_sections(
     run.done();
 
     run.step("fig5", "Fig. 5");
-    match fig5_section(run, &table[1]) {
+    // Fig. 5's shape is Table I's second: its atlases at the same N are reused.
+    let known = runs.as_ref().map_or(&[][..], |r| &r[1][..]);
+    match fig5_section(run, &table[1], known) {
         Ok(sec) => doc.sections.push(sec),
         Err(e) => failed.section(doc, "fig5", "Fig. 5", &e),
     }
