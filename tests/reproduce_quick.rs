@@ -78,7 +78,9 @@ fn quick_reproduction_writes_every_file_with_library_numbers() {
     }
     for p in &pictures {
         required.push(format!("{p}.svg"));
-        required.push(format!("{p}.png"));
+        if xtask::WRITES_PNG {
+            required.push(format!("{p}.png"));
+        }
     }
     for f in &required {
         assert!(outcome.files.contains(f), "{f} not produced");

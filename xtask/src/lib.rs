@@ -3,6 +3,9 @@
 //! This crate sits above the facade `grasp` and uses only its public API (and the layers it
 //! re-exports). It is not part of the library: nothing here is needed to compute a grasp.
 
+/// Whether this build writes a PNG copy of every SVG picture (the `png` feature).
+pub const WRITES_PNG: bool = cfg!(feature = "png");
+
 pub mod beyond_paper;
 pub mod figures;
 pub mod fixtures;
