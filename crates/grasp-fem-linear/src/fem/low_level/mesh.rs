@@ -454,7 +454,7 @@ impl Discretisation {
                 continue;
             }
             let mid = 0.5 * (u0 + u1);
-            let (k, _) = basis.interval_at(mid);
+            let k = interval_index(&basis, mid);
             let start = points.len();
             if let Some((old, j)) = reuse.as_mut() {
                 while *j < old.elements.len() && old.elements[*j].u0 < u0 {
@@ -464,7 +464,7 @@ impl Discretisation {
                     // The four functions on an interval depend on the knots t_{k−2} … t_{k+3}
                     // only: where those are the same numbers, so is every point (bit for bit),
                     // up to the block index of the first function.
-                    let (ko, _) = old.basis.interval_at(mid);
+                    let ko = interval_index(&old.basis, mid);
                     let same = (-2..=3).all(|d| old.basis.knot(ko + d) == basis.knot(k + d));
                     if same {
                         let first = (k - 1).rem_euclid(m) as usize;
@@ -607,6 +607,21 @@ impl Discretisation {
             coeffs,
             n_blocks: self.basis.dim(),
         }
+    }
+}
+
+/// The extended index k of the knot interval `t_k ≤ u < t_{k+1}` that contains `u` itself (in
+/// `[0, period)`), not a copy of `u` shifted by the period: before the first knot (when the
+/// knot at 0 was moved onto a contact just past 0, or wrapped to just below the period) that
+/// is the last interval of the previous period, index `k − dim`. Evaluating the basis at the
+/// quadrature point's own `u` on the shifted interval instead would extrapolate its
+/// polynomials a whole period away.
+fn interval_index(basis: &PeriodicBasis, u: f64) -> isize {
+    let (k, shifted) = basis.interval_at(u);
+    if shifted == u {
+        k
+    } else {
+        k - basis.dim() as isize
     }
 }
 
@@ -807,6 +822,51 @@ mod tests {
             d.with_basis(&other, other.uniform_basis()).points(),
             other.discretise(other.uniform_basis()).points()
         );
+    }
+
+    #[test]
+    fn quadrature_before_the_first_knot_uses_its_own_interval() {
+        // A contact that moves the knot at 0 just past 0, or wraps it to just below N, leaves
+        // [0, first knot) as the last interval of the previous period: every quadrature point
+        // there must carry the basis at its own u (a partition of unity in [0, 1]), not the
+        // interval's cubics extrapolated a period away.
+        let mesh = ellipse_mesh(24);
+        for u in [1e-7, 0.3, 24.0 - 1e-7, 23.6, 0.0] {
+            for (merge, mult) in [(0.5, 2), (KNOT_MERGE_DISTANCE, 2), (0.5, 3)] {
+                let basis = mesh
+                    .basis_with_contacts_merging(
+                        &[
+                            ContactKnot {
+                                u: 11.5,
+                                multiplicity: mult,
+                            },
+                            ContactKnot {
+                                u,
+                                multiplicity: mult,
+                            },
+                        ],
+                        merge,
+                    )
+                    .unwrap();
+                for cuts in [QuadratureCuts::ArcLengthPieces, QuadratureCuts::Spans] {
+                    let disc = mesh.discretise_with(basis.clone(), cuts);
+                    for q in disc.points() {
+                        let want = basis.eval(q.u);
+                        assert_eq!(q.first, want.first, "u_c {u} at {}", q.u);
+                        for (d, (got, row)) in q.param_basis.iter().zip(&want.ders).enumerate() {
+                            for (r, (&g, &w)) in got.iter().zip(row).enumerate() {
+                                assert!(
+                                    (g - w).abs() <= 1e-9 * (1.0 + w.abs()),
+                                    "u_c {u} at {}: d{d} b{r} {g} vs {w}",
+                                    q.u
+                                );
+                            }
+                        }
+                        assert!(q.param_basis[0].iter().all(|&b| (0.0..=1.0).contains(&b)));
+                    }
+                }
+            }
+        }
     }
 
     #[test]
