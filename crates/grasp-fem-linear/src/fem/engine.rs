@@ -8,7 +8,7 @@ use nalgebra::{Matrix2, SMatrix};
 
 use super::low_level::assembly::{PeriodicBandMatrix, assemble_stiffness};
 use super::low_level::basis::PeriodicBasis;
-use super::low_level::constraint::{BorderRow, ConstrainedSystem};
+use super::low_level::constraint::{BorderRow, ConstrainedSystem, MovedSupport, SharedSystem};
 use super::low_level::element::strains;
 use super::low_level::mesh::{ContactKnot, Discretisation, Mesh, RotationRow, ValueRow};
 use crate::{
@@ -88,6 +88,9 @@ pub struct FemEngine {
     curvature_scale: f64,
     /// Curve data at the uniform mesh's nodes, built on the first sweep (see [`UniformNode`]).
     nodes: OnceLock<Vec<UniformNode>>,
+    /// The uniform mesh's stiffness factorised once for every still finger, built on the
+    /// first fixed finger.
+    shared: OnceLock<Result<SharedSystem, FemError>>,
 }
 
 /// What the sweep needs at node i of the uniform mesh (s = i L/N), evaluated once per engine
@@ -174,6 +177,7 @@ impl FemEngine {
             axial_ratio,
             curvature_scale,
             nodes: OnceLock::new(),
+            shared: OnceLock::new(),
         })
     }
 
@@ -564,13 +568,25 @@ impl FemEngine {
         }
         let u_q = self.mesh.param_at_user_arc_length(s_q)?;
         let (first, rows) = self.q_rows(&self.uniform, u_q);
-        let system = ConstrainedSystem::from_lower_band(&self.uniform_band, first, &rows, true)?;
+        let system = self.shared_system()?.support(first, &rows)?;
         Ok(UniformFinger {
             engine: self,
             s_q,
             q: self.user.point(s_q),
             system,
         })
+    }
+
+    /// The uniform mesh's stiffness with the support at s = 0, factorised once; every fixed
+    /// finger reads its own support's system from it (`docs/mechanics.md` §2.2).
+    fn shared_system(&self) -> Result<&SharedSystem, FemError> {
+        self.shared
+            .get_or_init(|| {
+                let (first, rows) = self.q_rows(&self.uniform, 0.0);
+                SharedSystem::new(&self.uniform_band, first, &rows)
+            })
+            .as_ref()
+            .map_err(Clone::clone)
     }
 
     /// Compliance of p on the uniform mesh from the near-diagonal window of G at p.
@@ -728,7 +744,7 @@ pub struct UniformFinger<'a> {
     engine: &'a FemEngine,
     s_q: f64,
     q: Vec2,
-    system: ConstrainedSystem,
+    system: MovedSupport<'a>,
 }
 
 impl UniformFinger<'_> {

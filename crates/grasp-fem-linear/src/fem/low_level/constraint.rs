@@ -122,14 +122,15 @@ impl BandLdlt {
         }
     }
 
-    /// Solves A X = B in place for the 8 columns of `x` at once (the same operations, column by
-    /// column, as [`BandLdlt::solve_in_place`], in one pass over the factor).
-    fn solve_columns_in_place(&self, x: &mut [BorderRow]) {
+    /// Solves A X = B in place for the C columns of `x` at once (the same operations, column by
+    /// column, as [`BandLdlt::solve_in_place`], in one pass over the factor). Rows of B before
+    /// `start` must be zero: forward substitution leaves them zero, so it starts there.
+    fn solve_columns_in_place<const C: usize>(&self, x: &mut [[f64; C]], start: usize) {
         let n = self.d.len();
         let bw = SCALAR_BANDWIDTH;
-        for i in 0..n {
+        for i in start..n {
             let lo = i.saturating_sub(bw);
-            let mut v = [-0.0; 8];
+            let mut v = [-0.0; C];
             for (k, xk) in (lo..i).zip(&x[lo..i]) {
                 let lik = self.l[i + bw][i - k];
                 v.iter_mut().zip(xk).for_each(|(a, b)| *a += lik * b);
@@ -140,7 +141,7 @@ impl BandLdlt {
             xi.iter_mut().for_each(|a| *a *= r);
         }
         for i in (0..n).rev() {
-            let mut v = [-0.0; 8];
+            let mut v = [-0.0; C];
             let hi = (i + bw + 1).min(n);
             for (k, xk) in (i + 1..hi).zip(&x[i + 1..hi]) {
                 let lki = self.l[k + bw][k - i];
@@ -267,7 +268,7 @@ impl ConstrainedSystem {
         for (a, row) in &kib {
             w[*a] = *row;
         }
-        factor.solve_columns_in_place(&mut w);
+        factor.solve_columns_in_place(&mut w, 0);
         let nc = constraints.len();
         let mut s = DMatrix::<f64>::zeros(8 + nc, 8 + nc);
         for b in 0..8 {
@@ -402,21 +403,6 @@ impl ConstrainedSystem {
         (g, lam)
     }
 
-    /// [`ConstrainedSystem::window`] with only multiplier row `r` (no allocation; the sweep).
-    ///
-    /// # Panics
-    /// If the system was built without the selected inverse, or `r` is not a constraint.
-    pub(crate) fn window_row(
-        &self,
-        first: usize,
-        r: usize,
-    ) -> (nalgebra::SMatrix<f64, 8, 8>, nalgebra::SMatrix<f64, 1, 8>) {
-        assert!(r < self.n_constraints, "no constraint row {r}");
-        let (slots, g) = self.window_g(first);
-        let row = self.multiplier_row(&slots, r);
-        (g, nalgebra::SMatrix::<f64, 1, 8>::from_fn(|_, j| row[j]))
-    }
-
     /// Multiplier row `r` of M⁻¹ on the window's dofs.
     fn multiplier_row(&self, slots: &[Slot; 8], r: usize) -> [f64; 8] {
         let sr = &self.s_inv_rows[8 + r];
@@ -424,6 +410,81 @@ impl ConstrainedSystem {
             Slot::Border(p) => sr[p],
             Slot::Interior(a) => -(0..8).map(|q| sr[q] * self.w[a][q]).sum::<f64>(),
         })
+    }
+
+    /// Global dof of border slot `b` for supports on blocks `first .. first + 3`.
+    fn local_dof(&self, first: usize, b: usize) -> usize {
+        2 * ((first + b / 2) % self.m) + b % 2
+    }
+
+    /// Displacements (per global dof) under the C load columns `loads[b]` on the dofs of blocks
+    /// `first .. first + 3` (slot `b` as in [`BorderRow`]): `G [loads]`, in one banded solve.
+    /// Only the displacement is formed (the multipliers are not needed by the callers).
+    fn solve_local_loads<const C: usize>(
+        &self,
+        first: usize,
+        loads: &[[f64; C]; 8],
+    ) -> Vec<[f64; C]> {
+        let ni = self.factor.dim();
+        let mut y = vec![[0.0; C]; ni];
+        let mut bb = [[0.0; C]; 8];
+        let mut start = ni;
+        for (i, load) in loads.iter().enumerate() {
+            let target = match self.slot(self.local_dof(first, i)) {
+                Slot::Border(b) => &mut bb[b],
+                Slot::Interior(a) => {
+                    start = start.min(a);
+                    &mut y[a]
+                }
+            };
+            target.iter_mut().zip(load).for_each(|(t, l)| *t += l);
+        }
+        self.factor.solve_columns_in_place(&mut y, start);
+        for (a, row) in &self.kib {
+            for (rb, kb) in bb.iter_mut().zip(row) {
+                rb.iter_mut().zip(&y[*a]).for_each(|(r, ya)| *r -= kb * ya);
+            }
+        }
+        // Border displacement: the first 8 rows of S⁻¹ against [rhs_B; 0].
+        let xb: [[f64; C]; 8] = std::array::from_fn(|i| {
+            let mut v = [0.0; C];
+            for (sib, rb) in self.s_inv_rows[i].iter().zip(&bb) {
+                v.iter_mut().zip(rb).for_each(|(a, r)| *a += sib * r);
+            }
+            v
+        });
+        (0..2 * self.m)
+            .map(|dof| match self.slot(dof) {
+                Slot::Border(i) => xb[i],
+                Slot::Interior(a) => {
+                    let mut v = y[a];
+                    for (wq, xq) in self.w[a].iter().zip(&xb) {
+                        v.iter_mut().zip(xq).for_each(|(t, x)| *t -= wq * x);
+                    }
+                    v
+                }
+            })
+            .collect()
+    }
+
+    /// The displacement part of `M⁻¹ [0; e_r]` for the three constraints, per global dof: the
+    /// rigid motions R with `C R = I` (K R = 0, so a support's reactions follow from R by
+    /// statics). `None` unless there are exactly three constraints.
+    fn rigid_motions(&self) -> Option<Vec<[f64; 3]>> {
+        if self.n_constraints != 3 {
+            return None;
+        }
+        let col = |i: usize, r: usize| self.s_inv[(i, 8 + r)];
+        Some(
+            (0..2 * self.m)
+                .map(|dof| match self.slot(dof) {
+                    Slot::Border(i) => std::array::from_fn(|r| col(i, r)),
+                    Slot::Interior(a) => std::array::from_fn(|r| {
+                        -(0..8).map(|q| self.w[a][q] * col(q, r)).sum::<f64>()
+                    }),
+                })
+                .collect(),
+        )
     }
 
     /// The slots of the window's dofs and the 8 × 8 block of G there.
@@ -471,9 +532,226 @@ impl ConstrainedSystem {
     }
 }
 
+/// K's bordered system at one reference support, factorised once, from which the system of any
+/// other support (three constraint rows on any four consecutive blocks) follows without a new
+/// factorisation (`docs/mechanics.md` §2.2).
+///
+/// With R the rigid motions (`K R = 0`, normalised by the reference rows: `C₀ R = I`) and G₀
+/// the displacement part of the reference inverse, the support C has the reactions of statics,
+/// `λ = (C R)⁻ᵀ Rᵀ b`, and the displacement `x = Q G₀ Qᵀ b` with `Q = I − R (C R)⁻¹ C`
+/// (`Qᵀ b` is the load balanced by its reactions, on which G₀ needs no reaction of its own;
+/// Q removes the rigid motion that C does not allow). A window of G at p then needs the window
+/// of G₀ there (precomputed once per block), R there, and `Z = G₀ Cᵀ` there: three columns,
+/// one banded solve per support instead of a factorisation.
+///
+/// Conditioning: each G entry is formed as G₀ minus terms of G₀'s size, so its absolute
+/// rounding is that of G₀ (unit roundoff times the stiffness's condition, as for a direct
+/// factorisation), not relative to G. Next to the support G is small (a cantilever of length
+/// d: G ≈ d³/3 in L³/EI), so there the relative error grows by at most G₀ / G ≈ (L/d)³, which
+/// at one element (d = L/N) is the N³ of the engine's stated rounding estimate.
+#[derive(Debug, Clone)]
+pub(crate) struct SharedSystem {
+    reference: ConstrainedSystem,
+    /// The 8 × 8 window of G₀ on blocks `first .. first + 3`, for every `first`.
+    windows: Vec<nalgebra::SMatrix<f64, 8, 8>>,
+    /// R per global dof.
+    rigid: Vec<[f64; 3]>,
+}
+
+impl SharedSystem {
+    /// Factorises K (`band`: its [`PeriodicBandMatrix::lower_band`]) with the reference
+    /// constraint rows `rows` on blocks `first .. first + 3`.
+    ///
+    /// # Errors
+    /// [`FemError::Singular`] when the reference system is singular.
+    pub(crate) fn new(
+        band: &[[f64; 8]],
+        first: usize,
+        rows: &[BorderRow; 3],
+    ) -> Result<Self, FemError> {
+        let reference = ConstrainedSystem::from_lower_band(band, first, rows, true)?;
+        let rigid = reference.rigid_motions().ok_or(FemError::Singular {
+            what: "reference support",
+        })?;
+        let windows = (0..reference.m).map(|f| reference.window_g(f).1).collect();
+        Ok(Self {
+            reference,
+            windows,
+            rigid,
+        })
+    }
+
+    /// The system with the support rows `rows` on blocks `first .. first + 3`, in O(N).
+    ///
+    /// # Errors
+    /// [`FemError::Singular`] when the rows do not hold the rigid motions (C R singular).
+    pub(crate) fn support(
+        &self,
+        first: usize,
+        rows: &[BorderRow; 3],
+    ) -> Result<MovedSupport<'_>, FemError> {
+        let sys = &self.reference;
+        let loads: [[f64; 3]; 8] = std::array::from_fn(|b| std::array::from_fn(|r| rows[r][b]));
+        let z = sys.solve_local_loads(first, &loads);
+        let on_border = |v: &[[f64; 3]]| {
+            nalgebra::Matrix3::from_fn(|r, k| {
+                (0..8)
+                    .map(|b| rows[r][b] * v[sys.local_dof(first, b)][k])
+                    .sum::<f64>()
+            })
+        };
+        let cr = on_border(&self.rigid);
+        let y = on_border(&z);
+        let singular = FemError::Singular {
+            what: "support rows against the rigid motions",
+        };
+        let h = cr.try_inverse().ok_or(singular.clone())?;
+        if h.iter().chain(y.iter()).any(|v| !v.is_finite()) {
+            return Err(singular);
+        }
+        Ok(MovedSupport {
+            shared: self,
+            z,
+            h,
+            half_y: (y + y.transpose()) * 0.25,
+        })
+    }
+}
+
+/// The bordered system of one support, read through a [`SharedSystem`]: windows of its
+/// inverse in O(1) (the same answers as [`ConstrainedSystem::window`] up to rounding).
+#[derive(Debug, Clone)]
+pub(crate) struct MovedSupport<'a> {
+    shared: &'a SharedSystem,
+    /// Z = G₀ Cᵀ per global dof.
+    z: Vec<[f64; 3]>,
+    /// (C R)⁻¹.
+    h: nalgebra::Matrix3<f64>,
+    /// C Z / 2 (symmetrised).
+    half_y: nalgebra::Matrix3<f64>,
+}
+
+impl MovedSupport<'_> {
+    /// The 8 × 8 block of G on blocks `first .. first + 3` and the multiplier rows there
+    /// (`U = R H`, column r for constraint r).
+    fn window_parts(&self, first: usize) -> (nalgebra::SMatrix<f64, 8, 8>, [[f64; 3]; 8]) {
+        let sys = &self.shared.reference;
+        let g0 = &self.shared.windows[first % sys.m];
+        let dofs: [usize; 8] = std::array::from_fn(|i| sys.local_dof(first, i));
+        let h = &self.h;
+        // U = R_p H, V = Z_p − U (C Z)/2; G = G₀ − U Vᵀ − V Uᵀ.
+        let u: [[f64; 3]; 8] = std::array::from_fn(|i| {
+            let r = &self.shared.rigid[dofs[i]];
+            std::array::from_fn(|k| r[0] * h[(0, k)] + r[1] * h[(1, k)] + r[2] * h[(2, k)])
+        });
+        let hy = &self.half_y;
+        let v: [[f64; 3]; 8] = std::array::from_fn(|i| {
+            let z = &self.z[dofs[i]];
+            let ui = &u[i];
+            std::array::from_fn(|k| {
+                z[k] - (ui[0] * hy[(0, k)] + ui[1] * hy[(1, k)] + ui[2] * hy[(2, k)])
+            })
+        });
+        let mut g = *g0;
+        for i in 0..8 {
+            for j in i..8 {
+                let c = (0..3)
+                    .map(|k| u[i][k] * v[j][k] + v[i][k] * u[j][k])
+                    .sum::<f64>();
+                let val = g0[(i, j)] - c;
+                g[(i, j)] = val;
+                g[(j, i)] = val;
+            }
+        }
+        (g, u)
+    }
+
+    /// As [`ConstrainedSystem::window`].
+    pub(crate) fn window(&self, first: usize) -> (nalgebra::SMatrix<f64, 8, 8>, DMatrix<f64>) {
+        let (g, u) = self.window_parts(first);
+        (g, DMatrix::from_fn(3, 8, |r, j| u[j][r]))
+    }
+
+    /// As [`MovedSupport::window`] with only multiplier row `r` (no allocation; the sweep).
+    ///
+    /// # Panics
+    /// If `r` is not one of the three constraints.
+    pub(crate) fn window_row(
+        &self,
+        first: usize,
+        r: usize,
+    ) -> (nalgebra::SMatrix<f64, 8, 8>, nalgebra::SMatrix<f64, 1, 8>) {
+        assert!(r < 3, "no constraint row {r}");
+        let (g, u) = self.window_parts(first);
+        (g, nalgebra::SMatrix::<f64, 1, 8>::from_fn(|_, j| u[j][r]))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The shared factorisation against each support's own factorisation, on a loop without
+    /// symmetry and for supports at and between nodes, in both spaces: every window of G and
+    /// of the multiplier rows agrees to the solve's rounding (unit roundoff times the condition
+    /// estimate (EA L²/EI) N + N³, relative to the support's largest window entry).
+    #[test]
+    fn one_factorisation_answers_every_support_like_its_own() {
+        use crate::fem::{FemEngine, SweepSpace};
+        use crate::{ContactModel, Material};
+        use grasp_geom::{Contour, CubicBSpline, Vec2};
+        let pts: Vec<Vec2> = [
+            [5.0, 0.0],
+            [3.5, 3.0],
+            [0.0, 2.2],
+            [-3.5, 3.2],
+            [-5.5, 0.0],
+            [-3.5, -3.2],
+            [0.0, -2.6],
+            [3.5, -3.0],
+        ]
+        .iter()
+        .map(|p| Vec2::new(p[0], p[1]) * 1e-3)
+        .collect();
+        let contour = Contour::new(CubicBSpline::interpolating(&pts).unwrap()).unwrap();
+        let material = Material::new(1e6, 1e-4, 1e-4).unwrap();
+        let n = 40;
+        let l = contour.perimeter();
+        let ratio = material.axial_stiffness() * l * l / material.bending_stiffness();
+        let tol = f64::EPSILON * (ratio * n as f64 + (n as f64).powi(3));
+        for space in [SweepSpace::Hermite, SweepSpace::Spline] {
+            let fem =
+                FemEngine::with_space(contour.clone(), material, ContactModel::Clamped, n, space)
+                    .unwrap();
+            let band = fem.uniform_stiffness().lower_band();
+            let m = band.len() / 2;
+            let (f0, r0) = fem.uniform_q_rows(0.0);
+            let shared = SharedSystem::new(&band, f0, &r0).unwrap();
+            for s_q in [0.0, 0.137 * l, 0.5 * l, 0.83 * l] {
+                let u_q = fem.mesh().param_at_user_arc_length(s_q).unwrap();
+                let (first, rows) = fem.uniform_q_rows(u_q);
+                let own = ConstrainedSystem::from_lower_band(&band, first, &rows, true).unwrap();
+                let moved = shared.support(first, &rows).unwrap();
+                let windows: Vec<_> = (0..m).map(|f| (own.window(f), moved.window(f))).collect();
+                let scale = windows
+                    .iter()
+                    .map(|((g, _), _)| g.amax())
+                    .fold(0.0, f64::max);
+                for (f, ((g, lam), (g2, lam2))) in windows.iter().enumerate() {
+                    let dg = (g - g2).amax();
+                    assert!(dg <= tol * scale, "{space:?} s_q {s_q} block {f}: {dg:e}");
+                    let dl = (lam - lam2).amax();
+                    assert!(
+                        dl <= tol * lam.amax().max(1.0),
+                        "{space:?} block {f}: {dl:e}"
+                    );
+                    let (gr, lr) = moved.window_row(f, 2);
+                    assert_eq!(&gr, g2);
+                    assert!((0..8).all(|j| lr[(0, j)] == lam2[(2, j)]));
+                }
+            }
+        }
+    }
 
     #[test]
     fn band_ldlt_solves_and_inverts_a_random_spd_band() {
