@@ -666,16 +666,20 @@ pub(crate) fn window_formulas(
     model: ContactModel,
     orientation: f64,
 ) -> (Matrix2<f64>, Vec2, Vec2) {
-    let mut nmat = SMatrix::<f64, 2, 8>::zeros();
-    let mut c = SMatrix::<f64, 1, 8>::zeros();
-    for r in 0..4 {
-        nmat[(0, 2 * r)] = vp.coeffs[r];
-        nmat[(1, 2 * r + 1)] = vp.coeffs[r];
-        c[(0, 2 * r)] = cp.coeffs[r].x;
-        c[(0, 2 * r + 1)] = cp.coeffs[r].y;
-    }
-    let b0 = nmat * g * nmat.transpose();
-    let lq = nmat * lam_rot.transpose();
+    // N_p has four non-zeros per row (value coefficients on alternate dofs): form N_p G, N_p G
+    // N_pᵀ and N_p λᵀ from them, in the order of the dense products they replace.
+    let v = &vp.coeffs;
+    let c: [f64; 8] = std::array::from_fn(|j| {
+        let r = cp.coeffs[j / 2];
+        if j % 2 == 0 { r.x } else { r.y }
+    });
+    let ng: [[f64; 8]; 2] = std::array::from_fn(|a| {
+        std::array::from_fn(|j| (0..4).fold(0.0, |acc, r| acc + v[r] * g[(2 * r + a, j)]))
+    });
+    let b0 = Matrix2::from_fn(|a, b| (0..4).fold(0.0, |acc, r| acc + ng[a][2 * r + b] * v[r]));
+    let lq = nalgebra::Vector2::from_fn(|a, _| {
+        (0..4).fold(0.0, |acc, r| acc + v[r] * lam_rot[(0, 2 * r + a)])
+    });
     match model {
         ContactModel::Point => (
             b0,
@@ -683,11 +687,14 @@ pub(crate) fn window_formulas(
             Vec2::zeros(),
         ),
         ContactModel::Clamped => {
-            let gv = nmat * g * c.transpose();
-            let gamma = (c * g * c.transpose())[(0, 0)];
+            let gv =
+                nalgebra::Vector2::from_fn(|a, _| (0..8).fold(0.0, |acc, j| acc + ng[a][j] * c[j]));
+            let cg: [f64; 8] =
+                std::array::from_fn(|j| (0..8).fold(0.0, |acc, k| acc + c[k] * g[(k, j)]));
+            let gamma = (0..8).fold(0.0, |acc, j| acc + cg[j] * c[j]);
             let b = b0 - gv * gv.transpose() / gamma;
             let mu = -gv / gamma;
-            let lc = (c * lam_rot.transpose())[(0, 0)];
+            let lc = (0..8).fold(0.0, |acc, k| acc + c[k] * lam_rot[(0, k)]);
             let cq = -orientation * (lq + mu * lc);
             (
                 b,

@@ -11,6 +11,10 @@
 //! the inverse of the bordered system `M = [[K, Cᵀ], [C, 0]]` is
 //! `G_II = A⁻¹ + W S_BB Wᵀ`, `G_IB = −W S_BB`, `G_BB = S_BB`; the multiplier rows are
 //! `−S_λB Wᵀ` and `S_λB`. Near-diagonal entries of `A⁻¹` come from the Takahashi recurrence.
+//!
+//! The fixed-finger sweep factorises only once: `SharedSystem` holds one support's
+//! factorisation and gives any other support's windows through the rigid motions
+//! (`MovedSupport`).
 
 use nalgebra::DMatrix;
 
@@ -609,12 +613,22 @@ impl SharedSystem {
         if h.iter().chain(y.iter()).any(|v| !v.is_finite()) {
             return Err(singular);
         }
-        Ok(MovedSupport {
-            shared: self,
-            z,
-            h,
-            half_y: (y + y.transpose()) * 0.25,
-        })
+        let hy = (y + y.transpose()) * 0.25;
+        // U = R H and V = Z − U (C Z)/2 per dof, once (each dof is in four windows).
+        let uv = self
+            .rigid
+            .iter()
+            .zip(&z)
+            .map(|(r, z)| {
+                let u: [f64; 3] =
+                    std::array::from_fn(|k| r[0] * h[(0, k)] + r[1] * h[(1, k)] + r[2] * h[(2, k)]);
+                let v: [f64; 3] = std::array::from_fn(|k| {
+                    z[k] - (u[0] * hy[(0, k)] + u[1] * hy[(1, k)] + u[2] * hy[(2, k)])
+                });
+                [u, v]
+            })
+            .collect();
+        Ok(MovedSupport { shared: self, uv })
     }
 }
 
@@ -623,47 +637,36 @@ impl SharedSystem {
 #[derive(Debug, Clone)]
 pub(crate) struct MovedSupport<'a> {
     shared: &'a SharedSystem,
-    /// Z = G₀ Cᵀ per global dof.
-    z: Vec<[f64; 3]>,
-    /// (C R)⁻¹.
-    h: nalgebra::Matrix3<f64>,
-    /// C Z / 2 (symmetrised).
-    half_y: nalgebra::Matrix3<f64>,
+    /// Per global dof, U = R (C R)⁻¹ and V = Z − U (C Z)/2 with Z = G₀ Cᵀ (C Z symmetrised).
+    uv: Vec<[[f64; 3]; 2]>,
 }
 
 impl MovedSupport<'_> {
     /// The 8 × 8 block of G on blocks `first .. first + 3` and the multiplier rows there
     /// (`U = R H`, column r for constraint r).
     fn window_parts(&self, first: usize) -> (nalgebra::SMatrix<f64, 8, 8>, [[f64; 3]; 8]) {
-        let sys = &self.shared.reference;
-        let g0 = &self.shared.windows[first % sys.m];
-        let dofs: [usize; 8] = std::array::from_fn(|i| sys.local_dof(first, i));
-        let h = &self.h;
-        // U = R_p H, V = Z_p − U (C Z)/2; G = G₀ − U Vᵀ − V Uᵀ.
-        let u: [[f64; 3]; 8] = std::array::from_fn(|i| {
-            let r = &self.shared.rigid[dofs[i]];
-            std::array::from_fn(|k| r[0] * h[(0, k)] + r[1] * h[(1, k)] + r[2] * h[(2, k)])
+        let m = self.shared.reference.m;
+        let first = if first >= m { first % m } else { first };
+        let g0 = &self.shared.windows[first];
+        // The window's dofs 2 first .. 2 first + 8, cyclically.
+        let n2 = 2 * m;
+        let rows: [&[[f64; 3]; 2]; 8] = std::array::from_fn(|i| {
+            let d = 2 * first + i;
+            &self.uv[if d >= n2 { d - n2 } else { d }]
         });
-        let hy = &self.half_y;
-        let v: [[f64; 3]; 8] = std::array::from_fn(|i| {
-            let z = &self.z[dofs[i]];
-            let ui = &u[i];
-            std::array::from_fn(|k| {
-                z[k] - (ui[0] * hy[(0, k)] + ui[1] * hy[(1, k)] + ui[2] * hy[(2, k)])
-            })
-        });
+        // G = G₀ − U Vᵀ − V Uᵀ.
         let mut g = *g0;
         for i in 0..8 {
+            let [ui, vi] = rows[i];
             for j in i..8 {
-                let c = (0..3)
-                    .map(|k| u[i][k] * v[j][k] + v[i][k] * u[j][k])
-                    .sum::<f64>();
+                let [uj, vj] = rows[j];
+                let c = (0..3).map(|k| ui[k] * vj[k] + vi[k] * uj[k]).sum::<f64>();
                 let val = g0[(i, j)] - c;
                 g[(i, j)] = val;
                 g[(j, i)] = val;
             }
         }
-        (g, u)
+        (g, rows.map(|r| r[0]))
     }
 
     /// As [`ConstrainedSystem::window`].
