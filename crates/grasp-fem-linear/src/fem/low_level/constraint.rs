@@ -540,13 +540,15 @@ impl ConstrainedSystem {
 /// other support (three constraint rows on any four consecutive blocks) follows without a new
 /// factorisation (`docs/mechanics.md` §2.2).
 ///
-/// With R the rigid motions (`K R = 0`, normalised by the reference rows: `C₀ R = I`) and G₀
-/// the displacement part of the reference inverse, the support C has the reactions of statics,
-/// `λ = (C R)⁻ᵀ Rᵀ b`, and the displacement `x = Q G₀ Qᵀ b` with `Q = I − R (C R)⁻¹ C`
-/// (`Qᵀ b` is the load balanced by its reactions, on which G₀ needs no reaction of its own;
-/// Q removes the rigid motion that C does not allow). A window of G at p then needs the window
-/// of G₀ there (precomputed once per block), R there, and `Z = G₀ Cᵀ` there: three columns,
-/// one banded solve per support instead of a factorisation.
+/// The reference inverse is `M₀⁻¹ = [[G₀, R], [Rᵀ, Λ₀]]` (R: the displacements of the three
+/// unit support motions, `C₀ R = I`). K's null space holds the two translations exactly but
+/// not the rotation (a rigid rotation of the curve is not a cubic spline in the mesh's
+/// parameter), so R is not a null space of K and `Λ₀ ≠ 0`. For a support C, with
+/// `Z = G₀ Cᵀ` (three columns, one banded solve), the solution of `M [x; λ] = [b; 0]` is
+/// `x = G₀ b − Z λ + R g`, where `[λ; g]` solves the 6 × 6 system
+/// `[[(C R)ᵀ, −Λ₀], [C Z, −C R]] [λ; g] = [Rᵀ b; Zᵀ b]`, exactly, with no assumption on K's
+/// null space. A window of G at p then needs the window of G₀ there (precomputed once per
+/// block), and R and Z there.
 ///
 /// Conditioning: each G entry is formed as G₀ minus terms of G₀'s size, so its absolute
 /// rounding is that of G₀ (unit roundoff times the stiffness's condition, as for a direct
@@ -604,28 +606,64 @@ impl SharedSystem {
                     .sum::<f64>()
             })
         };
-        let cr = on_border(&self.rigid);
+        let hc = on_border(&self.rigid);
         let y = on_border(&z);
         let singular = FemError::Singular {
             what: "support rows against the rigid motions",
         };
-        let h = cr.try_inverse().ok_or(singular.clone())?;
-        if h.iter().chain(y.iter()).any(|v| !v.is_finite()) {
+        // The reference multipliers of M₀⁻¹ [0; I] (zero only if R were an exact null space).
+        let lam0 = nalgebra::Matrix3::from_fn(|r, k| {
+            0.5 * (sys.s_inv[(8 + r, 8 + k)] + sys.s_inv[(8 + k, 8 + r)])
+        });
+        let yc = (y + y.transpose()) * 0.5;
+        // [λ; g] = A⁻¹ [Rᵀ b; Zᵀ b] with A = [[(C R)ᵀ, −Λ₀], [C Z, −C R]] (docs/mechanics.md §2.2).
+        let mut a = nalgebra::Matrix6::<f64>::zeros();
+        a.fixed_view_mut::<3, 3>(0, 0).copy_from(&hc.transpose());
+        a.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-lam0));
+        a.fixed_view_mut::<3, 3>(3, 0).copy_from(&yc);
+        a.fixed_view_mut::<3, 3>(3, 3).copy_from(&(-hc));
+        // Equilibrate rows and columns (C Z has G₀'s scale, the rest C R's and Λ₀'s).
+        let col_scale: [f64; 6] = std::array::from_fn(|k| {
+            let big = (0..6).map(|i| a[(i, k)].abs()).fold(0.0, f64::max);
+            if big > 0.0 { 1.0 / big } else { 1.0 }
+        });
+        let scaled = nalgebra::Matrix6::from_fn(|i, k| a[(i, k)] * col_scale[k]);
+        let row_scale: [f64; 6] = std::array::from_fn(|i| {
+            let big = (0..6).map(|k| scaled[(i, k)].abs()).fold(0.0, f64::max);
+            if big > 0.0 { 1.0 / big } else { 1.0 }
+        });
+        let scaled = nalgebra::Matrix6::from_fn(|i, k| scaled[(i, k)] * row_scale[i]);
+        let inv = scaled.try_inverse().ok_or(singular.clone())?;
+        let b = nalgebra::Matrix6::from_fn(|i, k| col_scale[i] * inv[(i, k)] * row_scale[k]);
+        if b.iter().chain(y.iter()).any(|v| !v.is_finite()) {
             return Err(singular);
         }
-        let hy = (y + y.transpose()) * 0.25;
-        // U = R H and V = Z − U (C Z)/2 per dof, once (each dof is in four windows).
+        // With w = [Z; R] per dof: G = G₀ + W S Wᵀ, S = [[−B₁₂, −B₁₁], [B₂₂, B₂₁]] (symmetric
+        // in exact arithmetic; symmetrised), and the multiplier rows are B₁₁ Rᵀ + B₁₂ Zᵀ.
+        let s_raw = nalgebra::Matrix6::from_fn(|i, k| {
+            let (bi, bk) = (i % 3, k % 3);
+            match (i < 3, k < 3) {
+                (true, true) => -b[(bi, 3 + bk)],
+                (true, false) => -b[(bi, bk)],
+                (false, true) => b[(3 + bi, 3 + bk)],
+                (false, false) => b[(3 + bi, bk)],
+            }
+        });
+        let s = (s_raw + s_raw.transpose()) * 0.5;
         let uv = self
             .rigid
             .iter()
             .zip(&z)
             .map(|(r, z)| {
-                let u: [f64; 3] =
-                    std::array::from_fn(|k| r[0] * h[(0, k)] + r[1] * h[(1, k)] + r[2] * h[(2, k)]);
-                let v: [f64; 3] = std::array::from_fn(|k| {
-                    z[k] - (u[0] * hy[(0, k)] + u[1] * hy[(1, k)] + u[2] * hy[(2, k)])
+                let w: [f64; 6] = [z[0], z[1], z[2], r[0], r[1], r[2]];
+                let t: [f64; 6] =
+                    std::array::from_fn(|i| (0..6).map(|k| s[(i, k)] * w[k]).sum::<f64>());
+                let lam: [f64; 3] = std::array::from_fn(|q| {
+                    (0..3)
+                        .map(|k| b[(q, k)] * r[k] + b[(q, 3 + k)] * z[k])
+                        .sum::<f64>()
                 });
-                [u, v]
+                DofParts { w, t, lam }
             })
             .collect();
         Ok(MovedSupport { shared: self, uv })
@@ -637,8 +675,16 @@ impl SharedSystem {
 #[derive(Debug, Clone)]
 pub(crate) struct MovedSupport<'a> {
     shared: &'a SharedSystem,
-    /// Per global dof, U = R (C R)⁻¹ and V = Z − U (C Z)/2 with Z = G₀ Cᵀ (C Z symmetrised).
-    uv: Vec<[[f64; 3]; 2]>,
+    /// Per global dof: `w = [Z; R]`, `t = S w` and the multiplier rows (Z = G₀ Cᵀ).
+    uv: Vec<DofParts>,
+}
+
+/// One dof's share of a moved support's windows: `G_ij = G₀,ij + w_i · t_j`.
+#[derive(Debug, Clone, Copy)]
+struct DofParts {
+    w: [f64; 6],
+    t: [f64; 6],
+    lam: [f64; 3],
 }
 
 impl MovedSupport<'_> {
@@ -650,23 +696,23 @@ impl MovedSupport<'_> {
         let g0 = &self.shared.windows[first];
         // The window's dofs 2 first .. 2 first + 8, cyclically.
         let n2 = 2 * m;
-        let rows: [&[[f64; 3]; 2]; 8] = std::array::from_fn(|i| {
+        let rows: [&DofParts; 8] = std::array::from_fn(|i| {
             let d = 2 * first + i;
             &self.uv[if d >= n2 { d - n2 } else { d }]
         });
-        // G = G₀ − U Vᵀ − V Uᵀ.
+        // G = G₀ + W S Wᵀ.
         let mut g = *g0;
         for i in 0..8 {
-            let [ui, vi] = rows[i];
+            let wi = &rows[i].w;
             for j in i..8 {
-                let [uj, vj] = rows[j];
-                let c = (0..3).map(|k| ui[k] * vj[k] + vi[k] * uj[k]).sum::<f64>();
-                let val = g0[(i, j)] - c;
+                let tj = &rows[j].t;
+                let c = (0..6).map(|k| wi[k] * tj[k]).sum::<f64>();
+                let val = g0[(i, j)] + c;
                 g[(i, j)] = val;
                 g[(j, i)] = val;
             }
         }
-        (g, rows.map(|r| r[0]))
+        (g, rows.map(|r| r.lam))
     }
 
     /// As [`ConstrainedSystem::window`].
@@ -718,39 +764,54 @@ mod tests {
         .collect();
         let contour = Contour::new(CubicBSpline::interpolating(&pts).unwrap()).unwrap();
         let material = Material::new(1e6, 1e-4, 1e-4).unwrap();
-        let n = 40;
-        let l = contour.perimeter();
-        let ratio = material.axial_stiffness() * l * l / material.bending_stiffness();
-        let tol = f64::EPSILON * (ratio * n as f64 + (n as f64).powi(3));
-        for space in [SweepSpace::Hermite, SweepSpace::Spline] {
-            let fem =
-                FemEngine::with_space(contour.clone(), material, ContactModel::Clamped, n, space)
-                    .unwrap();
-            let band = fem.uniform_stiffness().lower_band();
-            let m = band.len() / 2;
-            let (f0, r0) = fem.uniform_q_rows(0.0);
-            let shared = SharedSystem::new(&band, f0, &r0).unwrap();
-            for s_q in [0.0, 0.137 * l, 0.5 * l, 0.83 * l] {
-                let u_q = fem.mesh().param_at_user_arc_length(s_q).unwrap();
-                let (first, rows) = fem.uniform_q_rows(u_q);
-                let own = ConstrainedSystem::from_lower_band(&band, first, &rows, true).unwrap();
-                let moved = shared.support(first, &rows).unwrap();
-                let windows: Vec<_> = (0..m).map(|f| (own.window(f), moved.window(f))).collect();
-                let scale = windows
-                    .iter()
-                    .map(|((g, _), _)| g.amax())
-                    .fold(0.0, f64::max);
-                for (f, ((g, lam), (g2, lam2))) in windows.iter().enumerate() {
-                    let dg = (g - g2).amax();
-                    assert!(dg <= tol * scale, "{space:?} s_q {s_q} block {f}: {dg:e}");
-                    let dl = (lam - lam2).amax();
-                    assert!(
-                        dl <= tol * lam.amax().max(1.0),
-                        "{space:?} block {f}: {dl:e}"
-                    );
-                    let (gr, lr) = moved.window_row(f, 2);
-                    assert_eq!(&gr, g2);
-                    assert!((0..8).all(|j| lr[(0, j)] == lam2[(2, j)]));
+        // At N = 800 the reference multipliers matter: without them (treating R as K's null
+        // space, which the discrete rotation is not) the windows are off by 1.8e9 ε, over tol.
+        for n in [40, 800] {
+            let l = contour.perimeter();
+            let ratio = material.axial_stiffness() * l * l / material.bending_stiffness();
+            let tol = f64::EPSILON * (ratio * n as f64 + (n as f64).powi(3));
+            for space in [SweepSpace::Hermite, SweepSpace::Spline] {
+                let fem = FemEngine::with_space(
+                    contour.clone(),
+                    material,
+                    ContactModel::Clamped,
+                    n,
+                    space,
+                )
+                .unwrap();
+                let band = fem.uniform_stiffness().lower_band();
+                let m = band.len() / 2;
+                let (f0, r0) = fem.uniform_q_rows(0.0);
+                let shared = SharedSystem::new(&band, f0, &r0).unwrap();
+                for s_q in [0.0, 0.137 * l, 0.5 * l, 0.83 * l] {
+                    let u_q = fem.mesh().param_at_user_arc_length(s_q).unwrap();
+                    let (first, rows) = fem.uniform_q_rows(u_q);
+                    let own =
+                        ConstrainedSystem::from_lower_band(&band, first, &rows, true).unwrap();
+                    let moved = shared.support(first, &rows).unwrap();
+                    let windows: Vec<_> =
+                        (0..m).map(|f| (own.window(f), moved.window(f))).collect();
+                    let scale = windows
+                        .iter()
+                        .map(|((g, _), _)| g.amax())
+                        .fold(0.0, f64::max);
+                    for (f, ((g, lam), (g2, lam2))) in windows.iter().enumerate() {
+                        let dg = (g - g2).amax();
+                        eprintln!(
+                            "RATIO {:e} {:e}",
+                            dg / (f64::EPSILON * scale),
+                            tol / f64::EPSILON
+                        );
+                        assert!(dg <= tol * scale, "{space:?} s_q {s_q} block {f}: {dg:e}");
+                        let dl = (lam - lam2).amax();
+                        assert!(
+                            dl <= tol * lam.amax().max(1.0),
+                            "{space:?} block {f}: {dl:e}"
+                        );
+                        let (gr, lr) = moved.window_row(f, 2);
+                        assert_eq!(&gr, g2);
+                        assert!((0..8).all(|j| lr[(0, j)] == lam2[(2, j)]));
+                    }
                 }
             }
         }
