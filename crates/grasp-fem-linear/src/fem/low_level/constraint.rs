@@ -649,21 +649,19 @@ impl SharedSystem {
                 (false, false) => b[(3 + bi, bk)],
             }
         });
-        let s = (s_raw + s_raw.transpose()) * 0.5;
+        let s: [[f64; 6]; 6] =
+            std::array::from_fn(|i| std::array::from_fn(|k| 0.5 * (s_raw[(i, k)] + s_raw[(k, i)])));
+        let dot6 = |a: &[f64; 6], w: &[f64; 6]| {
+            a[0] * w[0] + a[1] * w[1] + a[2] * w[2] + a[3] * w[3] + a[4] * w[4] + a[5] * w[5]
+        };
         let uv = self
             .rigid
             .iter()
             .zip(&z)
             .map(|(r, z)| {
                 let w: [f64; 6] = [z[0], z[1], z[2], r[0], r[1], r[2]];
-                let t: [f64; 6] =
-                    std::array::from_fn(|i| (0..6).map(|k| s[(i, k)] * w[k]).sum::<f64>());
-                let lam: [f64; 3] = std::array::from_fn(|q| {
-                    (0..3)
-                        .map(|k| b[(q, k)] * r[k] + b[(q, 3 + k)] * z[k])
-                        .sum::<f64>()
-                });
-                DofParts { w, t, lam }
+                let t: [f64; 6] = std::array::from_fn(|i| dot6(&s[i], &w));
+                DofParts { w, t }
             })
             .collect();
         Ok(MovedSupport { shared: self, uv })
@@ -675,7 +673,7 @@ impl SharedSystem {
 #[derive(Debug, Clone)]
 pub(crate) struct MovedSupport<'a> {
     shared: &'a SharedSystem,
-    /// Per global dof: `w = [Z; R]`, `t = S w` and the multiplier rows (Z = G₀ Cᵀ).
+    /// Per global dof: `w = [Z; R]` and `t = S w` (Z = G₀ Cᵀ).
     uv: Vec<DofParts>,
 }
 
@@ -684,7 +682,6 @@ pub(crate) struct MovedSupport<'a> {
 struct DofParts {
     w: [f64; 6],
     t: [f64; 6],
-    lam: [f64; 3],
 }
 
 impl MovedSupport<'_> {
@@ -712,7 +709,8 @@ impl MovedSupport<'_> {
                 g[(j, i)] = val;
             }
         }
-        (g, rows.map(|r| r.lam))
+        // The multiplier rows B₁₁ Rᵀ + B₁₂ Zᵀ are the first half of −t (S's first block row).
+        (g, rows.map(|r| [-r.t[0], -r.t[1], -r.t[2]]))
     }
 
     /// As [`ConstrainedSystem::window`].
