@@ -562,6 +562,8 @@ pub(crate) struct SharedSystem {
     windows: Vec<nalgebra::SMatrix<f64, 8, 8>>,
     /// R per global dof.
     rigid: Vec<[f64; 3]>,
+    /// Λ₀, the reactions of the three unit support motions (symmetrised).
+    lam0: nalgebra::Matrix3<f64>,
 }
 
 impl SharedSystem {
@@ -580,10 +582,81 @@ impl SharedSystem {
             what: "reference support",
         })?;
         let windows = (0..reference.m).map(|f| reference.window_g(f).1).collect();
+        let nc = 3;
+        let mut lam0 = nalgebra::Matrix3::from_fn(|r, k| {
+            0.5 * (reference.s_inv[(8 + r, 8 + k)] + reference.s_inv[(8 + k, 8 + r)])
+        });
+        let mut rigid = rigid;
+        // One step of iterative refinement of [R; Λ₀] = M₀⁻¹ [0; I] with the residual
+        // [−K R − C₀ᵀ Λ₀; I − C₀ R] summed in double-double (exact products by fma): R and Λ₀
+        // enter every support's system, and the working-precision solve leaves them off by
+        // K's condition times ε (measured: the drop's worst root 1.22e-6 -> 6.9e-7 L at N = 1000).
+        // Once per engine, three band solves.
+        let n = 2 * reference.m;
+        let m = reference.m;
+        let two_sum = |a: f64, b: f64| {
+            let s = a + b;
+            let bb = s - a;
+            (s, (a - (s - bb)) + (b - bb))
+        };
+        let mut dx = vec![[0.0; 3]; n];
+        let mut dl = nalgebra::Matrix3::zeros();
+        for col in 0..nc {
+            // r1 = −K R − C₀ᵀ Λ₀ (column col), r2 = e_col − C₀ R.
+            let mut acc = vec![(0.0f64, 0.0f64); n];
+            let mut add = |i: usize, a: f64, b: f64| {
+                let p = a * b;
+                let e = a.mul_add(b, -p);
+                let (s1, e1) = two_sum(acc[i].0, -p);
+                acc[i] = (s1, acc[i].1 + e1 - e);
+            };
+            for (i, band_i) in band.iter().enumerate() {
+                for (d, &kij) in band_i.iter().enumerate() {
+                    let j = (i + n - d) % n;
+                    if kij == 0.0 {
+                        continue;
+                    }
+                    add(i, kij, rigid[j][col]);
+                    if d != 0 {
+                        add(j, kij, rigid[i][col]);
+                    }
+                }
+            }
+            let mut r2 = [0.0; 3];
+            for (r, row) in rows.iter().enumerate() {
+                let mut a2 = (if r == col { 1.0 } else { 0.0 }, 0.0);
+                for (b, &cb) in row.iter().enumerate() {
+                    let dof = 2 * ((first + b / 2) % m) + b % 2;
+                    let p = cb * rigid[dof][col];
+                    let e = cb.mul_add(rigid[dof][col], -p);
+                    let (s1, e1) = two_sum(a2.0, -p);
+                    a2 = (s1, a2.1 + e1 - e);
+                    // −C₀ᵀ Λ₀ on the structure rows.
+                    let q = cb * lam0[(r, col)];
+                    let eq = cb.mul_add(lam0[(r, col)], -q);
+                    let (s2, e2) = two_sum(acc[dof].0, -q);
+                    acc[dof] = (s2, acc[dof].1 + e2 - eq);
+                }
+                r2[r] = a2.0 + a2.1;
+            }
+            let r1: Vec<f64> = acc.iter().map(|(a, b)| a + b).collect();
+            let (x, l) = reference.solve(&r1);
+            for i in 0..n {
+                dx[i][col] = x[i] + (0..3).map(|k| rigid[i][k] * r2[k]).sum::<f64>();
+            }
+            for r in 0..3 {
+                dl[(r, col)] = l[r] + (0..3).map(|k| lam0[(r, k)] * r2[k]).sum::<f64>();
+            }
+        }
+        for (ri, di) in rigid.iter_mut().zip(&dx) {
+            ri.iter_mut().zip(di).for_each(|(a, b)| *a += b);
+        }
+        lam0 += (dl + dl.transpose()) * 0.5;
         Ok(Self {
             reference,
             windows,
             rigid,
+            lam0,
         })
     }
 
@@ -612,9 +685,7 @@ impl SharedSystem {
             what: "support rows against the rigid motions",
         };
         // The reference multipliers of M₀⁻¹ [0; I] (zero only if R were an exact null space).
-        let lam0 = nalgebra::Matrix3::from_fn(|r, k| {
-            0.5 * (sys.s_inv[(8 + r, 8 + k)] + sys.s_inv[(8 + k, 8 + r)])
-        });
+        let lam0 = self.lam0;
         let yc = (y + y.transpose()) * 0.5;
         // [λ; g] = A⁻¹ [Rᵀ b; Zᵀ b] with A = [[(C R)ᵀ, −Λ₀], [C Z, −C R]] (docs/mechanics.md §2.2).
         let mut a = nalgebra::Matrix6::<f64>::zeros();
