@@ -8,7 +8,7 @@ use nalgebra::{Matrix2, SMatrix};
 
 use super::low_level::assembly::{PeriodicBandMatrix, assemble_stiffness};
 use super::low_level::basis::PeriodicBasis;
-use super::low_level::constraint::{BorderRow, ConstrainedSystem};
+use super::low_level::constraint::{BorderRow, ConstrainedSystem, MovedSupport, SharedSystem};
 use super::low_level::element::strains;
 use super::low_level::mesh::{ContactKnot, Discretisation, Mesh, RotationRow, ValueRow};
 use crate::{
@@ -88,6 +88,9 @@ pub struct FemEngine {
     curvature_scale: f64,
     /// Curve data at the uniform mesh's nodes, built on the first sweep (see [`UniformNode`]).
     nodes: OnceLock<Vec<UniformNode>>,
+    /// The uniform mesh's stiffness factorised once for every still finger, built on the
+    /// first fixed finger.
+    shared: OnceLock<Result<SharedSystem, FemError>>,
 }
 
 /// What the sweep needs at node i of the uniform mesh (s = i L/N), evaluated once per engine
@@ -174,6 +177,7 @@ impl FemEngine {
             axial_ratio,
             curvature_scale,
             nodes: OnceLock::new(),
+            shared: OnceLock::new(),
         })
     }
 
@@ -564,13 +568,25 @@ impl FemEngine {
         }
         let u_q = self.mesh.param_at_user_arc_length(s_q)?;
         let (first, rows) = self.q_rows(&self.uniform, u_q);
-        let system = ConstrainedSystem::from_lower_band(&self.uniform_band, first, &rows, true)?;
+        let system = self.shared_system()?.support(first, &rows)?;
         Ok(UniformFinger {
             engine: self,
             s_q,
             q: self.user.point(s_q),
             system,
         })
+    }
+
+    /// The uniform mesh's stiffness with the support at s = 0, factorised once; every fixed
+    /// finger reads its own support's system from it (`docs/mechanics.md` §2.2).
+    fn shared_system(&self) -> Result<&SharedSystem, FemError> {
+        self.shared
+            .get_or_init(|| {
+                let (first, rows) = self.q_rows(&self.uniform, 0.0);
+                SharedSystem::new(&self.uniform_band, first, &rows)
+            })
+            .as_ref()
+            .map_err(Clone::clone)
     }
 
     /// Compliance of p on the uniform mesh from the near-diagonal window of G at p.
@@ -650,16 +666,20 @@ pub(crate) fn window_formulas(
     model: ContactModel,
     orientation: f64,
 ) -> (Matrix2<f64>, Vec2, Vec2) {
-    let mut nmat = SMatrix::<f64, 2, 8>::zeros();
-    let mut c = SMatrix::<f64, 1, 8>::zeros();
-    for r in 0..4 {
-        nmat[(0, 2 * r)] = vp.coeffs[r];
-        nmat[(1, 2 * r + 1)] = vp.coeffs[r];
-        c[(0, 2 * r)] = cp.coeffs[r].x;
-        c[(0, 2 * r + 1)] = cp.coeffs[r].y;
-    }
-    let b0 = nmat * g * nmat.transpose();
-    let lq = nmat * lam_rot.transpose();
+    // N_p has four non-zeros per row (value coefficients on alternate dofs): form N_p G, N_p G
+    // N_pᵀ and N_p λᵀ from them, in the order of the dense products they replace.
+    let v = &vp.coeffs;
+    let c: [f64; 8] = std::array::from_fn(|j| {
+        let r = cp.coeffs[j / 2];
+        if j % 2 == 0 { r.x } else { r.y }
+    });
+    let ng: [[f64; 8]; 2] = std::array::from_fn(|a| {
+        std::array::from_fn(|j| (0..4).fold(0.0, |acc, r| acc + v[r] * g[(2 * r + a, j)]))
+    });
+    let b0 = Matrix2::from_fn(|a, b| (0..4).fold(0.0, |acc, r| acc + ng[a][2 * r + b] * v[r]));
+    let lq = nalgebra::Vector2::from_fn(|a, _| {
+        (0..4).fold(0.0, |acc, r| acc + v[r] * lam_rot[(0, 2 * r + a)])
+    });
     match model {
         ContactModel::Point => (
             b0,
@@ -667,11 +687,14 @@ pub(crate) fn window_formulas(
             Vec2::zeros(),
         ),
         ContactModel::Clamped => {
-            let gv = nmat * g * c.transpose();
-            let gamma = (c * g * c.transpose())[(0, 0)];
+            let gv =
+                nalgebra::Vector2::from_fn(|a, _| (0..8).fold(0.0, |acc, j| acc + ng[a][j] * c[j]));
+            let cg: [f64; 8] =
+                std::array::from_fn(|j| (0..8).fold(0.0, |acc, k| acc + c[k] * g[(k, j)]));
+            let gamma = (0..8).fold(0.0, |acc, j| acc + cg[j] * c[j]);
             let b = b0 - gv * gv.transpose() / gamma;
             let mu = -gv / gamma;
-            let lc = (c * lam_rot.transpose())[(0, 0)];
+            let lc = (0..8).fold(0.0, |acc, k| acc + c[k] * lam_rot[(0, k)]);
             let cq = -orientation * (lq + mu * lc);
             (
                 b,
@@ -728,7 +751,7 @@ pub struct UniformFinger<'a> {
     engine: &'a FemEngine,
     s_q: f64,
     q: Vec2,
-    system: ConstrainedSystem,
+    system: MovedSupport<'a>,
 }
 
 impl UniformFinger<'_> {

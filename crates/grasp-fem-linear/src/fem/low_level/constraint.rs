@@ -11,6 +11,10 @@
 //! the inverse of the bordered system `M = [[K, Cᵀ], [C, 0]]` is
 //! `G_II = A⁻¹ + W S_BB Wᵀ`, `G_IB = −W S_BB`, `G_BB = S_BB`; the multiplier rows are
 //! `−S_λB Wᵀ` and `S_λB`. Near-diagonal entries of `A⁻¹` come from the Takahashi recurrence.
+//!
+//! The fixed-finger sweep factorises only once: `SharedSystem` holds one support's
+//! factorisation and gives any other support's windows through the rigid motions
+//! (`MovedSupport`).
 
 use nalgebra::DMatrix;
 
@@ -122,14 +126,15 @@ impl BandLdlt {
         }
     }
 
-    /// Solves A X = B in place for the 8 columns of `x` at once (the same operations, column by
-    /// column, as [`BandLdlt::solve_in_place`], in one pass over the factor).
-    fn solve_columns_in_place(&self, x: &mut [BorderRow]) {
+    /// Solves A X = B in place for the C columns of `x` at once (the same operations, column by
+    /// column, as [`BandLdlt::solve_in_place`], in one pass over the factor). Rows of B before
+    /// `start` must be zero: forward substitution leaves them zero, so it starts there.
+    fn solve_columns_in_place<const C: usize>(&self, x: &mut [[f64; C]], start: usize) {
         let n = self.d.len();
         let bw = SCALAR_BANDWIDTH;
-        for i in 0..n {
+        for i in start..n {
             let lo = i.saturating_sub(bw);
-            let mut v = [-0.0; 8];
+            let mut v = [-0.0; C];
             for (k, xk) in (lo..i).zip(&x[lo..i]) {
                 let lik = self.l[i + bw][i - k];
                 v.iter_mut().zip(xk).for_each(|(a, b)| *a += lik * b);
@@ -140,7 +145,7 @@ impl BandLdlt {
             xi.iter_mut().for_each(|a| *a *= r);
         }
         for i in (0..n).rev() {
-            let mut v = [-0.0; 8];
+            let mut v = [-0.0; C];
             let hi = (i + bw + 1).min(n);
             for (k, xk) in (i + 1..hi).zip(&x[i + 1..hi]) {
                 let lki = self.l[k + bw][k - i];
@@ -267,7 +272,7 @@ impl ConstrainedSystem {
         for (a, row) in &kib {
             w[*a] = *row;
         }
-        factor.solve_columns_in_place(&mut w);
+        factor.solve_columns_in_place(&mut w, 0);
         let nc = constraints.len();
         let mut s = DMatrix::<f64>::zeros(8 + nc, 8 + nc);
         for b in 0..8 {
@@ -402,21 +407,6 @@ impl ConstrainedSystem {
         (g, lam)
     }
 
-    /// [`ConstrainedSystem::window`] with only multiplier row `r` (no allocation; the sweep).
-    ///
-    /// # Panics
-    /// If the system was built without the selected inverse, or `r` is not a constraint.
-    pub(crate) fn window_row(
-        &self,
-        first: usize,
-        r: usize,
-    ) -> (nalgebra::SMatrix<f64, 8, 8>, nalgebra::SMatrix<f64, 1, 8>) {
-        assert!(r < self.n_constraints, "no constraint row {r}");
-        let (slots, g) = self.window_g(first);
-        let row = self.multiplier_row(&slots, r);
-        (g, nalgebra::SMatrix::<f64, 1, 8>::from_fn(|_, j| row[j]))
-    }
-
     /// Multiplier row `r` of M⁻¹ on the window's dofs.
     fn multiplier_row(&self, slots: &[Slot; 8], r: usize) -> [f64; 8] {
         let sr = &self.s_inv_rows[8 + r];
@@ -424,6 +414,81 @@ impl ConstrainedSystem {
             Slot::Border(p) => sr[p],
             Slot::Interior(a) => -(0..8).map(|q| sr[q] * self.w[a][q]).sum::<f64>(),
         })
+    }
+
+    /// Global dof of border slot `b` for supports on blocks `first .. first + 3`.
+    fn local_dof(&self, first: usize, b: usize) -> usize {
+        2 * ((first + b / 2) % self.m) + b % 2
+    }
+
+    /// Displacements (per global dof) under the C load columns `loads[b]` on the dofs of blocks
+    /// `first .. first + 3` (slot `b` as in [`BorderRow`]): `G [loads]`, in one banded solve.
+    /// Only the displacement is formed (the multipliers are not needed by the callers).
+    fn solve_local_loads<const C: usize>(
+        &self,
+        first: usize,
+        loads: &[[f64; C]; 8],
+    ) -> Vec<[f64; C]> {
+        let ni = self.factor.dim();
+        let mut y = vec![[0.0; C]; ni];
+        let mut bb = [[0.0; C]; 8];
+        let mut start = ni;
+        for (i, load) in loads.iter().enumerate() {
+            let target = match self.slot(self.local_dof(first, i)) {
+                Slot::Border(b) => &mut bb[b],
+                Slot::Interior(a) => {
+                    start = start.min(a);
+                    &mut y[a]
+                }
+            };
+            target.iter_mut().zip(load).for_each(|(t, l)| *t += l);
+        }
+        self.factor.solve_columns_in_place(&mut y, start);
+        for (a, row) in &self.kib {
+            for (rb, kb) in bb.iter_mut().zip(row) {
+                rb.iter_mut().zip(&y[*a]).for_each(|(r, ya)| *r -= kb * ya);
+            }
+        }
+        // Border displacement: the first 8 rows of S⁻¹ against [rhs_B; 0].
+        let xb: [[f64; C]; 8] = std::array::from_fn(|i| {
+            let mut v = [0.0; C];
+            for (sib, rb) in self.s_inv_rows[i].iter().zip(&bb) {
+                v.iter_mut().zip(rb).for_each(|(a, r)| *a += sib * r);
+            }
+            v
+        });
+        (0..2 * self.m)
+            .map(|dof| match self.slot(dof) {
+                Slot::Border(i) => xb[i],
+                Slot::Interior(a) => {
+                    let mut v = y[a];
+                    for (wq, xq) in self.w[a].iter().zip(&xb) {
+                        v.iter_mut().zip(xq).for_each(|(t, x)| *t -= wq * x);
+                    }
+                    v
+                }
+            })
+            .collect()
+    }
+
+    /// The displacement part of `M⁻¹ [0; e_r]` for the three constraints, per global dof: the
+    /// rigid motions R with `C R = I` (K R = 0, so a support's reactions follow from R by
+    /// statics). `None` unless there are exactly three constraints.
+    fn rigid_motions(&self) -> Option<Vec<[f64; 3]>> {
+        if self.n_constraints != 3 {
+            return None;
+        }
+        let col = |i: usize, r: usize| self.s_inv[(i, 8 + r)];
+        Some(
+            (0..2 * self.m)
+                .map(|dof| match self.slot(dof) {
+                    Slot::Border(i) => std::array::from_fn(|r| col(i, r)),
+                    Slot::Interior(a) => std::array::from_fn(|r| {
+                        -(0..8).map(|q| self.w[a][q] * col(q, r)).sum::<f64>()
+                    }),
+                })
+                .collect(),
+        )
     }
 
     /// The slots of the window's dofs and the 8 × 8 block of G there.
@@ -471,9 +536,355 @@ impl ConstrainedSystem {
     }
 }
 
+/// K's bordered system at one reference support, factorised once, from which the system of any
+/// other support (three constraint rows on any four consecutive blocks) follows without a new
+/// factorisation (`docs/mechanics.md` §2.2).
+///
+/// The reference inverse is `M₀⁻¹ = [[G₀, R], [Rᵀ, Λ₀]]` (R: the displacements of the three
+/// unit support motions, `C₀ R = I`). K's null space holds the two translations exactly but
+/// not the rotation (a rigid rotation of the curve is not a cubic spline in the mesh's
+/// parameter), so R is not a null space of K and `Λ₀ ≠ 0`. For a support C, with
+/// `Z = G₀ Cᵀ` (three columns, one banded solve), the solution of `M [x; λ] = [b; 0]` is
+/// `x = G₀ b − Z λ + R g`, where `[λ; g]` solves the 6 × 6 system
+/// `[[(C R)ᵀ, −Λ₀], [C Z, −C R]] [λ; g] = [Rᵀ b; Zᵀ b]`, exactly, with no assumption on K's
+/// null space. A window of G at p then needs the window of G₀ there (precomputed once per
+/// block), and R and Z there.
+///
+/// Conditioning: each G entry is formed as G₀ minus terms of G₀'s size, so its absolute
+/// rounding is that of G₀ (unit roundoff times the stiffness's condition, as for a direct
+/// factorisation), not relative to G. Next to the support G is small (a cantilever of length
+/// d: G ≈ d³/3 in L³/EI), so there the relative error grows by at most G₀ / G ≈ (L/d)³, which
+/// at one element (d = L/N) is the N³ of the engine's stated rounding estimate.
+#[derive(Debug, Clone)]
+pub(crate) struct SharedSystem {
+    reference: ConstrainedSystem,
+    /// The 8 × 8 window of G₀ on blocks `first .. first + 3`, for every `first`.
+    windows: Vec<nalgebra::SMatrix<f64, 8, 8>>,
+    /// R per global dof.
+    rigid: Vec<[f64; 3]>,
+    /// Λ₀, the reactions of the three unit support motions (symmetrised).
+    lam0: nalgebra::Matrix3<f64>,
+}
+
+impl SharedSystem {
+    /// Factorises K (`band`: its [`PeriodicBandMatrix::lower_band`]) with the reference
+    /// constraint rows `rows` on blocks `first .. first + 3`.
+    ///
+    /// # Errors
+    /// [`FemError::Singular`] when the reference system is singular.
+    pub(crate) fn new(
+        band: &[[f64; 8]],
+        first: usize,
+        rows: &[BorderRow; 3],
+    ) -> Result<Self, FemError> {
+        let reference = ConstrainedSystem::from_lower_band(band, first, rows, true)?;
+        let rigid = reference.rigid_motions().ok_or(FemError::Singular {
+            what: "reference support",
+        })?;
+        let windows = (0..reference.m).map(|f| reference.window_g(f).1).collect();
+        let nc = 3;
+        let mut lam0 = nalgebra::Matrix3::from_fn(|r, k| {
+            0.5 * (reference.s_inv[(8 + r, 8 + k)] + reference.s_inv[(8 + k, 8 + r)])
+        });
+        let mut rigid = rigid;
+        // One step of iterative refinement of [R; Λ₀] = M₀⁻¹ [0; I] with the residual
+        // [−K R − C₀ᵀ Λ₀; I − C₀ R] summed in double-double (exact products by fma): R and Λ₀
+        // enter every support's system, and the working-precision solve leaves them off by
+        // K's condition times ε (measured: the drop's worst root 1.22e-6 -> 6.9e-7 L at N = 1000).
+        // Once per engine, three band solves.
+        let n = 2 * reference.m;
+        let m = reference.m;
+        let two_sum = |a: f64, b: f64| {
+            let s = a + b;
+            let bb = s - a;
+            (s, (a - (s - bb)) + (b - bb))
+        };
+        let mut dx = vec![[0.0; 3]; n];
+        let mut dl = nalgebra::Matrix3::zeros();
+        for col in 0..nc {
+            // r1 = −K R − C₀ᵀ Λ₀ (column col), r2 = e_col − C₀ R.
+            let mut acc = vec![(0.0f64, 0.0f64); n];
+            let mut add = |i: usize, a: f64, b: f64| {
+                let p = a * b;
+                let e = a.mul_add(b, -p);
+                let (s1, e1) = two_sum(acc[i].0, -p);
+                acc[i] = (s1, acc[i].1 + e1 - e);
+            };
+            for (i, band_i) in band.iter().enumerate() {
+                for (d, &kij) in band_i.iter().enumerate() {
+                    let j = (i + n - d) % n;
+                    if kij == 0.0 {
+                        continue;
+                    }
+                    add(i, kij, rigid[j][col]);
+                    if d != 0 {
+                        add(j, kij, rigid[i][col]);
+                    }
+                }
+            }
+            let mut r2 = [0.0; 3];
+            for (r, row) in rows.iter().enumerate() {
+                let mut a2 = (if r == col { 1.0 } else { 0.0 }, 0.0);
+                for (b, &cb) in row.iter().enumerate() {
+                    let dof = 2 * ((first + b / 2) % m) + b % 2;
+                    let p = cb * rigid[dof][col];
+                    let e = cb.mul_add(rigid[dof][col], -p);
+                    let (s1, e1) = two_sum(a2.0, -p);
+                    a2 = (s1, a2.1 + e1 - e);
+                    // −C₀ᵀ Λ₀ on the structure rows.
+                    let q = cb * lam0[(r, col)];
+                    let eq = cb.mul_add(lam0[(r, col)], -q);
+                    let (s2, e2) = two_sum(acc[dof].0, -q);
+                    acc[dof] = (s2, acc[dof].1 + e2 - eq);
+                }
+                r2[r] = a2.0 + a2.1;
+            }
+            let r1: Vec<f64> = acc.iter().map(|(a, b)| a + b).collect();
+            let (x, l) = reference.solve(&r1);
+            for i in 0..n {
+                dx[i][col] = x[i] + (0..3).map(|k| rigid[i][k] * r2[k]).sum::<f64>();
+            }
+            for r in 0..3 {
+                dl[(r, col)] = l[r] + (0..3).map(|k| lam0[(r, k)] * r2[k]).sum::<f64>();
+            }
+        }
+        for (ri, di) in rigid.iter_mut().zip(&dx) {
+            ri.iter_mut().zip(di).for_each(|(a, b)| *a += b);
+        }
+        lam0 += (dl + dl.transpose()) * 0.5;
+        Ok(Self {
+            reference,
+            windows,
+            rigid,
+            lam0,
+        })
+    }
+
+    /// The system with the support rows `rows` on blocks `first .. first + 3`, in O(N).
+    ///
+    /// # Errors
+    /// [`FemError::Singular`] when the rows do not hold the rigid motions (C R singular).
+    pub(crate) fn support(
+        &self,
+        first: usize,
+        rows: &[BorderRow; 3],
+    ) -> Result<MovedSupport<'_>, FemError> {
+        let sys = &self.reference;
+        let loads: [[f64; 3]; 8] = std::array::from_fn(|b| std::array::from_fn(|r| rows[r][b]));
+        let z = sys.solve_local_loads(first, &loads);
+        let on_border = |v: &[[f64; 3]]| {
+            nalgebra::Matrix3::from_fn(|r, k| {
+                (0..8)
+                    .map(|b| rows[r][b] * v[sys.local_dof(first, b)][k])
+                    .sum::<f64>()
+            })
+        };
+        let hc = on_border(&self.rigid);
+        let y = on_border(&z);
+        let singular = FemError::Singular {
+            what: "support rows against the rigid motions",
+        };
+        // The reference multipliers of M₀⁻¹ [0; I] (zero only if R were an exact null space).
+        let lam0 = self.lam0;
+        let yc = (y + y.transpose()) * 0.5;
+        // [λ; g] = A⁻¹ [Rᵀ b; Zᵀ b] with A = [[(C R)ᵀ, −Λ₀], [C Z, −C R]] (docs/mechanics.md §2.2).
+        let mut a = nalgebra::Matrix6::<f64>::zeros();
+        a.fixed_view_mut::<3, 3>(0, 0).copy_from(&hc.transpose());
+        a.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-lam0));
+        a.fixed_view_mut::<3, 3>(3, 0).copy_from(&yc);
+        a.fixed_view_mut::<3, 3>(3, 3).copy_from(&(-hc));
+        // Equilibrate rows and columns (C Z has G₀'s scale, the rest C R's and Λ₀'s).
+        let col_scale: [f64; 6] = std::array::from_fn(|k| {
+            let big = (0..6).map(|i| a[(i, k)].abs()).fold(0.0, f64::max);
+            if big > 0.0 { 1.0 / big } else { 1.0 }
+        });
+        let scaled = nalgebra::Matrix6::from_fn(|i, k| a[(i, k)] * col_scale[k]);
+        let row_scale: [f64; 6] = std::array::from_fn(|i| {
+            let big = (0..6).map(|k| scaled[(i, k)].abs()).fold(0.0, f64::max);
+            if big > 0.0 { 1.0 / big } else { 1.0 }
+        });
+        let scaled = nalgebra::Matrix6::from_fn(|i, k| scaled[(i, k)] * row_scale[i]);
+        let inv = scaled.try_inverse().ok_or(singular.clone())?;
+        let b = nalgebra::Matrix6::from_fn(|i, k| col_scale[i] * inv[(i, k)] * row_scale[k]);
+        if b.iter().chain(y.iter()).any(|v| !v.is_finite()) {
+            return Err(singular);
+        }
+        // With w = [Z; R] per dof: G = G₀ + W S Wᵀ, S = [[−B₁₂, −B₁₁], [B₂₂, B₂₁]] (symmetric
+        // in exact arithmetic; symmetrised), and the multiplier rows are B₁₁ Rᵀ + B₁₂ Zᵀ.
+        let s_raw = nalgebra::Matrix6::from_fn(|i, k| {
+            let (bi, bk) = (i % 3, k % 3);
+            match (i < 3, k < 3) {
+                (true, true) => -b[(bi, 3 + bk)],
+                (true, false) => -b[(bi, bk)],
+                (false, true) => b[(3 + bi, 3 + bk)],
+                (false, false) => b[(3 + bi, bk)],
+            }
+        });
+        let s: [[f64; 6]; 6] =
+            std::array::from_fn(|i| std::array::from_fn(|k| 0.5 * (s_raw[(i, k)] + s_raw[(k, i)])));
+        let dot6 = |a: &[f64; 6], w: &[f64; 6]| {
+            a[0] * w[0] + a[1] * w[1] + a[2] * w[2] + a[3] * w[3] + a[4] * w[4] + a[5] * w[5]
+        };
+        let uv = self
+            .rigid
+            .iter()
+            .zip(&z)
+            .map(|(r, z)| {
+                let w: [f64; 6] = [z[0], z[1], z[2], r[0], r[1], r[2]];
+                let t: [f64; 6] = std::array::from_fn(|i| dot6(&s[i], &w));
+                DofParts { w, t }
+            })
+            .collect();
+        Ok(MovedSupport { shared: self, uv })
+    }
+}
+
+/// The bordered system of one support, read through a [`SharedSystem`]: windows of its
+/// inverse in O(1) (the same answers as [`ConstrainedSystem::window`] up to rounding).
+#[derive(Debug, Clone)]
+pub(crate) struct MovedSupport<'a> {
+    shared: &'a SharedSystem,
+    /// Per global dof: `w = [Z; R]` and `t = S w` (Z = G₀ Cᵀ).
+    uv: Vec<DofParts>,
+}
+
+/// One dof's share of a moved support's windows: `G_ij = G₀,ij + w_i · t_j`.
+#[derive(Debug, Clone, Copy)]
+struct DofParts {
+    w: [f64; 6],
+    t: [f64; 6],
+}
+
+impl MovedSupport<'_> {
+    /// The 8 × 8 block of G on blocks `first .. first + 3` and the multiplier rows there
+    /// (`U = R H`, column r for constraint r).
+    fn window_parts(&self, first: usize) -> (nalgebra::SMatrix<f64, 8, 8>, [[f64; 3]; 8]) {
+        let m = self.shared.reference.m;
+        let first = if first >= m { first % m } else { first };
+        let g0 = &self.shared.windows[first];
+        // The window's dofs 2 first .. 2 first + 8, cyclically.
+        let n2 = 2 * m;
+        let rows: [&DofParts; 8] = std::array::from_fn(|i| {
+            let d = 2 * first + i;
+            &self.uv[if d >= n2 { d - n2 } else { d }]
+        });
+        // G = G₀ + W S Wᵀ.
+        let mut g = *g0;
+        for i in 0..8 {
+            let wi = &rows[i].w;
+            for j in i..8 {
+                let tj = &rows[j].t;
+                let c = (0..6).map(|k| wi[k] * tj[k]).sum::<f64>();
+                let val = g0[(i, j)] + c;
+                g[(i, j)] = val;
+                g[(j, i)] = val;
+            }
+        }
+        // The multiplier rows B₁₁ Rᵀ + B₁₂ Zᵀ are the first half of −t (S's first block row).
+        (g, rows.map(|r| [-r.t[0], -r.t[1], -r.t[2]]))
+    }
+
+    /// As [`ConstrainedSystem::window`].
+    pub(crate) fn window(&self, first: usize) -> (nalgebra::SMatrix<f64, 8, 8>, DMatrix<f64>) {
+        let (g, u) = self.window_parts(first);
+        (g, DMatrix::from_fn(3, 8, |r, j| u[j][r]))
+    }
+
+    /// As [`MovedSupport::window`] with only multiplier row `r` (no allocation; the sweep).
+    ///
+    /// # Panics
+    /// If `r` is not one of the three constraints.
+    pub(crate) fn window_row(
+        &self,
+        first: usize,
+        r: usize,
+    ) -> (nalgebra::SMatrix<f64, 8, 8>, nalgebra::SMatrix<f64, 1, 8>) {
+        assert!(r < 3, "no constraint row {r}");
+        let (g, u) = self.window_parts(first);
+        (g, nalgebra::SMatrix::<f64, 1, 8>::from_fn(|_, j| u[j][r]))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The shared factorisation against each support's own factorisation, on a loop without
+    /// symmetry and for supports at and between nodes, in both spaces: every window of G and
+    /// of the multiplier rows agrees to the solve's rounding (unit roundoff times the condition
+    /// estimate (EA L²/EI) N + N³, relative to the support's largest window entry).
+    #[test]
+    fn one_factorisation_answers_every_support_like_its_own() {
+        use crate::fem::{FemEngine, SweepSpace};
+        use crate::{ContactModel, Material};
+        use grasp_geom::{Contour, CubicBSpline, Vec2};
+        let pts: Vec<Vec2> = [
+            [5.0, 0.0],
+            [3.5, 3.0],
+            [0.0, 2.2],
+            [-3.5, 3.2],
+            [-5.5, 0.0],
+            [-3.5, -3.2],
+            [0.0, -2.6],
+            [3.5, -3.0],
+        ]
+        .iter()
+        .map(|p| Vec2::new(p[0], p[1]) * 1e-3)
+        .collect();
+        let contour = Contour::new(CubicBSpline::interpolating(&pts).unwrap()).unwrap();
+        let material = Material::new(1e6, 1e-4, 1e-4).unwrap();
+        // At N = 800 the reference multipliers matter: without them (treating R as K's null
+        // space, which the discrete rotation is not) the windows are off by 1.8e9 ε, over tol.
+        for n in [40, 800] {
+            let l = contour.perimeter();
+            let ratio = material.axial_stiffness() * l * l / material.bending_stiffness();
+            let tol = f64::EPSILON * (ratio * n as f64 + (n as f64).powi(3));
+            for space in [SweepSpace::Hermite, SweepSpace::Spline] {
+                let fem = FemEngine::with_space(
+                    contour.clone(),
+                    material,
+                    ContactModel::Clamped,
+                    n,
+                    space,
+                )
+                .unwrap();
+                let band = fem.uniform_stiffness().lower_band();
+                let m = band.len() / 2;
+                let (f0, r0) = fem.uniform_q_rows(0.0);
+                let shared = SharedSystem::new(&band, f0, &r0).unwrap();
+                for s_q in [0.0, 0.137 * l, 0.5 * l, 0.83 * l] {
+                    let u_q = fem.mesh().param_at_user_arc_length(s_q).unwrap();
+                    let (first, rows) = fem.uniform_q_rows(u_q);
+                    let own =
+                        ConstrainedSystem::from_lower_band(&band, first, &rows, true).unwrap();
+                    let moved = shared.support(first, &rows).unwrap();
+                    let windows: Vec<_> =
+                        (0..m).map(|f| (own.window(f), moved.window(f))).collect();
+                    let scale = windows
+                        .iter()
+                        .map(|((g, _), _)| g.amax())
+                        .fold(0.0, f64::max);
+                    for (f, ((g, lam), (g2, lam2))) in windows.iter().enumerate() {
+                        let dg = (g - g2).amax();
+                        eprintln!(
+                            "RATIO {:e} {:e}",
+                            dg / (f64::EPSILON * scale),
+                            tol / f64::EPSILON
+                        );
+                        assert!(dg <= tol * scale, "{space:?} s_q {s_q} block {f}: {dg:e}");
+                        let dl = (lam - lam2).amax();
+                        assert!(
+                            dl <= tol * lam.amax().max(1.0),
+                            "{space:?} block {f}: {dl:e}"
+                        );
+                        let (gr, lr) = moved.window_row(f, 2);
+                        assert_eq!(&gr, g2);
+                        assert!((0..8).all(|j| lr[(0, j)] == lam2[(2, j)]));
+                    }
+                }
+            }
+        }
+    }
 
     #[test]
     fn band_ldlt_solves_and_inverts_a_random_spd_band() {
