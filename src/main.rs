@@ -406,7 +406,6 @@ fn queue_pictures(
     Ok(())
 }
 
-/// Refuses to write an output over the input file.
 /// Finishes a mechanics command: the JSON document (always built, since building it is also
 /// the check that nothing non-finite is reported), the `-o` file and the pictures are all
 /// computed before anything is written; then the report goes to stdout, as JSON with `--json`
