@@ -10,7 +10,7 @@ use super::synth::{self, SynthRequest};
 use crate::error::Error;
 use crate::format::Shape;
 use crate::numfmt::sig;
-use crate::plot::{Anchor, Bounds, Figure, Font, Panel, Point, Style};
+use crate::plot::{Anchor, Bounds, CHART_FRAME, Figure, Font, Panel, Point, Style, chart_panel};
 
 /// Still-finger placements of the linear atlas when none are given: the ranking's cost is one
 /// strength (tens of nonlinear solves) per grasp, and 40 placements keep the Fig. 4 shape
@@ -258,6 +258,32 @@ pub fn rank_text(r: &RankReport) -> String {
     s
 }
 
+/// A colour bar with its top left corner at `at` (pixels): `title` on the first line, then
+/// the ramp from blue to red between the two ends of `range`. It takes about 210 × 30 pixels.
+fn legend_bar(fig: &mut Figure, at: (f64, f64), title: &str, range: (f64, f64)) {
+    let (x, y) = at;
+    let (w, h, steps) = (80.0, 8.0, 16);
+    let font = 11.0;
+    fig.text(x, y + font, title, font, Anchor::Start);
+    let row = y + font + 6.0;
+    let bounds = Bounds {
+        min: [0.0, 0.0],
+        max: [1.0, 1.0],
+    };
+    let mut bar = Panel::stretch(bounds, x + 64.0, row, w, h);
+    for i in 0..steps {
+        let (a, b) = (i as f64 / steps as f64, (i + 1) as f64 / steps as f64);
+        bar.polyline(
+            &[[a, 0.0], [b, 0.0], [b, 1.0], [a, 1.0]],
+            true,
+            &Style::filled(&ramp(0.5 * (a + b)), 1.0, &ramp(0.5 * (a + b)), 0.5),
+        );
+    }
+    fig.push(bar);
+    fig.text(x + 60.0, row + h, &sig(range.0), font, Anchor::End);
+    fig.text(x + 68.0 + w, row + h, &sig(range.1), font, Anchor::Start);
+}
+
 /// A colour from blue (0) to red (1).
 fn ramp(t: f64) -> String {
     let t = if t.is_finite() {
@@ -273,8 +299,9 @@ fn ramp(t: f64) -> String {
     format!("#{r:02x}{g:02x}{b:02x}")
 }
 
-/// The picture: the top K chords on the shape coloured by score, and the chart (s_q, s_p)
-/// of every grasp coloured by strength.
+/// The picture: the top K chords on the shape coloured by score (blue the lowest drawn, red
+/// the best), and every grasp on the (s_p, s_q) chart of the atlas pictures coloured by its
+/// strength F* (blue the weakest, red the strongest), each with its colour bar.
 pub fn rank_figure(shape: &Shape, r: &RankReport) -> Figure {
     let mut fig = Figure::new(1100, 560);
     fig.text(
@@ -291,9 +318,16 @@ pub fn rank_figure(shape: &Shape, r: &RankReport) -> Figure {
     let out = outline(shape);
     let mut left = Panel::fit(Bounds::of(&out), 0.0, 40.0, 520.0, 500.0, 45.0);
     left.polyline(&out, true, &Style::stroke("#9a9a9a", 1.5));
-    let best = r.grasps.first().map(|g| g.score).unwrap_or(1.0).max(1e-300);
+    let best = r.grasps.first().map(|g| g.score).unwrap_or(1.0);
+    // Chord colours run over the scores of the chords drawn, so that they differ.
+    let top_low = r
+        .grasps
+        .iter()
+        .take(r.top)
+        .map(|g| g.score)
+        .fold(best, f64::min);
     for g in r.grasps.iter().take(r.top).rev() {
-        let c = ramp(g.score / best);
+        let c = ramp((g.score - top_low) / (best - top_low).max(1e-300));
         left.line(g.q, g.p, &Style::stroke(&c, 2.5));
         left.dot(g.q, 3.5, &Style::filled(&c, 1.0, &c, 1.0));
         left.dot(g.p, 3.5, &Style::filled(&c, 1.0, &c, 1.0));
@@ -305,48 +339,32 @@ pub fn rank_figure(shape: &Shape, r: &RankReport) -> Figure {
         );
     }
     fig.push(left);
-    let l = if r.perimeter.is_finite() && r.perimeter > 0.0 {
-        r.perimeter
-    } else {
-        1.0
-    };
-    let bounds = Bounds {
-        min: [0.0, 0.0],
-        max: [l, l],
-    };
-    let mut chart = Panel::stretch(bounds, 620.0, 60.0, 420.0, 420.0);
-    chart.polyline(
-        &[[0.0, 0.0], [l, 0.0], [l, l], [0.0, l]],
-        true,
-        &Style::stroke("#444444", 1.0),
+    legend_bar(
+        &mut fig,
+        (40.0, 516.0),
+        "chord colour: score",
+        (top_low, best),
     );
-    let strongest = r
+    let mut chart = chart_panel(&mut fig, r.perimeter, r.units);
+    let (weakest, strongest) = r
         .grasps
         .iter()
         .map(|g| g.strength)
-        .fold(0.0f64, f64::max)
-        .max(1e-300);
+        .filter(|f| f.is_finite())
+        .fold((f64::INFINITY, 0.0f64), |(lo, hi), f| {
+            (lo.min(f), hi.max(f))
+        });
+    let span = (strongest - weakest).max(1e-300);
     for g in &r.grasps {
-        let c = ramp(g.strength / strongest);
-        chart.dot([g.s_q, g.s_p], 3.0, &Style::filled(&c, 1.0, &c, 0.5));
+        let c = ramp((g.strength - weakest) / span);
+        chart.dot([g.s_p, g.s_q], 3.0, &Style::filled(&c, 1.0, &c, 0.5));
     }
-    chart.text(
-        [0.5 * l, 0.0],
-        [0.0, 30.0],
-        &format!("s_q ({})", r.units),
-        Font::new(13.0, "#222222", Anchor::Middle),
-    );
-    chart.text(
-        [0.0, 0.5 * l],
-        [-30.0, 0.0],
-        &format!("s_p ({})", r.units),
-        Font::new(13.0, "#222222", Anchor::End),
-    );
-    chart.text(
-        [l, l],
-        [0.0, -10.0],
-        &format!("blue: weak, red: F* = {} N", sig(strongest)),
-        Font::new(12.0, "#222222", Anchor::End),
+    let (cx, _, cw, _) = CHART_FRAME;
+    legend_bar(
+        &mut fig,
+        (cx + cw - 200.0, 22.0),
+        "dot colour: F* (N)",
+        (weakest.min(strongest), strongest),
     );
     fig.push(chart);
     fig

@@ -407,6 +407,17 @@ pub fn atlas_scene(shape: &Shape, r: &AtlasReport) -> plot::AtlasScene {
     }
 }
 
+/// An arc `[start, end]` of the report (its end past the perimeter `l` when it runs through
+/// s = 0) as text in units `un`, both ends on the loop: `[27.15, 1.65] mm through s = 0`.
+fn range_text(r: Range, l: f64, un: &str) -> String {
+    let sig = |v: f64| crate::numfmt::sig_n(v, 5);
+    if r[1] > l {
+        format!("[{}, {}] {un} through s = 0", sig(r[0]), sig(r[1] - l))
+    } else {
+        format!("[{}, {}] {un}", sig(r[0]), sig(r[1]))
+    }
+}
+
 /// A human-readable summary.
 pub fn atlas_text(r: &AtlasReport) -> String {
     let un = r.units;
@@ -427,13 +438,11 @@ pub fn atlas_text(r: &AtlasReport) -> String {
     }
     for (i, seg) in r.segments.iter().enumerate() {
         s.push_str(&format!(
-            "  segment {} (pair {}): q in [{}, {}] {un}, p in [{}, {}] {un}, {} samples\n",
+            "  segment {} (pair {}): q in {}, p in {}, {} samples\n",
             i + 1,
             seg.pair,
-            crate::numfmt::sig_n(seg.q_range[0], 5),
-            crate::numfmt::sig_n(seg.q_range[1], 5),
-            crate::numfmt::sig_n(seg.p_range[0], 5),
-            crate::numfmt::sig_n(seg.p_range[1], 5),
+            range_text(seg.q_range, r.perimeter, un),
+            range_text(seg.p_range, r.perimeter, un),
             seg.samples.len()
         ));
     }
@@ -594,4 +603,18 @@ pub fn force_series_text(r: &ForceSeriesReport) -> String {
         .zip(&r.forces)
         .map(|(a, f)| format!("at {} N:\n{}", crate::numfmt::sig(*f), atlas_text(a)))
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::range_text;
+
+    #[test]
+    fn an_arc_through_the_origin_is_printed_with_both_ends_on_the_loop() {
+        assert_eq!(range_text([2.25, 12.45], 30.0, "mm"), "[2.25, 12.45] mm");
+        assert_eq!(
+            range_text([27.15, 31.65], 30.0, "mm"),
+            "[27.15, 1.65] mm through s = 0"
+        );
+    }
 }

@@ -211,39 +211,8 @@ pub fn atlas_figure(scene: &AtlasScene) -> Figure {
     fig.push(shape);
 
     // Right: the chart.
-    let l = if scene.perimeter.is_finite() && scene.perimeter > 0.0 {
-        scene.perimeter
-    } else {
-        1.0
-    };
-    let (cx, cy, cw, ch) = (620.0, 50.0, 430.0, 430.0);
-    let square = Bounds {
-        min: [0.0, 0.0],
-        max: [l, l],
-    };
-    let mut chart = Panel::stretch(square, cx, cy, cw, ch);
-    let frame = [[0.0, 0.0], [l, 0.0], [l, l], [0.0, l]];
-    chart.polyline(&frame, true, &Style::stroke("#000000", 1.2));
-    let ticks = nice_ticks(0.0, l, 6);
-    let tick_len = 6.0 / chart.pixels_per_unit();
-    for &t in &ticks {
-        chart.line([t, 0.0], [t, tick_len], &Style::stroke("#000000", 1.0));
-        chart.line([0.0, t], [tick_len, t], &Style::stroke("#000000", 1.0));
-        chart.line([t, 0.0], [t, l], &Style::dashed("#dddddd", 0.7, 2.0, 3.0));
-        chart.line([0.0, t], [l, t], &Style::dashed("#dddddd", 0.7, 2.0, 3.0));
-        chart.text(
-            [t, 0.0],
-            [0.0, 18.0],
-            &tick_label(t),
-            Font::new(12.0, "#000000", Anchor::Middle),
-        );
-        chart.text(
-            [0.0, t],
-            [-8.0, 4.0],
-            &tick_label(t),
-            Font::new(12.0, "#000000", Anchor::End),
-        );
-    }
+    let mut chart = chart_panel(&mut fig, scene.perimeter, &scene.units);
+    let l = chart_side(scene.perimeter);
     let row_px = (scene.row_spacing * chart.pixels_per_unit()).clamp(1.0, 12.0);
     for region in &scene.regions {
         chart.polyline(region, false, &Style::stroke("#b0b0b0", row_px));
@@ -270,20 +239,6 @@ pub fn atlas_figure(scene: &AtlasScene) -> Figure {
         chart.dot(*p, 2.0, &Style::filled("#000000", 1.0, "#000000", 0.5));
     }
     fig.push(chart);
-    let u = &scene.units;
-    fig.text(
-        cx + cw / 2.0,
-        cy + ch + 45.0,
-        &format!("s_p ({u})"),
-        LABEL_SIZE,
-        Anchor::Middle,
-    );
-    fig.texts.push(format!(
-        r##"<text x="0" y="0" transform="translate({:.2},{:.2}) rotate(-90)" font-family="sans-serif" font-size="{LABEL_SIZE:.1}" fill="#000000" text-anchor="middle">s_q ({})</text>"##,
-        cx - 48.0,
-        cy + ch / 2.0,
-        escape(u)
-    ));
     fig.text(
         w as f64 / 2.0,
         26.0,
@@ -292,4 +247,64 @@ pub fn atlas_figure(scene: &AtlasScene) -> Figure {
         Anchor::Middle,
     );
     fig
+}
+
+/// Where the (s_p, s_q) chart sits in a 1100 × 560 figure: left, top, width, height (pixels).
+pub const CHART_FRAME: (f64, f64, f64, f64) = (620.0, 50.0, 430.0, 430.0);
+
+/// The side of the chart: the perimeter, or 1 where it is not a positive number.
+fn chart_side(perimeter: f64) -> f64 {
+    if perimeter.is_finite() && perimeter > 0.0 {
+        perimeter
+    } else {
+        1.0
+    }
+}
+
+/// The (s_p, s_q) chart of the atlas pictures at [`CHART_FRAME`]: s_p across, s_q up, both
+/// from 0 to the perimeter, with its frame, ticks, grid and the two axis titles (in `units`)
+/// already drawn on `fig`. Every picture with a chart uses it, so that all read alike.
+pub fn chart_panel(fig: &mut Figure, perimeter: f64, units: &str) -> Panel {
+    let l = chart_side(perimeter);
+    let (cx, cy, cw, ch) = CHART_FRAME;
+    let square = Bounds {
+        min: [0.0, 0.0],
+        max: [l, l],
+    };
+    let mut chart = Panel::stretch(square, cx, cy, cw, ch);
+    let frame = [[0.0, 0.0], [l, 0.0], [l, l], [0.0, l]];
+    chart.polyline(&frame, true, &Style::stroke("#000000", 1.2));
+    let tick_len = 6.0 / chart.pixels_per_unit();
+    for t in nice_ticks(0.0, l, 6) {
+        chart.line([t, 0.0], [t, tick_len], &Style::stroke("#000000", 1.0));
+        chart.line([0.0, t], [tick_len, t], &Style::stroke("#000000", 1.0));
+        chart.line([t, 0.0], [t, l], &Style::dashed("#dddddd", 0.7, 2.0, 3.0));
+        chart.line([0.0, t], [l, t], &Style::dashed("#dddddd", 0.7, 2.0, 3.0));
+        chart.text(
+            [t, 0.0],
+            [0.0, 18.0],
+            &tick_label(t),
+            Font::new(12.0, "#000000", Anchor::Middle),
+        );
+        chart.text(
+            [0.0, t],
+            [-8.0, 4.0],
+            &tick_label(t),
+            Font::new(12.0, "#000000", Anchor::End),
+        );
+    }
+    fig.text(
+        cx + cw / 2.0,
+        cy + ch + 45.0,
+        &format!("s_p ({units})"),
+        LABEL_SIZE,
+        Anchor::Middle,
+    );
+    fig.texts.push(format!(
+        r##"<text x="0" y="0" transform="translate({:.2},{:.2}) rotate(-90)" font-family="sans-serif" font-size="{LABEL_SIZE:.1}" fill="#000000" text-anchor="middle">s_q ({})</text>"##,
+        cx - 48.0,
+        cy + ch / 2.0,
+        escape(units)
+    ));
+    chart
 }

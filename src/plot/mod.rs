@@ -20,7 +20,7 @@ mod svg;
 mod tests;
 mod ticks;
 
-pub use figures::{atlas_figure, deform_figure, shape_figure};
+pub use figures::{CHART_FRAME, atlas_figure, chart_panel, deform_figure, shape_figure};
 pub use png::svg_to_png;
 pub use scenes::{AtlasScene, ContactMark, DeformScene, SegmentPairScene, ShapeScene};
 pub use style::{Anchor, Font, PALETTE, Style, pair_colour};
