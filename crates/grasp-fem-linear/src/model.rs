@@ -348,7 +348,7 @@ pub enum FemError {
         value: f64,
     },
     /// The two contacts coincide (or are closer than the mesh can tell apart).
-    #[error("contacts coincide: s_q = {s_q}, s_p = {s_p}")]
+    #[error("contacts coincide: s_q = {s_q} m, s_p = {s_p} m")]
     CoincidentContacts {
         /// Arc length of q.
         s_q: f64,

@@ -27,7 +27,7 @@ pub enum NonlinearError {
         min: usize,
     },
     /// The two contacts coincide or are closer than two elements.
-    #[error("contacts too close for the mesh: s_q = {s_q}, s_p = {s_p}")]
+    #[error("contacts closer than two elements of the mesh: s_q = {s_q} m, s_p = {s_p} m")]
     CoincidentContacts {
         /// Arc length of q.
         s_q: f64,
