@@ -13,7 +13,7 @@ use std::path::PathBuf;
 use grasp_fem_linear::exact::ExactEngine;
 use grasp_fem_linear::fem::{FemEngine, SweepSpace};
 use grasp_fem_linear::{ContactModel, LinearEngine, Material};
-use grasp_geom::{Contour, CubicBSpline, Vec2};
+use grasp_geom::Contour;
 
 /// The paper's friction coefficient, μ = 1.
 const MU: f64 = 1.0;
@@ -22,17 +22,7 @@ fn fixture(name: &str) -> Contour {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("fixtures")
         .join(format!("{name}.json"));
-    let doc: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(path).expect("fixture readable"))
-            .expect("fixture is JSON");
-    assert_eq!(doc["units"], "mm");
-    let pts: Vec<Vec2> = doc["curve"]["control_points"]
-        .as_array()
-        .expect("control points")
-        .iter()
-        .map(|p| Vec2::new(p[0].as_f64().expect("x"), p[1].as_f64().expect("y")) * 1e-3)
-        .collect();
-    Contour::new(CubicBSpline::new(pts).expect("valid spline")).expect("simple closed curve")
+    grasp::Shape::load(&path).expect("fixture loads").contour
 }
 
 /// Node pairs (i_q, i_p) of an n-node grid where (G1) holds, spread over the loop by a fixed

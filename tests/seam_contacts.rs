@@ -13,7 +13,7 @@ use grasp_fem_linear::exact::ExactEngine;
 use grasp_fem_linear::fem::FemEngine;
 use grasp_fem_linear::{Compliance, ContactModel, LinearEngine, Material};
 use grasp_fem_nonlinear::{NewtonParams, NonlinearModel, Support, g2_offset};
-use grasp_geom::{Contour, CubicBSpline, Vec2, cross};
+use grasp_geom::{Contour, cross};
 
 /// Elements of both FEM models (the report's mesh).
 const N: usize = 120;
@@ -22,17 +22,7 @@ const TINY: f64 = 1e-12;
 
 fn fig4() -> Contour {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fixtures/fig4.json");
-    let doc: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(path).expect("fixture readable"))
-            .expect("fixture is JSON");
-    assert_eq!(doc["units"], "mm");
-    let pts: Vec<Vec2> = doc["curve"]["control_points"]
-        .as_array()
-        .expect("control points")
-        .iter()
-        .map(|p| Vec2::new(p[0].as_f64().expect("x"), p[1].as_f64().expect("y")) * 1e-3)
-        .collect();
-    Contour::new(CubicBSpline::new(pts).expect("valid spline")).expect("simple closed curve")
+    grasp::Shape::load(&path).expect("fixture loads").contour
 }
 
 /// The (G2) offset per unit force of a linear compliance: cross(û, B û) / |pq|.
