@@ -809,29 +809,32 @@ mod tests {
         groups
     }
 
+    /// A 0.1 mm square section of E = 1 MPa, the non-convex 8-point bean (mm control points)
+    /// and a 6 × 4 mm ellipse: the shapes of the tests below.
+    fn test_shapes() -> (Material, Contour, Contour) {
+        let material = Material::new(1e6, 1e-4, 1e-4).unwrap();
+        let points = [
+            (5.0, 0.0),
+            (3.5, 3.0),
+            (0.0, 2.2),
+            (-3.5, 3.2),
+            (-5.5, 0.0),
+            (-3.5, -3.2),
+            (0.0, -2.6),
+            (3.5, -3.0),
+        ];
+        let control = points
+            .iter()
+            .map(|&(x, y)| Vec2::new(1e-3 * x, 1e-3 * y))
+            .collect();
+        let bean = Contour::new(CubicBSpline::new(control).unwrap()).unwrap();
+        let oval = Contour::new(Ellipse::new(Vec2::zeros(), 6e-3, 4e-3).unwrap()).unwrap();
+        (material, bean, oval)
+    }
+
     #[test]
     fn windowed_mirror_groups_equal_the_full_scan() {
-        let material = Material::new(1e6, 1e-4, 1e-4).unwrap();
-        let bean = Contour::new(
-            CubicBSpline::new(
-                [
-                    (5.0, 0.0),
-                    (3.5, 3.0),
-                    (0.0, 2.2),
-                    (-3.5, 3.2),
-                    (-5.5, 0.0),
-                    (-3.5, -3.2),
-                    (0.0, -2.6),
-                    (3.5, -3.0),
-                ]
-                .iter()
-                .map(|&(x, y)| Vec2::new(1e-3 * x, 1e-3 * y))
-                .collect(),
-            )
-            .unwrap(),
-        )
-        .unwrap();
-        let oval = Contour::new(Ellipse::new(Vec2::zeros(), 6e-3, 4e-3).unwrap()).unwrap();
+        let (material, bean, oval) = test_shapes();
         let mut paired = 0;
         for (contour, n) in [(&bean, 150), (&bean, 9), (&oval, 120), (&oval, 8)] {
             for model in [ContactModel::Clamped, ContactModel::Point] {
@@ -845,33 +848,14 @@ mod tests {
         // The cases include twins (a search that never matched would pass vacuously otherwise).
         assert!(paired > 0);
     }
+
     #[test]
     fn swap_symmetry_moves_roots_only_by_rounding() {
         // Clamped atlases with and without samples taken from the swapped pair: the same
         // grasps (count, fingers), roots within 1e-12 L, the same regions and segments. N
         // spans several blocks of the store (SWAP_BLOCK), so later rows take most of the
         // pairs behind q from earlier rows.
-        let material = Material::new(1e6, 1e-4, 1e-4).unwrap();
-        let bean = Contour::new(
-            CubicBSpline::new(
-                [
-                    (5.0, 0.0),
-                    (3.5, 3.0),
-                    (0.0, 2.2),
-                    (-3.5, 3.2),
-                    (-5.5, 0.0),
-                    (-3.5, -3.2),
-                    (0.0, -2.6),
-                    (3.5, -3.0),
-                ]
-                .iter()
-                .map(|&(x, y)| Vec2::new(1e-3 * x, 1e-3 * y))
-                .collect(),
-            )
-            .unwrap(),
-        )
-        .unwrap();
-        let oval = Contour::new(Ellipse::new(Vec2::zeros(), 6e-3, 4e-3).unwrap()).unwrap();
+        let (material, bean, oval) = test_shapes();
         for (contour, n) in [(&bean, 400), (&oval, 300)] {
             let params = AtlasParams::with_fingers(n);
             let engine =
