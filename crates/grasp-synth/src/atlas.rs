@@ -771,7 +771,7 @@ impl Accumulator {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use grasp_geom::{CubicBSpline, Ellipse, Vec2};
+    use crate::test_shapes::{bean, ellipse};
 
     /// The pairing rule of [`GraspAtlas::mirror_groups`] by a plain scan of every pair of
     /// points, written out independently as the reference for its windowed search.
@@ -809,27 +809,11 @@ mod tests {
         groups
     }
 
-    /// A 0.1 mm square section of E = 1 MPa, the non-convex 8-point bean (mm control points)
-    /// and a 6 × 4 mm ellipse: the shapes of the tests below.
+    /// A 0.1 mm square section of E = 1 MPa, the non-convex bean in mm and a 6 × 4 mm
+    /// ellipse: the shapes of the tests below.
     fn test_shapes() -> (Material, Contour, Contour) {
         let material = Material::new(1e6, 1e-4, 1e-4).unwrap();
-        let points = [
-            (5.0, 0.0),
-            (3.5, 3.0),
-            (0.0, 2.2),
-            (-3.5, 3.2),
-            (-5.5, 0.0),
-            (-3.5, -3.2),
-            (0.0, -2.6),
-            (3.5, -3.0),
-        ];
-        let control = points
-            .iter()
-            .map(|&(x, y)| Vec2::new(1e-3 * x, 1e-3 * y))
-            .collect();
-        let bean = Contour::new(CubicBSpline::new(control).unwrap()).unwrap();
-        let oval = Contour::new(Ellipse::new(Vec2::zeros(), 6e-3, 4e-3).unwrap()).unwrap();
-        (material, bean, oval)
+        (material, bean(1e-3), ellipse(6e-3, 4e-3))
     }
 
     #[test]

@@ -24,6 +24,8 @@ mod rank;
 mod root;
 mod strength;
 mod sweep;
+#[cfg(test)]
+mod test_shapes;
 mod trace;
 
 pub use at_force::{DEFAULT_P_SAMPLES, ForceAtlas, ForceGrasp, ForceInfo, ForceParams};

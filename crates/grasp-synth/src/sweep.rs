@@ -883,6 +883,7 @@ pub(crate) fn principal_direction(c: &Compliance, u: &Vec2) -> (Vec2, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_shapes::{bean, ellipse};
     use grasp_geom::Circle;
     use nalgebra::Matrix2;
     use std::f64::consts::PI;
@@ -1128,23 +1129,7 @@ mod tests {
 
     #[test]
     fn merged_g1_runs_equal_the_flag_scan() {
-        let xy = [
-            (5.0, 0.0),
-            (3.5, 3.0),
-            (0.0, 2.2),
-            (-3.5, 3.2),
-            (-5.5, 0.0),
-            (-3.5, -3.2),
-            (0.0, -2.6),
-            (3.5, -3.0),
-        ];
-        let bean = Contour::new(
-            grasp_geom::CubicBSpline::new(xy.iter().map(|&(x, y)| Vec2::new(x, y)).collect())
-                .unwrap(),
-        )
-        .unwrap();
-        let oval =
-            Contour::new(grasp_geom::Ellipse::new(Vec2::zeros(), 2.0, 1.0).unwrap()).unwrap();
+        let (bean, oval) = (bean(1.0), ellipse(2.0, 1.0));
         for (c, m) in [(&bean, 97), (&bean, 400), (&oval, 101)] {
             for mu in [0.02, 0.3, 1.0] {
                 let f = GridFrames::from_contour(c, m, mu);
