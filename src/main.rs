@@ -27,6 +27,8 @@ Examples:
   grasp synth bean.json --fingers 500 --json -o atlas.json --svg chart.svg
   grasp deform bean.json --q 3.2 --p 15.0 --force 1e-7 --svg squeeze.svg
   grasp deform bean.json --q 3.2 --p 15.0 --force 0.6 --model nonlinear --elements 400 --json
+  grasp synth bean.json --model nonlinear --force 1e-6 --fingers 100 --svg at-force.svg
+  grasp rank bean.json --top 5 --svg rank.svg    # where should a robot grasp this?
 
 Arc lengths (--q, --p) and every printed length are in the shape file's units; forces in N.
 Exit status: 0 success, 2 bad input, 3 numerical failure.";
