@@ -158,8 +158,8 @@ impl Formatter for CheckedPretty<'_> {
 ///
 /// # Errors
 /// [`Error::NonFinite`] with the JSON path of the first non-finite number (the bytes before it
-/// are already written: write a file through [`crate::output::StreamedFile`], which keeps the
-/// destination whole); [`Error::Serialise`] if the writer fails.
+/// are already written: write a file through `output::StreamedFile`, with the `cli` feature,
+/// which keeps the destination whole); [`Error::Serialise`] if the writer fails.
 ///
 /// ```
 /// let mut out = Vec::new();

@@ -6,7 +6,8 @@
 //! - [`svg_path`]: SVG path data for shapes drawn in a vector editor;
 //! - [`plot`]: SVG pictures in the style of the paper's figures, and their PNG rendering;
 //! - [`commands`]: what the `grasp` command computes, as serialisable reports;
-//! - [`output`]: atomic file writes (a failed run leaves no partial file).
+//! - `output` (with the default `cli` feature): atomic file writes (a failed run leaves no
+//!   partial file).
 //!
 //! The numerics live in the layers below: [`geom`] (curves, frames, friction cones, force
 //! closure), [`fem_linear`] (exact curved-beam engine and B-spline FEM), [`fem_nonlinear`]
@@ -39,6 +40,9 @@ pub mod format;
 mod grasps;
 pub mod json;
 pub mod numfmt;
+// The command's atomic file output; `cargo xtask reproduce-paper` writes its own files and
+// builds the library without it (and without its temporary-file dependency).
+#[cfg(feature = "cli")]
 pub mod output;
 pub mod plot;
 pub mod svg_path;
