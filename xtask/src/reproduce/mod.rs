@@ -4,7 +4,6 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::{Map, Value, json};
 
 use crate::XtaskError;
@@ -14,6 +13,7 @@ use crate::study::{AtlasRun, Fixture};
 mod fig4;
 mod fig5;
 mod fig6;
+mod progress;
 mod run;
 mod shapes;
 mod table1;
@@ -22,6 +22,7 @@ mod validation;
 use fig4::fig4_section;
 use fig5::fig5_section;
 use fig6::fig6_section;
+use progress::Progress;
 use run::{Run, STEPS};
 use shapes::fixtures_section;
 use table1::table1_section;
@@ -152,7 +153,7 @@ pub fn reproduce(settings: &Settings) -> Result<Outcome, XtaskError> {
         sizes: Sizes::new(settings.quick),
         numbers: Map::new(),
         files: Vec::new(),
-        bar: progress_bar(settings.progress),
+        bar: Progress::new(settings.progress, STEPS),
         current: None,
         steps: Vec::new(),
     };
@@ -205,21 +206,6 @@ pub fn reproduce(settings: &Settings) -> Result<Outcome, XtaskError> {
         seconds,
         steps: run.steps,
     })
-}
-
-/// The progress bar on stderr, or a hidden one.
-fn progress_bar(show: bool) -> ProgressBar {
-    let bar = if show {
-        ProgressBar::with_draw_target(Some(STEPS), ProgressDrawTarget::stderr())
-    } else {
-        ProgressBar::hidden()
-    };
-    bar.set_style(
-        ProgressStyle::with_template("{elapsed:>4} [{bar:30}] {pos}/{len} {msg}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar())
-            .progress_chars("=> "),
-    );
-    bar
 }
 
 /// The items that failed in this run, each said in its place in the report.
@@ -313,6 +299,13 @@ fn paper_sections(
 }
 
 /// Beyond the paper: the strength map and the grasps at a force.
+///
+/// The two sections need nothing of each other, and the strength map follows its grasps one
+/// after the other on one core, so they run side by side (`rayon::join`): on two cores the
+/// pair takes about as long as the longer of the two instead of their sum. Each computes its
+/// numbers apart from `run`, which gets them afterwards in the report's order, so the report
+/// is the same as when they ran one after the other; each step's time is its own wall-clock
+/// time, and the two overlap.
 fn beyond_sections(
     run: &mut Run<'_>,
     doc: &mut Document,
@@ -320,19 +313,38 @@ fn beyond_sections(
     fig4: &Fixture,
     placement: Option<(f64, f64)>,
 ) {
-    run.step("strength", "beyond the paper: strength");
+    run.finish_step();
+    run.bar
+        .set_message("beyond the paper: strength and grasps at a force, side by side");
     let report_root = run
         .numbers
         .get("fig6.mean_rotation.root_s_p_mm")
         .and_then(Value::as_f64);
-    match placement.ok_or_else(no_placement).and_then(|p| {
-        let fingers = if run.settings.quick {
-            16
-        } else {
-            crate::strength_map::MAP_FINGERS
-        };
-        crate::strength_map::strength_section(fig4, fingers, p, run.sizes.nonlinear, report_root)
-    }) {
+    let f1 = run.numbers.get("fig6.f1_N").and_then(Value::as_f64);
+    let quick = run.settings.quick;
+    let nonlinear = run.sizes.nonlinear;
+    let ((strength, strength_s), (at_force, at_force_s)) = rayon::join(
+        || {
+            timed(|| {
+                let fingers = if quick {
+                    16
+                } else {
+                    crate::strength_map::MAP_FINGERS
+                };
+                placement.ok_or_else(no_placement).and_then(|p| {
+                    crate::strength_map::strength_section(fig4, fingers, p, nonlinear, report_root)
+                })
+            })
+        },
+        || {
+            timed(|| {
+                f1.ok_or_else(|| XtaskError::Missing("needs f1 from Fig. 6, which failed".into()))
+                    .and_then(|f1| crate::beyond_paper::section(fig4, f1, quick))
+            })
+        },
+    );
+
+    match strength {
         Ok((sec, numbers)) => {
             for (k, v) in numbers {
                 run.put(&k, v);
@@ -341,34 +353,35 @@ fn beyond_sections(
         }
         Err(e) => failed.section(doc, "strength", "Strength", &e),
     }
-    run.done();
+    run.record("strength", strength_s);
+    run.bar.inc();
 
-    run.step("at_force", "beyond the paper: grasps at a force");
-    let quick = run.settings.quick;
-    let beyond = run
-        .numbers
-        .get("fig6.f1_N")
-        .and_then(Value::as_f64)
-        .ok_or_else(|| XtaskError::Missing("needs f1 from Fig. 6, which failed".into()))
-        .and_then(|f1| crate::beyond_paper::section(fig4, f1, quick))
-        .and_then(|b| {
-            let mut sec = b.section;
-            let file = run.picture(&b.picture.0, &b.picture.1)?;
-            sec.figure(
-                &file,
-                "Charts (s_p, s_q) of the Fig. 4 shape: linear (1) and at f₁, 2 f₁, 5 f₁ (2–4), \
-                 nonlinear model, Clamped.",
-            );
-            for (k, v) in b.numbers {
-                run.put(&k, v);
-            }
-            Ok(sec)
-        });
+    let beyond = at_force.and_then(|b| {
+        let mut sec = b.section;
+        let file = run.picture(&b.picture.0, &b.picture.1)?;
+        sec.figure(
+            &file,
+            "Charts (s_p, s_q) of the Fig. 4 shape: linear (1) and at f₁, 2 f₁, 5 f₁ (2–4), \
+             nonlinear model, Clamped.",
+        );
+        for (k, v) in b.numbers {
+            run.put(&k, v);
+        }
+        Ok(sec)
+    });
     match beyond {
         Ok(sec) => doc.sections.push(sec),
         Err(e) => failed.section(doc, "beyond", "Beyond the paper", &e),
     }
-    run.done();
+    run.record("at_force", at_force_s);
+    run.bar.inc();
+}
+
+/// `f()` and its wall-clock seconds.
+fn timed<T>(f: impl FnOnce() -> T) -> (T, f64) {
+    let t = Instant::now();
+    let r = f();
+    (r, t.elapsed().as_secs_f64())
 }
 
 /// The validation section: every check, each one's failure noted in its place.

@@ -2,9 +2,9 @@
 
 use std::time::Instant;
 
-use indicatif::ProgressBar;
 use serde_json::{Map, Value, json};
 
+use super::progress::Progress;
 use super::{Settings, Sizes};
 use crate::XtaskError;
 
@@ -13,7 +13,7 @@ pub(super) struct Run<'a> {
     pub(super) sizes: Sizes,
     pub(super) numbers: Map<String, Value>,
     pub(super) files: Vec<String>,
-    pub(super) bar: ProgressBar,
+    pub(super) bar: Progress,
     /// The step under way: its key and when it started.
     pub(super) current: Option<(&'static str, Instant)>,
     /// Wall-clock seconds of every finished step, in run order.
@@ -28,23 +28,28 @@ impl Run<'_> {
     /// Starts step `key` (its report.json key, `run.steps.<key>.seconds`), shown as `msg`.
     pub(super) fn step(&mut self, key: &'static str, msg: &str) {
         self.finish_step();
-        self.bar.set_message(msg.to_string());
+        self.bar.set_message(msg);
         self.current = Some((key, Instant::now()));
     }
 
     /// Ends the step under way and advances the progress bar.
     pub(super) fn done(&mut self) {
         self.finish_step();
-        self.bar.inc(1);
+        self.bar.inc();
     }
 
     /// Records the step under way, if any.
     pub(super) fn finish_step(&mut self) {
         if let Some((key, t)) = self.current.take() {
-            let seconds = t.elapsed().as_secs_f64();
-            self.put(&format!("run.steps.{key}.seconds"), json!(seconds));
-            self.steps.push((key, seconds));
+            self.record(key, t.elapsed().as_secs_f64());
         }
+    }
+
+    /// Records step `key`, timed by its caller (steps run side by side are timed each on its
+    /// own), and advances the progress bar.
+    pub(super) fn record(&mut self, key: &'static str, seconds: f64) {
+        self.put(&format!("run.steps.{key}.seconds"), json!(seconds));
+        self.steps.push((key, seconds));
     }
 
     pub(super) fn write(&mut self, name: &str, bytes: &[u8]) -> Result<(), XtaskError> {
