@@ -67,11 +67,10 @@ impl Progress {
 
     /// The text of the line after `seconds`.
     fn line(&self, seconds: u64) -> String {
-        let filled = if self.len == 0 {
-            WIDTH
-        } else {
-            usize::try_from(self.pos * WIDTH as u64 / self.len).unwrap_or(WIDTH)
-        };
+        // No steps at all is a full bar.
+        let filled = (self.pos * WIDTH as u64)
+            .checked_div(self.len)
+            .map_or(WIDTH, |f| usize::try_from(f).unwrap_or(WIDTH));
         let bar: String = (0..WIDTH)
             .map(|i| match i.cmp(&filled) {
                 std::cmp::Ordering::Less => '=',
