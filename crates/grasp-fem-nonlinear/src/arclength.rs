@@ -131,6 +131,9 @@ impl Squeeze {
         let mut ds = f64::INFINITY;
         let mut min_step = 0.0;
         for _ in 0..max_steps {
+            if params.strict_iteration_budget && *iterations >= params.max_total_iterations {
+                return None;
+            }
             let rate = self.max_rotation_rate(&here.t_x);
             if rate > 0.0 {
                 ds = ds.min(params.max_rotation_step / rate);

@@ -47,6 +47,15 @@ pub struct NewtonParams {
     /// the tolerance, but a step that would have dipped below it by rounding luck late in its
     /// budget now fails, so results near critical points can differ. Default false.
     pub fail_stalled_steps: bool,
+    /// Hold `max_total_iterations` over the whole solve, the search for a critical force and
+    /// the switch past it included: once the budget is spent the solve fails with
+    /// [`NonlinearError::NoConvergence`]. By default the search's plain Newton corrections are
+    /// counted but never stop it, and each energy descent past a critical point gets a fresh
+    /// 400 iterations, so a path that finds no stable equilibrium (such as p within a few
+    /// elements of q) can spend thousands of iterations before it gives up. A solve that
+    /// needs more than the budget now fails, so set the budget above what the solves that
+    /// succeed take. Default false.
+    pub strict_iteration_budget: bool,
 }
 
 impl Default for NewtonParams {
@@ -64,11 +73,17 @@ impl Default for NewtonParams {
             critical_tolerance: 1e-6,
             bifurcation_alignment: 1e-3,
             fail_stalled_steps: false,
+            strict_iteration_budget: false,
         }
     }
 }
 
 impl NewtonParams {
+    /// Whether a strict budget (`strict_iteration_budget`) is spent after `iterations`.
+    fn budget_spent(&self, iterations: usize) -> bool {
+        self.strict_iteration_budget && iterations >= self.max_total_iterations
+    }
+
     /// Checks every parameter.
     ///
     /// # Errors
@@ -323,7 +338,9 @@ impl Squeeze {
                     let stable = !params.check_stability || kkt.negative_eigenvalues() == 0;
                     // An unstable end state means a critical point lies within the step: locate
                     // it. A stable one that merely jumped is first treated by cutting the step.
-                    if (!stable || (far && step <= params.min_load_step)) && params.switch_branches
+                    if (!stable || (far && step <= params.min_load_step))
+                        && params.switch_branches
+                        && !params.budget_spent(rec.iterations)
                     {
                         // The unstable end state, if it stayed near the predictor, is on the
                         // branch beyond the critical point: the search can start from it.
@@ -642,6 +659,12 @@ impl Squeeze {
             force: f * self.force_unit,
             last: Box::new(self.record_solution(x.to_vec(), f, None, rec, true)),
         };
+        // A strict iteration budget spent: the solve fails here, keeping the last stable state.
+        let spent = |x: &[f64], f: f64, rec: &Record| NonlinearError::NoConvergence {
+            iterations: rec.iterations,
+            residual: rec.residuals.last().copied().unwrap_or(f64::NAN),
+            last: Box::new(self.record_solution(x.to_vec(), f, None, rec, false)),
+        };
         let kkt0 = self
             .factor_kkt(x, 0.0)
             .ok_or_else(|| singular(x, f_lo, rec))?;
@@ -660,11 +683,16 @@ impl Squeeze {
         let (mut hi, mut hi_mu) = (f_hi, None);
         if let Some(kkt) = beyond {
             hi_mu = Some(-self.critical_mode(kkt, Some(&lo.phi)).1.abs());
-        } else if let Some((xn, kkt)) = branch_at(&lo, f_hi, rec) {
-            if kkt.negative_eigenvalues() == 0 {
-                return Ok((xn, f_hi, kkt));
+        } else {
+            let end = branch_at(&lo, f_hi, rec);
+            if let Some((xn, kkt)) = end {
+                if kkt.negative_eigenvalues() == 0 {
+                    return Ok((xn, f_hi, kkt));
+                }
+                hi_mu = Some(-self.critical_mode(&kkt, Some(&lo.phi)).1.abs());
+            } else if params.budget_spent(rec.iterations) {
+                return Err(spent(&lo.x, lo.f, rec));
             }
-            hi_mu = Some(-self.critical_mode(&kkt, Some(&lo.phi)).1.abs());
         }
         // Locate the critical force where the eigenvalue μ nearest zero vanishes, from the
         // bracketing states: regula falsi on μ(f) (Illinois: the end kept twice has its value
@@ -712,7 +740,11 @@ impl Squeeze {
                 break;
             }
             last_trial = trial;
-            match branch_at(&lo, trial, rec) {
+            let found = branch_at(&lo, trial, rec);
+            if params.budget_spent(rec.iterations) {
+                return Err(spent(&lo.x, lo.f, rec));
+            }
+            match found {
                 Some((xn, kkt)) if kkt.negative_eigenvalues() == 0 => {
                     let (phi, mu) = self.critical_mode(&kkt, Some(&lo.phi));
                     let t = self.load_tangent(&kkt).unwrap_or_else(|| lo.tan.clone());
@@ -824,7 +856,11 @@ impl Squeeze {
             if best.is_some() && kind == PathEventKind::Bifurcation {
                 break;
             }
-            descent.max_total_iterations = rec.iterations + 400;
+            descent.max_total_iterations = if params.strict_iteration_budget {
+                params.max_total_iterations
+            } else {
+                rec.iterations + 400
+            };
             let start: Vec<f64> = x_c
                 .iter()
                 .zip(&phi)
@@ -847,6 +883,9 @@ impl Squeeze {
             }
         }
         let Some((xs, k, _)) = best else {
+            if params.budget_spent(rec.iterations) {
+                return Err(spent(&x_c, f_lo_end, rec));
+            }
             return Err(NonlinearError::NoStableEquilibrium {
                 force: f_c * self.force_unit,
                 last: Box::new(last(rec)),
@@ -961,6 +1000,9 @@ impl Squeeze {
             }
             if res <= params.tolerance {
                 return Some((x, kkt));
+            }
+            if params.budget_spent(rec.iterations) {
+                return None;
             }
             rec.iterations += 1;
             for (xi, di) in x.iter_mut().zip(&dx) {

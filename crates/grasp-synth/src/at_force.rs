@@ -57,7 +57,10 @@ pub struct ForceParams {
     /// The Newton solver of the full load path. Default [`NewtonParams::default`] with
     /// `fail_stalled_steps` (a placement with no equilibrium reachable to the tolerance, such as
     /// p so close to q that the loop cannot carry F, is given up in tens of iterations instead
-    /// of hundreds; it is a gap in the samples either way).
+    /// of hundreds; it is a gap in the samples either way) and `strict_iteration_budget` (such
+    /// a placement's path also gives up after its 400 iterations when it passes critical
+    /// points, where it could spend thousands; the load paths that reach an equilibrium take
+    /// at most a few tens).
     pub newton: NewtonParams,
 }
 
@@ -73,6 +76,7 @@ impl Default for ForceParams {
             warm_start: true,
             newton: NewtonParams {
                 fail_stalled_steps: true,
+                strict_iteration_budget: true,
                 ..NewtonParams::default()
             },
         }
