@@ -133,3 +133,94 @@ fn a_warm_start_chain_that_changes_branch_does_not_lose_the_load_paths_root() {
         grasps.iter().map(|g| g.s_p * 1e3).collect::<Vec<_>>()
     );
 }
+
+/// Regression: finger 23 (s_q = 23 L / 48) has a root of the load path's offset just past the
+/// seam, s_p ≈ 5e-5 L, at a stable equilibrium whose deformed cones hold the segment (margins
+/// about 0.65 and 0.73 rad). The atlas refined it by Brent but rejected it: the load path from
+/// rest at the root had converged to a state with q translated (the KKT solves of the unpivoted
+/// band factorisation left the constraint rows C dx = 0 off where the rigid motions are nearly
+/// free, and Newton's projected residual does not see a violated constraint), whose offset was
+/// −6.5e-3. The root is found here by bisection on load-path solves alone, and the
+/// atlas must list it for that finger to 1e-4 L.
+#[test]
+fn the_root_just_past_the_seam_is_listed() {
+    let (shape, atlas) = fig4_atlas();
+    let finger = 23;
+    let l = shape.contour.perimeter();
+    let s_q = finger as f64 * l / 48.0;
+    let model = NonlinearModel::new(
+        shape.contour.clone(),
+        shape.material,
+        120,
+        ContactModel::Clamped.into(),
+    )
+    .unwrap();
+    let offset = |s_p: f64| {
+        let sol = model
+            .squeeze(s_q, shape.contour.wrap(s_p))
+            .unwrap()
+            .solve(FORCE, &NewtonParams::default())
+            .unwrap();
+        g2_offset(sol.p, sol.q, sol.p_tilde)
+    };
+    // A bracket across the seam, 4e-3 L on each side, checked, then halved to 1e-9 L.
+    let (mut lo, mut hi) = (-4e-3 * l, 4e-3 * l);
+    let (f_lo, f_hi) = (offset(lo), offset(hi));
+    assert!(f_lo < 0.0 && f_hi > 0.0, "no bracket: {f_lo:e}, {f_hi:e}");
+    while hi - lo > 1e-9 * l {
+        let mid = 0.5 * (lo + hi);
+        if offset(mid) < 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let root = shape.contour.wrap(0.5 * (lo + hi));
+    let grasps: Vec<_> = atlas
+        .atlas
+        .grasps
+        .iter()
+        .filter(|g| g.finger == finger)
+        .collect();
+    let nearest = grasps
+        .iter()
+        .map(|g| {
+            let d = (g.s_p - root).rem_euclid(l);
+            d.min(l - d)
+        })
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        nearest < 1e-4 * l,
+        "the load path's root s_p = {:.3e} L is not among the finger's grasps {:?} (L)",
+        root / l,
+        grasps.iter().map(|g| g.s_p / l).collect::<Vec<_>>()
+    );
+}
+
+/// The load path from rest ends on the constraints: q does not move (C x = 0 to rounding).
+/// At this placement (finger 23, s_p = 0.1 L / 48, where the knot of p sits a quarter element
+/// past the seam) the KKT solves used to leave q translated by 3.7e-5 m (1.2e-3 L), a state
+/// that is no equilibrium of the squeeze (another solve there reached the equilibrium).
+#[test]
+fn the_load_path_keeps_q_fixed_past_the_seam() {
+    let (shape, _) = fig4_atlas();
+    let l = shape.contour.perimeter();
+    let model = NonlinearModel::new(
+        shape.contour.clone(),
+        shape.material,
+        120,
+        ContactModel::Clamped.into(),
+    )
+    .unwrap();
+    let s_q = 23.0 * l / 48.0;
+    let squeeze = model.squeeze(s_q, 0.1 * l / 48.0).unwrap();
+    let sol = squeeze.solve(FORCE, &NewtonParams::default()).unwrap();
+    let moved = (squeeze.deformed_point(&sol, s_q).unwrap() - sol.q).norm();
+    assert!(moved < 1e-12 * l, "q moved by {moved:e} m");
+    let scale = sol.dofs.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    for row in squeeze.constraint_rows() {
+        let c: f64 = row.iter().map(|&(i, v)| v * sol.dofs[i]).sum();
+        let size: f64 = row.iter().map(|&(_, v)| v.abs()).sum();
+        assert!(c.abs() <= 1e-10 * size * scale, "C x = {c:e}");
+    }
+}

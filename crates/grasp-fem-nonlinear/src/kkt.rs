@@ -151,6 +151,8 @@ pub(crate) struct Kkt {
     dofs: usize,
     constraints: usize,
     scale: f64,
+    /// The constraint rows C (unscaled, natural order), to make every solve meet them.
+    rows: Vec<Vec<(usize, f64)>>,
 }
 
 impl Squeeze {
@@ -218,6 +220,11 @@ impl Squeeze {
             dofs,
             constraints: self.constraint_count(),
             scale: s,
+            rows: self
+                .active_rows()
+                .into_iter()
+                .map(|r| r.entries.clone())
+                .collect(),
         })
     }
 }
@@ -296,7 +303,8 @@ impl Kkt {
 
     /// Solves K [dx; μ] = [r_x; r_c] for natural-order right-hand sides, where the constraint
     /// part is in unscaled units; returns dx and the (unscaled) multipliers λ. One step of
-    /// iterative refinement recovers the digits that an unpivoted factorisation loses.
+    /// iterative refinement recovers the digits that an unpivoted factorisation loses, and a
+    /// least change Cᵀ μ of dx makes the constraint rows hold to rounding.
     pub(crate) fn solve(&self, r_x: &[f64], r_c: &[f64]) -> (Vec<f64>, Vec<f64>) {
         let n = self.slot.len();
         let mut b = vec![0.0; n];
@@ -316,10 +324,54 @@ impl Kkt {
                 *yi += ri;
             }
         }
-        let dx = (0..self.dofs).map(|i| y[self.slot[i]]).collect();
+        let mut dx: Vec<f64> = (0..self.dofs).map(|i| y[self.slot[i]]).collect();
+        // The rigid motions of H are free but for the constraint rows, and the unpivoted
+        // factorisation can leave C dx off by far more than rounding there (the Fig. 4 shape at
+        // 2 f₁, p a quarter element past s = 0: the load path ended with q translated by
+        // 1.2e-3 L, which Newton's projected residual does not see): make C dx = r_c hold.
+        self.meet_constraints(&mut dx, r_c);
         let lambda = (0..self.constraints)
             .map(|k| y[self.slot[self.dofs + k]] * self.scale)
             .collect();
         (dx, lambda)
+    }
+
+    /// Moves `dx` by the least change, Cᵀ μ, that makes C dx = `r_c` hold to rounding: the
+    /// unpivoted factorisation can leave C dx off by far more than rounding where a rigid
+    /// mode of H is nearly free, and Newton's projected residual would not see it.
+    fn meet_constraints(&self, dx: &mut [f64], r_c: &[f64]) {
+        let k = self.rows.len();
+        let miss: Vec<f64> = self
+            .rows
+            .iter()
+            .zip(r_c)
+            .map(|(row, &t)| row.iter().map(|&(i, c)| c * dx[i]).sum::<f64>() - t)
+            .collect();
+        if miss.iter().all(|&v| v == 0.0) {
+            return;
+        }
+        let mut gram = vec![vec![0.0; k]; k];
+        for a in 0..k {
+            for b in 0..k {
+                let mut sum = 0.0;
+                for &(i, ca) in &self.rows[a] {
+                    for &(j, cb) in &self.rows[b] {
+                        if i == j {
+                            sum += ca * cb;
+                        }
+                    }
+                }
+                gram[a][b] = sum;
+            }
+        }
+        if let Some(mu) = crate::squeeze::solve_small(gram, miss)
+            && mu.iter().all(|v| v.is_finite())
+        {
+            for (row, m) in self.rows.iter().zip(&mu) {
+                for &(i, c) in row {
+                    dx[i] -= m * c;
+                }
+            }
+        }
     }
 }
