@@ -1,7 +1,7 @@
 //! `grasp rank`: the grasps of a shape ordered by robustness — where a robot should grasp it.
 
 use grasp_fem_linear::{ContactModel, EngineKind};
-use grasp_synth::{RankParams, Ranking};
+use grasp_synth::{RankParams, Ranking, StrengthLimit};
 use serde::Serialize;
 
 use super::outline;
@@ -74,6 +74,8 @@ pub struct RankedOut {
     pub strength: f64,
     /// What ends it.
     pub limited_by: &'static str,
+    /// True when F* is only a lower bound (`solver_failure`: the solver gave up first).
+    pub lower_bound: bool,
     /// Root p at F*.
     pub s_p_at_limit: f64,
     /// Smaller (G1) friction margin (rad).
@@ -202,6 +204,7 @@ fn report(shape: &Shape, req: &RankRequest, params: &RankParams, r: &Ranking) ->
                 },
                 strength: g.strength.force,
                 limited_by: g.strength.limited_by.name(),
+                lower_bound: g.strength.limited_by == StrengthLimit::SolverFailure,
                 s_p_at_limit: u.from_si(g.strength.s_p_at_limit),
                 friction_margin: g.friction_margin,
                 placement_tolerance: u.from_si(g.placement_tolerance),
@@ -247,13 +250,20 @@ pub fn rank_text(r: &RankReport) -> String {
             g.score,
             sig(g.s_q),
             sig(g.s_p),
-            sig(g.strength),
+            if g.lower_bound {
+                format!(">={}", sig(g.strength))
+            } else {
+                sig(g.strength)
+            },
             g.limited_by,
             sig(g.friction_margin),
             sig(g.placement_tolerance),
             sig(g.stiffness),
             sig(g.resistance)
         );
+    }
+    if r.grasps.iter().take(r.top).any(|g| g.lower_bound) {
+        s += "F* >=: a lower bound, the solver gave up before any verdict (solver_failure)\n";
     }
     s
 }

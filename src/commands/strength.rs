@@ -2,7 +2,7 @@
 
 use grasp_fem_linear::ContactModel;
 use grasp_fem_nonlinear::{NonlinearModel, Support};
-use grasp_synth::{Strength, StrengthError, StrengthParams};
+use grasp_synth::{Strength, StrengthError, StrengthLimit, StrengthParams};
 use serde::Serialize;
 
 use crate::error::Error;
@@ -73,6 +73,16 @@ pub struct StrengthReport {
     pub fails_at: f64,
     /// What ends it.
     pub limited_by: &'static str,
+    /// True when F* is only a lower bound: the solver gave up (`solver_failure`) before any
+    /// verdict on the grasp.
+    pub lower_bound: bool,
+    /// Force (N) of the critical point the solver located, for `bifurcation` and
+    /// `instability` (absent otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub critical_force: Option<f64>,
+    /// |u · φ(p)| / |φ(p)| of its critical mode (below 1e-3: a bifurcation), when classified.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub critical_load_alignment: Option<f64>,
     /// Root p at F*.
     pub s_p_at_limit: f64,
     /// Its shift from the given p (arc length).
@@ -191,6 +201,9 @@ pub fn report(
         strength_load: st.force / unit,
         fails_at: st.fails_at,
         limited_by: st.limited_by.name(),
+        lower_bound: st.limited_by == StrengthLimit::SolverFailure,
+        critical_force: st.critical.map(|c| c.force),
+        critical_load_alignment: st.critical.and_then(|c| c.load_alignment),
         s_p_at_limit: u.from_si(st.s_p_at_limit),
         shift_at_limit: u.from_si(st.shift_at_limit),
         offset_tolerance: params.offset_tolerance,
@@ -224,13 +237,26 @@ pub fn strength_text(r: &StrengthReport) -> String {
         r.elements,
         sig(r.friction)
     );
-    s += &format!(
-        "strength F* = {} N (F* L^2/EI = {}), lost by {} at {} N\n",
-        sig(r.strength),
-        sig(r.strength_load),
-        r.limited_by,
-        sig(r.fails_at)
-    );
+    s += &if r.lower_bound {
+        format!(
+            "strength F* >= {} N (F* L^2/EI >= {}): a lower bound, the solver gave up at {} N \
+             without a verdict (solver_failure)\n",
+            sig(r.strength),
+            sig(r.strength_load),
+            sig(r.fails_at)
+        )
+    } else {
+        format!(
+            "strength F* = {} N (F* L^2/EI = {}), lost by {} at {} N\n",
+            sig(r.strength),
+            sig(r.strength_load),
+            r.limited_by,
+            sig(r.fails_at)
+        )
+    };
+    if let Some(f) = r.critical_force {
+        s += &format!("critical point located by the solver at {} N\n", sig(f));
+    }
     s += &format!(
         "root p at F*: s_p = {} {u} (shift {} {u})\n",
         sig(r.s_p_at_limit),

@@ -39,6 +39,6 @@ pub use rank::{
     HeldGrasp, RankParams, RankedGrasp, Ranking, Resistance, placement_tolerance, rank, resistance,
 };
 pub use strength::{
-    FixedTolerance, Strength, StrengthError, StrengthLimit, StrengthParams, StrengthPoint,
-    fixed_tolerance, follow_grasp, strength, strength_map,
+    CriticalPoint, FixedTolerance, Strength, StrengthError, StrengthLimit, StrengthParams,
+    StrengthPoint, fixed_tolerance, follow_grasp, strength, strength_map,
 };

@@ -118,14 +118,15 @@ impl StrengthParams {
     /// The grasp check along the path: no branch switching, so the first loss of stability
     /// ends the solve at its last stable force (cheaper than locating and switching).
     fn grasp_params(&self, friction: f64) -> GraspParams {
+        let newton = NewtonParams {
+            switch_branches: false,
+            // Past a critical point the load step is cut to this before the solve gives
+            // up; the bisection, not the solver, locates the end.
+            min_load_step: self.newton.min_load_step.max(PATH_MIN_LOAD_STEP),
+            ..self.newton
+        };
         GraspParams {
-            newton: NewtonParams {
-                switch_branches: false,
-                // Past a critical point the load step is cut to this before the solve gives
-                // up; the bisection, not the solver, locates the end.
-                min_load_step: self.newton.min_load_step.max(PATH_MIN_LOAD_STEP),
-                ..self.newton
-            },
+            newton,
             ..GraspParams::new(friction)
         }
     }
@@ -225,6 +226,23 @@ pub struct FixedTolerance {
     pub searched_to: f64,
 }
 
+/// A critical point of a placement's equilibrium path, located by the solver: the eigenvalue of
+/// the reduced stiffness nearest zero driven to zero between two converged states, its force
+/// located to [`NewtonParams::critical_tolerance`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct CriticalPoint {
+    /// The critical force (N).
+    pub force: f64,
+    /// A bifurcation (the critical mode moves p across the load) or a fold (along it).
+    pub kind: PathEventKind,
+    /// |u · φ(p)| / |φ(p)| of the critical mode φ (below
+    /// [`NewtonParams::bifurcation_alignment`] for a bifurcation); `None` when no stable
+    /// equilibrium was found past the point, so the mode was not classified and the point
+    /// counts as a fold.
+    pub load_alignment: Option<f64>,
+}
+
 /// The strength of one grasp.
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -244,6 +262,9 @@ pub struct Strength {
     pub s_p_at_limit: f64,
     /// Its shift from the given p (arc length, signed).
     pub shift_at_limit: f64,
+    /// The critical point the solver located where the path was lost, for
+    /// [`StrengthLimit::Bifurcation`] and [`StrengthLimit::Instability`] (and only for them).
+    pub critical: Option<CriticalPoint>,
     /// The followed root at each accepted force, in order of force.
     pub path: Vec<StrengthPoint>,
     /// The placement held fixed.
@@ -334,6 +355,32 @@ impl Follower<'_> {
             (a, ca, b) = (b, cb, next);
         }
         Ok(Err(StrengthLimit::RootFold))
+    }
+
+    /// Whether the offset at force `f` demonstrably has no root near `s0` (the root at the last
+    /// force verified, just below f), i.e. the root curve folded back in s_p in between: the
+    /// offset at s0 and s0 ± h (h a quarter of the step window) has one sign, and so has the
+    /// parabola through the three at its minimum of |offset|, which lies within 2 h of s0. Anything else
+    /// (a sign change, a failed solve, an extremum out of reach) is no demonstration.
+    fn fold_in_s_p(&mut self, s0: f64, f: f64) -> Result<bool, StrengthError> {
+        let h = 0.25 * self.params.max_shift_per_step * self.l;
+        let mut o = [0.0; 3];
+        for (k, ds) in [-h, 0.0, h].into_iter().enumerate() {
+            match self.check(s0 + ds, f)? {
+                Ok(c) => o[k] = c.g2_offset,
+                Err(_) => return Ok(false),
+            }
+        }
+        let same = o.iter().all(|v| *v > 0.0) || o.iter().all(|v| *v < 0.0);
+        // o(s0 + t h) ≈ o0 + b t + c t² with b = (o₊ − o₋)/2, c = (o₊ + o₋)/2 − o0.
+        let (b, c) = (0.5 * (o[2] - o[0]), 0.5 * (o[2] + o[0]) - o[1]);
+        // A fold leaves |o| a minimum above zero: the parabola curves away from zero.
+        if !same || c.signum() != o[1].signum() {
+            return Ok(false);
+        }
+        let t = -b / (2.0 * c);
+        let extremum = o[1] + b * t + c * t * t;
+        Ok(t.abs() <= 2.0 && extremum.signum() == o[1].signum() && extremum != 0.0)
     }
 
     /// Follows the root to force f from the last accepted (force, s_p) pair(s).
@@ -526,10 +573,23 @@ pub fn strength(
         }
     };
     let last = path[path.len() - 1];
-    let limited_by = if limited_by == StrengthLimit::Instability {
-        classify_critical(model, s_q, last.s_p, fails_at, params, &mut fol.solves)?
+    let limited_by =
+        if limited_by == StrengthLimit::RootFold && !fol.fold_in_s_p(last.s_p, fails_at)? {
+            StrengthLimit::SolverFailure
+        } else {
+            limited_by
+        };
+    let (limited_by, critical) = if limited_by == StrengthLimit::Instability {
+        classify_critical(
+            model,
+            s_q,
+            last.s_p,
+            (force, fails_at),
+            params,
+            &mut fol.solves,
+        )?
     } else {
-        limited_by
+        (limited_by, None)
     };
     let fixed = fixed_tolerance(model, s_q, s_p, fails_at, params, &mut fol.solves)?;
     Ok(Strength {
@@ -540,6 +600,7 @@ pub fn strength(
         limited_by,
         s_p_at_limit: model.contour().wrap(last.s_p),
         shift_at_limit: last.s_p - s_p,
+        critical,
         path,
         fixed,
         solves: fol.solves,
@@ -595,34 +656,68 @@ pub fn follow_grasp(
     Ok(Ok(path[path.len() - 1]))
 }
 
-/// Whether the loss of stability of the placement (s_q, s_p) just below `f` is a
-/// bifurcation (a sway) or a fold, from one solve with branch switching, whose critical point
-/// is located to the strength's force accuracy.
+/// How far past the first failing force the classification solve goes, so that its path
+/// surely crosses a critical point that lies between F* and `fails_at`.
+const CLASSIFY_MARGIN: f64 = 0.02;
+
+/// What the solver itself saw where the followed grasp's load path stopped: a critical point it
+/// located (the eigenvalue of the reduced stiffness nearest zero driven to zero and bracketed,
+/// see [`grasp_fem_nonlinear::PathEvent`]) within the bracket [F*, `fails_at`], from one solve
+/// of the placement (s_q, s_p) with branch switching to (1 + 2 %) `fails_at`. A `bifurcation`
+/// or an `instability` verdict rests on such a point; without one the path stopped because
+/// the solver gave up, which says nothing about the grasp: `solver_failure`.
 fn classify_critical(
     model: &NonlinearModel,
     s_q: f64,
     s_p: f64,
-    f: f64,
+    (f_lo, f_hi): (f64, f64),
     params: &StrengthParams,
     solves: &mut usize,
-) -> Result<StrengthLimit, StrengthError> {
+) -> Result<(StrengthLimit, Option<CriticalPoint>), StrengthError> {
     let newton = NewtonParams {
         switch_branches: true,
-        critical_tolerance: params
-            .force_accuracy
-            .min(params.newton.critical_tolerance.max(1e-3)),
         ..params.newton
     };
     *solves += 1;
-    // 2 % past the first unstable force, so that the path surely crosses the critical point
-    // by more than the width to which it is located.
-    let kind = match model.squeeze(s_q, s_p)?.solve(1.02 * f, &newton) {
-        Ok(sol) => sol.info.events.first().map(|e| e.kind),
-        Err(_) => None,
+    let target = (1.0 + CLASSIFY_MARGIN) * f_hi;
+    let (events, no_stable_at) = match model.squeeze(s_q, s_p)?.solve(target, &newton) {
+        Ok(sol) => (sol.info.events, None),
+        Err(NonlinearError::NoStableEquilibrium { force, last }) => (last.info.events, Some(force)),
+        Err(
+            NonlinearError::LimitPoint { last, .. }
+            | NonlinearError::NoConvergence { last, .. }
+            | NonlinearError::SingularTangent { last, .. },
+        ) => (last.info.events, None),
+        Err(NonlinearError::ForceBeyondModel { .. }) => (Vec::new(), None),
+        Err(e) => return Err(e.into()),
     };
-    Ok(match kind {
-        Some(PathEventKind::Bifurcation) => StrengthLimit::Bifurcation,
-        _ => StrengthLimit::Instability,
+    // The first critical point on the path: an event, or a located critical force past which
+    // no stable equilibrium was found.
+    let first = match (events.first(), no_stable_at) {
+        (Some(e), _) => Some(CriticalPoint {
+            force: e.force,
+            kind: e.kind,
+            load_alignment: Some(e.load_alignment),
+        }),
+        (None, Some(force)) => Some(CriticalPoint {
+            force,
+            kind: PathEventKind::Fold,
+            load_alignment: None,
+        }),
+        (None, None) => None,
+    };
+    // It must lie where the followed path was lost: not below F* (the path was verified
+    // stable there), not beyond the classification's end.
+    let low = f_lo * (1.0 - params.force_accuracy);
+    Ok(match first {
+        Some(c) if c.force >= low && c.force <= target => {
+            let limit = match c.kind {
+                PathEventKind::Bifurcation => StrengthLimit::Bifurcation,
+                PathEventKind::Fold => StrengthLimit::Instability,
+            };
+            (limit, Some(c))
+        }
+        _ => (StrengthLimit::SolverFailure, None),
     })
 }
 
@@ -655,6 +750,7 @@ fn ended(
         limited_by: why,
         s_p_at_limit: s_p,
         shift_at_limit: 0.0,
+        critical: None,
         path,
         fixed: FixedTolerance {
             force: None,

@@ -4,7 +4,7 @@
 
 use grasp_fem_linear::exact::ExactEngine;
 use grasp_fem_linear::{ContactModel, LinearEngine, Material};
-use grasp_fem_nonlinear::{NonlinearModel, Support};
+use grasp_fem_nonlinear::{NewtonParams, NonlinearError, NonlinearModel, PathEventKind, Support};
 use grasp_geom::{Circle, Contour, Vec2};
 use grasp_synth::{StrengthLimit, StrengthParams, fixed_tolerance, strength};
 
@@ -43,6 +43,17 @@ fn diametral_ring_holds_until_the_sway_bifurcation() {
             "{support:?}: {load} vs {expected}"
         );
         assert_eq!(st.limited_by, StrengthLimit::Bifurcation, "{support:?}");
+        // The verdict rests on a critical point the solver located, at the sway load, with a
+        // mode across the load, within the bracket the root following ended in.
+        let c = st.critical.expect("a located critical point");
+        assert_eq!(c.kind, PathEventKind::Bifurcation);
+        assert!(c.load_alignment.expect("classified") < 1e-3, "{c:?}");
+        let critical = c.force * R * R / material().bending_stiffness();
+        assert!(
+            (critical / expected - 1.0).abs() < 2e-3,
+            "{support:?}: {critical} vs {expected}"
+        );
+        assert!(c.force >= st.force * (1.0 - 1e-3) && c.force <= 1.02 * st.fails_at);
         assert!(st.fails_at > st.force);
         assert!(st.fails_at - st.force <= 1e-3 * st.force * (1.0 + 1e-12));
         // The root never leaves the antipode.
@@ -51,6 +62,57 @@ fn diametral_ring_holds_until_the_sway_bifurcation() {
         assert!(st.shift_at_limit.abs() < 1e-9 * l);
     }
 }
+
+/// A solver that gives up is not a critical point. With two Newton iterations allowed per load
+/// step the diametral ring's load path is cut to its smallest step and abandoned far below the
+/// sway bifurcation (P R² / EI = 1.946, the only critical point of the symmetric path, see the
+/// test above), where the default solver goes on stably: the strength must say
+/// `solver_failure` (F* a lower bound), not `instability` as it did when every abandoned path
+/// counted as a limit point.
+#[test]
+fn a_solver_that_gives_up_yields_solver_failure_not_instability() {
+    let model = NonlinearModel::new(ring(), material(), 48, Support::Point).unwrap();
+    let l = model.contour().perimeter();
+    let ei = material().bending_stiffness();
+    let starved = NewtonParams {
+        max_iterations: STARVED_ITERATIONS,
+        max_total_iterations: 100_000,
+        ..NewtonParams::default()
+    };
+    let params = StrengthParams {
+        steps: 4,
+        newton: starved,
+        ..StrengthParams::default()
+    };
+    let st = strength(&model, 0.0, 0.5 * l, 1.0, &params).unwrap();
+    assert_eq!(st.limited_by, StrengthLimit::SolverFailure, "{st:?}");
+    assert!(st.critical.is_none());
+    let load = st.fails_at * R * R / ei;
+    assert!(load < 0.9 * 1.946, "{load}");
+    // The path solver did report a limit point there (what used to become `instability`) ...
+    let sq = model.squeeze(0.0, 0.5 * l).unwrap();
+    let coarse = NewtonParams {
+        switch_branches: false,
+        min_load_step: 2e-2,
+        ..starved
+    };
+    assert!(
+        matches!(
+            sq.solve(st.fails_at, &coarse),
+            Err(NonlinearError::LimitPoint { .. })
+        ),
+        "the starved path solve should stop with a limit point"
+    );
+    // ... yet the default solver passes that force and beyond on a stable, regular path.
+    let sol = sq
+        .solve(1.1 * st.fails_at, &NewtonParams::default())
+        .unwrap();
+    assert!(sol.info.converged && sol.info.events.is_empty());
+    assert_eq!(sq.negative_eigenvalues(&sol.dofs, 0.0).unwrap(), 0);
+}
+
+/// Newton iterations per load step of the starved solver above.
+const STARVED_ITERATIONS: usize = 2;
 
 /// A placement off its root by δs has, in linear theory, the offset cross(u, f B u) / |pq|,
 /// growing linearly in f: the fixed placement reaches a small tolerance at f = tol |pq| /
