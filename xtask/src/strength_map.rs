@@ -105,7 +105,9 @@ pub fn strength_section(
             "Every grasp of the exact `Clamped` atlas of the Fig. 4 shape (N = {fingers}, {} \
              grasps) followed under the nonlinear model ({MAP_ELEMENTS} elements) with p moved \
              along its root as the force grows, to the force F* at which it is lost \
-             (docs/mechanics.md, section 8): F* from {} N to {} N, median {} N ({} s).",
+             (docs/mechanics.md, section 8): F* from {} N to {} N, median {} N ({} s). A \
+             grasp that ends in `solver_failure` was not shown lost: the solver gave up there, \
+             so its F* is only a lower bound.",
             map.len(),
             num(*lo, 3),
             num(*hi, 3),

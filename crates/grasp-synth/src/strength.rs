@@ -5,8 +5,10 @@
 //! offset in s_p moves with the force. [`strength`] follows that root from F = 0 (q held still,
 //! p re-solved at each force step from the previous root) and reports the largest force F* up
 //! to which the grasp exists, is a stable equilibrium of its own load path and satisfies (G1)
-//! on the deformed shape, and what ends it. For the placement held fixed it also reports the
-//! force at which the offset first exceeds a tolerance.
+//! on the deformed shape, and what ends it. A critical point or a fold is named only when the
+//! solver located or the offset showed it; a path the solver merely could not continue ends as
+//! [`StrengthLimit::SolverFailure`], F* then a lower bound. For the placement held fixed it also
+//! reports the force at which the offset first exceeds a tolerance.
 
 use grasp_fem_nonlinear::{
     GraspCheck, GraspParams, NewtonParams, NonlinearError, NonlinearModel, PathEventKind,
@@ -161,12 +163,17 @@ pub enum StrengthLimit {
     None,
     /// (G1) fails on the undeformed shape: not a grasp at any force.
     ForceClosure,
-    /// The root of the offset in s_p disappears (a fold of the root curve in s_p).
+    /// The root of the offset in s_p disappears (a fold of the root curve in s_p), shown by the
+    /// offset at the first lost force: one sign at the last root and on either side of it, and
+    /// a parabola through the three whose minimum of |offset| stays above zero.
     RootFold,
     /// The equilibrium path of the placement meets a bifurcation (a sway): past it the loop
-    /// leaves the branch on which p̃ stays on the line pq.
+    /// leaves the branch on which p̃ stays on the line pq. Only from a critical point the
+    /// solver located ([`Strength::critical`]) with its mode across the load.
     Bifurcation,
-    /// The equilibrium path meets a limit point in force (a snap), or no stable equilibrium.
+    /// The equilibrium path meets a limit point in force (a snap), or no stable equilibrium past
+    /// a located critical point. Only from a critical point the solver located
+    /// ([`Strength::critical`]) with its mode not across the load.
     Instability,
     /// Segment p̃q leaves a friction cone of the deformed shape.
     FrictionCone,
@@ -174,7 +181,9 @@ pub enum StrengthLimit {
     StrainLimit,
     /// p̃ reaches q, or the deformed loop passes through a finger.
     FingerReached,
-    /// The solver did not converge (no verdict: F* is a lower bound).
+    /// The solver gave up (no convergence, a load path cut to its smallest step with no
+    /// critical point located, a root search lost with no fold shown): no verdict on the
+    /// grasp, F* is only a lower bound of its strength.
     SolverFailure,
 }
 
@@ -251,7 +260,8 @@ pub struct Strength {
     pub s_q: f64,
     /// Arc length of p at F = 0 (the placement given).
     pub s_p: f64,
-    /// F* (N): the grasp, followed along its root, holds for every force up to it.
+    /// F* (N): the grasp, followed along its root, holds for every force up to it (only a lower
+    /// bound of the strength for [`StrengthLimit::SolverFailure`]).
     pub force: f64,
     /// The force (N) at which it was found lost (F* < `fails_at`; equal to F* for
     /// [`StrengthLimit::None`] and [`StrengthLimit::ForceClosure`]).
