@@ -1,0 +1,89 @@
+//! A strength verdict names a critical point only when the solver located one. Here the end of
+//! a grasp of the Fig. 4 shape (48 elements, `Clamped`, the `rank` defaults) whose range does
+//! end at a critical point, checked independently of the solver's regula falsi and mode: the
+//! lowest eigenvalue of the reduced stiffness on the stable path, by spectrum slicing (inertia
+//! counts of the shifted stiffness, bisected), vanishes where the solver says, and vanishes
+//! linearly in the force, the law of a simple bifurcation (a fold's is a square root). The
+//! solver's own test of the mode's load alignment (0.020 > 1e-3) calls it a fold, so the
+//! strength reports `instability`; the test holds either critical verdict.
+
+use std::path::PathBuf;
+
+use grasp_fem_linear::Material;
+use grasp_fem_nonlinear::{NewtonParams, NonlinearModel, Support};
+use grasp_geom::{Contour, CubicBSpline, Vec2};
+use grasp_synth::{StrengthLimit, StrengthParams, strength};
+
+/// The grasp: q, and p at F = 0 (m), from `grasp rank fixtures/fig4.json`.
+const S_Q: f64 = 2.999_999_078_612_684_2e-3;
+const S_P0: f64 = 27.094_043_599_870_81e-3;
+
+fn fig4() -> Contour {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/fig4.json");
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(path).expect("fixture readable"))
+            .expect("fixture is JSON");
+    assert_eq!(doc["units"], "mm");
+    let pts: Vec<Vec2> = doc["curve"]["control_points"]
+        .as_array()
+        .expect("control points")
+        .iter()
+        .map(|p| Vec2::new(p[0].as_f64().expect("x"), p[1].as_f64().expect("y")) * 1e-3)
+        .collect();
+    Contour::new(CubicBSpline::new(pts).expect("valid spline")).expect("simple closed curve")
+}
+
+#[test]
+fn a_fig4_range_that_ends_at_a_critical_point_ends_where_the_stiffness_turns_singular() {
+    let material = Material::new(1e6, 1e-4, 1e-4).unwrap();
+    let model = NonlinearModel::new(fig4(), material, 48, Support::Clamped).unwrap();
+    let st = strength(&model, S_Q, S_P0, 1.0, &StrengthParams::default()).unwrap();
+    assert!(
+        matches!(
+            st.limited_by,
+            StrengthLimit::Instability | StrengthLimit::Bifurcation
+        ),
+        "{:?}",
+        st.limited_by
+    );
+    let c = st.critical.expect("a located critical point");
+    assert!(c.force >= st.force * (1.0 - 1e-3) && c.force <= 1.02 * st.fails_at);
+    let sq = model.squeeze(S_Q, st.s_p_at_limit).unwrap();
+    let stop = NewtonParams {
+        switch_branches: false,
+        ..NewtonParams::default()
+    };
+    // The lowest eigenvalue μ of the reduced Hessian at the stable state at force f: the
+    // largest t with no eigenvalue below t (Sylvester's inertia of H − t I on the constraints'
+    // null space), bisected.
+    let lowest = |f: f64| {
+        let s = sq.solve(f, &stop).expect("stable below the critical point");
+        let below = |t: f64| sq.negative_eigenvalues(&s.dofs, -t).unwrap() > 0;
+        assert!(!below(0.0));
+        let mut hi = 1e-12;
+        while !below(hi) {
+            hi *= 2.0;
+        }
+        let mut lo = 0.0;
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if below(mid) {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    };
+    let (f1, f2) = (c.force * (1.0 - 1e-2), c.force * (1.0 - 1e-3));
+    let (m1, m2) = (lowest(f1), lowest(f2));
+    // Linear law: μ shrinks tenfold (√10 at a fold) ...
+    let ratio = m1 / m2;
+    assert!(
+        (ratio / 10.0 - 1.0).abs() < 0.05,
+        "eigenvalue ratio {ratio}"
+    );
+    // ... and its zero, extrapolated from the two, is the solver's critical force.
+    let zero = f2 + (f2 - f1) * m2 / (m1 - m2);
+    assert!((zero / c.force - 1.0).abs() < 1e-4, "{zero} vs {}", c.force);
+}
