@@ -134,15 +134,53 @@ impl CubicBSpline {
     }
 
     /// Span index and local parameter of `u` (reduced modulo the period).
+    #[inline]
     pub fn locate(&self, u: f64) -> (usize, f64) {
         let m = self.control_points.len();
-        let uu = u.rem_euclid(m as f64);
-        let mut i = uu.floor() as usize;
-        if i >= m {
-            i = m - 1;
-        }
-        (i, uu - i as f64)
+        let period = m as f64;
+        // A parameter already in [0, M) is its own remainder (fmod is exact), and for the
+        // non-negative (or NaN) remainder the truncating cast is the floor: the same span and
+        // local parameter bit for bit, without the two libm calls, which were a large part of
+        // every curve evaluation (arc length to parameter evaluates σ' some 40 times).
+        let uu = if (0.0..period).contains(&u) {
+            u
+        } else {
+            u.rem_euclid(period)
+        };
+        // Through i64, whose conversions are shorter than usize's: the same integer for every
+        // remainder (non-negative and at most M, or NaN, which gives 0 either way).
+        let last = m as i64 - 1;
+        let i = (uu as i64).min(last);
+        (i as usize, uu - i as f64)
     }
+
+    /// The control points of span `i < M`, P_{i−1}, P_i, P_{i+1}, P_{i+2} (cyclic), as
+    /// indices: `(i + M − 1 + j) mod M`, stepped cyclically without an integer division.
+    #[inline]
+    fn span_indices(&self, i: usize) -> [usize; 4] {
+        let m = self.control_points.len();
+        let step = |k: usize| if k + 1 >= m { k + 1 - m } else { k + 1 };
+        let prev = if i == 0 { m - 1 } else { i - 1 };
+        let next = step(i);
+        [prev, i, next, step(next)]
+    }
+
+    /// P_i and the differences P_{i−1+j} − P_i (j = 0 … 3) of span `i < M`.
+    #[inline]
+    fn span_offsets(&self, i: usize) -> (Vec2, [Vec2; 4]) {
+        let p = &self.control_points;
+        let base = p[i];
+        let [a, b, c, d] = self.span_indices(i);
+        (base, [p[a] - base, p[b] - base, p[c] - base, p[d] - base])
+    }
+}
+
+/// Σ_j row[j] d[j], summed from zero in order of j: the same operations as the fold these
+/// evaluations were first written with, so the same values bit for bit, but written out so
+/// that it inlines.
+#[inline(always)]
+fn combine(row: &[f64; 4], d: &[Vec2; 4]) -> Vec2 {
+    Vec2::zeros() + row[0] * d[0] + row[1] * d[1] + row[2] * d[2] + row[3] * d[3]
 }
 
 /// Checks a cyclic point list: length, finiteness, consecutive repeats.
@@ -226,28 +264,26 @@ impl ParametricCurve for CubicBSpline {
         self.control_points.len()
     }
 
+    #[inline]
     fn jet(&self, u: f64) -> CurveJet {
-        let m = self.control_points.len();
         let (i, t) = self.locate(u);
         let b = uniform_cubic_basis(t);
         // Combine differences from the span's own control point P_i: the derivative rows sum
         // to zero and the value row to one, so this is the same sum, but it never forms
         // products of the absolute coordinates. Far from the origin those would cancel and
         // leave noise of the order of ε·|P| in the derivatives.
-        let base = self.control_points[i];
-        let p = |j: usize| self.control_points[(i + m - 1 + j) % m] - base;
-        let comb = |row: &[f64; 4]| (0..4).fold(Vec2::zeros(), |acc, j| acc + row[j] * p(j));
+        let (base, d) = self.span_offsets(i);
         CurveJet {
-            position: base + comb(&b[0]),
-            d1: comb(&b[1]),
-            d2: comb(&b[2]),
-            d3: comb(&b[3]),
+            position: base + combine(&b[0], &d),
+            d1: combine(&b[1], &d),
+            d2: combine(&b[2], &d),
+            d3: combine(&b[3], &d),
         }
     }
 
     /// The same sum as `jet(u).d1`, term for term, without the other rows.
+    #[inline(always)]
     fn velocity(&self, u: f64) -> Vec2 {
-        let m = self.control_points.len();
         let (i, t) = self.locate(u);
         let s = 1.0 - t;
         let t2 = t * t;
@@ -257,16 +293,13 @@ impl ParametricCurve for CubicBSpline {
             0.5 * (-3.0 * t2 + 2.0 * t + 1.0),
             0.5 * t2,
         ];
-        let base = self.control_points[i];
-        (0..4).fold(Vec2::zeros(), |acc, j| {
-            acc + row[j] * (self.control_points[(i + m - 1 + j) % m] - base)
-        })
+        combine(&row, &self.span_offsets(i).1)
     }
 
     /// The same sums as `jet(u).position` and `jet(u).d1`, term for term, without the other
     /// rows (the exact engine's arc integrals evaluate only these).
+    #[inline(always)]
     fn position_velocity(&self, u: f64) -> (Vec2, Vec2) {
-        let m = self.control_points.len();
         let (i, t) = self.locate(u);
         let s = 1.0 - t;
         let t2 = t * t;
@@ -283,10 +316,8 @@ impl ParametricCurve for CubicBSpline {
             0.5 * (-3.0 * t2 + 2.0 * t + 1.0),
             0.5 * t2,
         ];
-        let base = self.control_points[i];
-        let p = |j: usize| self.control_points[(i + m - 1 + j) % m] - base;
-        let comb = |row: &[f64; 4]| (0..4).fold(Vec2::zeros(), |acc, j| acc + row[j] * p(j));
-        (base + comb(&value), comb(&slope))
+        let (base, d) = self.span_offsets(i);
+        (base + combine(&value, &d), combine(&slope, &d))
     }
 }
 
@@ -296,6 +327,53 @@ mod tests {
 
     fn pts(v: &[(f64, f64)]) -> Vec<Vec2> {
         v.iter().map(|&(x, y)| Vec2::new(x, y)).collect()
+    }
+
+    /// The span, local parameter and control-point indices by the general formulas (the
+    /// remainder, its floor and an integer remainder per point), the reference for the fast
+    /// paths of [`CubicBSpline::locate`] and [`CubicBSpline::span_indices`].
+    fn span_by_remainders(c: &CubicBSpline, u: f64) -> (usize, f64, [usize; 4]) {
+        let m = c.control_points.len();
+        let uu = u.rem_euclid(m as f64);
+        let i = (uu.floor() as usize).min(m - 1);
+        (
+            i,
+            uu - i as f64,
+            std::array::from_fn(|j| (i + m - 1 + j) % m),
+        )
+    }
+
+    #[test]
+    fn locate_and_span_indices_equal_the_remainder_formulas_bit_for_bit() {
+        for m in [4usize, 5, 8, 13] {
+            let c = CubicBSpline::new(
+                (0..m)
+                    .map(|k| {
+                        let a = std::f64::consts::TAU * k as f64 / m as f64;
+                        Vec2::new(a.cos(), 0.7 * a.sin())
+                    })
+                    .collect(),
+            )
+            .unwrap();
+            let period = m as f64;
+            let mut us: Vec<f64> = (0..=400)
+                .map(|k| -2.0 * period + k as f64 * 0.01 * period)
+                .collect();
+            // Span ends, the period's neighbours, signed zeros, tiny negatives and non-finite
+            // values (whose remainder is NaN: span 0 either way).
+            us.extend([0.0, -0.0, period, -1e-300, 1e-300, f64::NAN, f64::INFINITY]);
+            // Each span end and its two neighbouring floats (positive, so the bits are ordered).
+            us.extend((1..=m).flat_map(|k| {
+                let bits = (k as f64).to_bits();
+                [bits - 1, bits, bits + 1].map(f64::from_bits)
+            }));
+            for u in us {
+                let (i, t, at) = span_by_remainders(&c, u);
+                let (i2, t2) = c.locate(u);
+                assert_eq!((i2, t2.to_bits()), (i, t.to_bits()), "m = {m}, u = {u}");
+                assert_eq!(c.span_indices(i2), at, "m = {m}, u = {u}");
+            }
+        }
     }
 
     #[test]

@@ -270,7 +270,18 @@ impl Contour {
     /// assert_eq!(c.wrap(l), 0.0);
     /// # Ok::<(), grasp_geom::GeomError>(())
     /// ```
+    #[inline]
     pub fn wrap(&self, s: f64) -> f64 {
+        // Within one period of [0, L) the remainder is exact (|s| < L: fmod gives s itself),
+        // so these are the general formula's values without its libm call.
+        let l = self.perimeter;
+        if (0.0..l).contains(&s) {
+            return s;
+        }
+        if s < 0.0 && s > -l {
+            let w = s + l;
+            return if w >= l { 0.0 } else { w };
+        }
         let w = s.rem_euclid(self.perimeter);
         if w >= self.perimeter { 0.0 } else { w }
     }
@@ -563,6 +574,25 @@ mod tests {
         ];
         let pts: Vec<Vec2> = pts.iter().map(|&(x, y)| Vec2::new(x, y)).collect();
         Contour::new(CubicBSpline::new(pts).unwrap()).unwrap()
+    }
+
+    #[test]
+    fn wrap_equals_the_euclidean_remainder_bit_for_bit() {
+        // The fast path for s already in [0, L) against the general remainder, and the ends.
+        let c = blob();
+        let l = c.perimeter();
+        let reference = |s: f64| {
+            let w = s.rem_euclid(l);
+            if w >= l { 0.0 } else { w }
+        };
+        let mut xs: Vec<f64> = (0..=300).map(|k| -l + k as f64 * l / 100.0).collect();
+        let (lb, zb) = (l.to_bits(), 1e-300f64.to_bits());
+        xs.extend([lb - 1, lb, lb + 1, zb].map(f64::from_bits));
+        xs.extend([lb - 1, lb, lb + 1].map(|b| -f64::from_bits(b)));
+        xs.extend([0.0, -0.0, -1e-300, 2.0 * l, f64::NAN, f64::INFINITY]);
+        for s in xs {
+            assert_eq!(c.wrap(s).to_bits(), reference(s).to_bits(), "s = {s}");
+        }
     }
 
     #[test]

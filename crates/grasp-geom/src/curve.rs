@@ -35,6 +35,10 @@ impl ParametricCurve for Curve {
         }
     }
 
+    // Inlined, also across crates: arc length to parameter and the exact engine's arc
+    // integrals evaluate the curve in their innermost loops (the B-spline arm is inlined whole,
+    // the conics' arms stay calls).
+    #[inline]
     fn jet(&self, u: f64) -> CurveJet {
         match self {
             Curve::BSpline(c) => c.jet(u),
@@ -43,6 +47,7 @@ impl ParametricCurve for Curve {
         }
     }
 
+    #[inline(always)]
     fn velocity(&self, u: f64) -> Vec2 {
         match self {
             Curve::BSpline(c) => c.velocity(u),
@@ -51,6 +56,7 @@ impl ParametricCurve for Curve {
         }
     }
 
+    #[inline(always)]
     fn position_velocity(&self, u: f64) -> (Vec2, Vec2) {
         match self {
             Curve::BSpline(c) => c.position_velocity(u),
