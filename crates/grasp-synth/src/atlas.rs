@@ -456,10 +456,16 @@ impl GraspAtlas {
             let near = pts.iter().filter(|p| has_partner(j, p)).count();
             2 * near >= pts.len()
         };
+        // Each segment's first twin is found on its own (in parallel: this is serial work at
+        // the end of a run otherwise); the numbering then goes in order.
+        let twins: Vec<Option<usize>> = (0..self.segments.len())
+            .into_par_iter()
+            .map(|k| (0..k).find(|&j| is_mirror(k, j)))
+            .collect();
         let mut groups: Vec<usize> = Vec::with_capacity(self.segments.len());
         let mut next = 0;
-        for k in 0..self.segments.len() {
-            match (0..k).find(|&j| is_mirror(k, j)) {
+        for twin in twins {
+            match twin {
                 Some(j) => groups.push(groups[j]),
                 None => {
                     groups.push(next);
@@ -550,6 +556,27 @@ impl Probe for GridProbe<'_> {
             return Ok(self.grid.compliance(self.i_q, index)?.g2_sine());
         }
         Ok(r)
+    }
+
+    fn sample_residuals(
+        &self,
+        a: usize,
+        m: usize,
+        s: &[f64],
+        out: &mut Vec<f64>,
+    ) -> Result<(), FemError> {
+        // The run's entries of the row, in order (a run may wrap past m).
+        let mut index = a % m;
+        for _ in s {
+            let r = self.row[index];
+            out.push(if r == 0.0 {
+                self.sample_residual(index, 0.0)?
+            } else {
+                r
+            });
+            index = if index + 1 == m { 0 } else { index + 1 };
+        }
+        Ok(())
     }
 }
 

@@ -45,6 +45,21 @@ pub(crate) trait Probe {
     fn sample_residual(&self, _index: usize, s_p: f64) -> Result<f64, FemError> {
         Ok(self.compliance(s_p)?.g2_sine())
     }
+    /// [`Probe::sample_residual`] of the unwrapped samples `a..=b` of a grid of `m`, at arc
+    /// lengths `s` (one per sample, wrapped into `[0, L)`), appended to `out` in order; stops
+    /// at the first error, with the values before it pushed.
+    fn sample_residuals(
+        &self,
+        a: usize,
+        m: usize,
+        s: &[f64],
+        out: &mut Vec<f64>,
+    ) -> Result<(), FemError> {
+        for (k, &x) in (a..).zip(s) {
+            out.push(self.sample_residual(k % m, x)?);
+        }
+        Ok(())
+    }
     /// The (G2) residual at `s_p` of the engine that confirms degenerate regions (the exact
     /// engine, whose error is rounding only); by default the probe's own.
     fn confirm_residual(&self, s_p: f64) -> Result<f64, FemError> {
@@ -145,6 +160,16 @@ impl Probe for Recent<'_> {
         self.inner.sample_residual(index, s_p)
     }
 
+    fn sample_residuals(
+        &self,
+        a: usize,
+        m: usize,
+        s: &[f64],
+        out: &mut Vec<f64>,
+    ) -> Result<(), FemError> {
+        self.inner.sample_residuals(a, m, s, out)
+    }
+
     fn confirm_residual(&self, s_p: f64) -> Result<f64, FemError> {
         self.inner.confirm_residual(s_p)
     }
@@ -183,6 +208,10 @@ pub(crate) struct GridFrames {
     /// The largest `curvature_bound` of each block of `SKIP_BLOCK` cells (the last block may be
     /// shorter), for skipping stretches of samples that cannot pass.
     pub block_curvature_bound: Vec<f64>,
+    /// `block_span_max[l][b]`: the largest of `block_curvature_bound[b .. b + 2^l]` (a sparse
+    /// table: the maximum over any span of blocks from two look-ups, see
+    /// [`GridFrames::blocks_max`]).
+    pub block_span_max: Vec<Vec<f64>>,
     /// Sample spacing L / M.
     pub spacing: f64,
     /// cos atan μ: a direction d is in a cone of axis n iff d · n ≥ |d| cos α.
@@ -220,17 +249,40 @@ impl GridFrames {
                 CURVATURE_SAFETY * (kappa + 0.5 * h * rate)
             })
             .collect();
+        let block_curvature_bound: Vec<f64> = curvature_bound
+            .chunks(SKIP_BLOCK)
+            .map(|c| c.iter().copied().fold(0.0, f64::max))
+            .collect();
+        let mut block_span_max = vec![block_curvature_bound.clone()];
+        let mut width = 1;
+        while 2 * width <= block_curvature_bound.len() {
+            let last = &block_span_max[block_span_max.len() - 1];
+            let next = (0..=last.len() - width - 1)
+                .map(|b| last[b].max(last[b + width]))
+                .collect();
+            block_span_max.push(next);
+            width *= 2;
+        }
         Self {
-            block_curvature_bound: curvature_bound
-                .chunks(SKIP_BLOCK)
-                .map(|c| c.iter().copied().fold(0.0, f64::max))
-                .collect(),
+            block_curvature_bound,
+            block_span_max,
             positions: points.iter().map(|p| p.position).collect(),
             normals: points.iter().map(|p| p.normal).collect(),
             curvature_bound,
             spacing: h,
             cos_alpha: 1.0 / mu.hypot(1.0),
         }
+    }
+
+    /// The largest curvature bound of blocks `a ..= b` (`a ≤ b`), and 0 if there is none
+    /// larger: the value of folding `f64::max` over those blocks from 0, from two look-ups
+    /// (the maximum picks one of its arguments, so overlapping spans give it exactly).
+    #[inline]
+    pub(crate) fn blocks_max(&self, a: usize, b: usize) -> f64 {
+        let len = b - a + 1;
+        let level = (usize::BITS - 1 - len.leading_zeros()) as usize;
+        let t = &self.block_span_max[level];
+        0.0f64.max(t[a]).max(t[b + 1 - (1 << level)])
     }
 
     /// The runs of sample indices that bracket every (G1) arc of p for q = sample `iq`.
@@ -305,7 +357,7 @@ impl GridFrames {
         // after t samples is at most g_0 + t h B. Over K samples every cell's sum is then at
         // most 2 (g_0 + K h B) + h B; the skip asks that to be below −SKIP_MARGIN, far above
         // rounding, so the runs are those of the sample-by-sample test.
-        let blocks = &self.block_curvature_bound;
+
         let skip = |s: &Sample, j: usize, room: usize| -> usize {
             if s.holds || s.len.is_nan() || s.len <= 0.0 || room < 2 {
                 return 0;
@@ -321,17 +373,12 @@ impl GridFrames {
             // κ over the cells the stretch can reach (j … j + reach, cyclic), by blocks.
             let end = j + reach;
             let kappa = if end < m {
-                blocks[j / SKIP_BLOCK..=end / SKIP_BLOCK]
-                    .iter()
-                    .copied()
-                    .fold(0.0, f64::max)
+                self.blocks_max(j / SKIP_BLOCK, end / SKIP_BLOCK)
             } else {
                 // Wraps past cell M − 1 (reach < M, so once).
-                blocks[j / SKIP_BLOCK..]
-                    .iter()
-                    .chain(&blocks[..=(end - m) / SKIP_BLOCK])
-                    .copied()
-                    .fold(0.0, f64::max)
+                let last = self.block_curvature_bound.len() - 1;
+                self.blocks_max(j / SKIP_BLOCK, last)
+                    .max(self.blocks_max(0, (end - m) / SKIP_BLOCK))
             };
             let steps = |g0: f64, rate: f64| {
                 let hb = h * rate;
@@ -436,14 +483,16 @@ pub(crate) fn sweep_finger(
     };
     for &(a, b) in runs {
         let s: Vec<f64> = (a..=b).map(|k| k as f64 * h).collect();
+        let wrapped: Vec<f64> = s.iter().map(|&x| wrap_sample(ctx.contour, x)).collect();
         let mut r = Vec::with_capacity(s.len());
-        for (k, &x) in (a..=b).zip(&s) {
-            let v = probe.sample_residual(k % m, wrap_sample(ctx.contour, x))?;
-            if !v.is_finite() {
-                return Err(SynthError::NonFiniteResidual { s_q, s_p: x });
-            }
-            r.push(v);
+        // All samples of the run at once (one call, not two dynamic calls per sample); the
+        // errors are those of the sample-by-sample loop: the first non-finite value before the
+        // engine's first failure, else that failure.
+        let filled = probe.sample_residuals(a, m, &wrapped, &mut r);
+        if let Some(k) = r.iter().position(|v| !v.is_finite()) {
+            return Err(SynthError::NonFiniteResidual { s_q, s_p: s[k] });
         }
+        filled?;
         out.counters.samples += s.len();
         let in_region = regions_on_run(ctx, probe, finger, s_q, &s, &r, exact_arcs, &mut out)?;
         // The grasp (if accepted) of the last exact zero sample, so that both its edges share it.
@@ -615,6 +664,7 @@ pub(crate) fn cell_curvature(r: &[f64], in_region: &[bool], k: usize) -> f64 {
 /// parent's, which is what a smooth residual's would be), and each sub-cell is settled the
 /// same way, down to the root tolerance or `HIDDEN_ROOT_LEVELS` levels. Returns the
 /// evaluations spent.
+#[inline]
 pub(crate) fn hidden_brackets(
     eval: &dyn Fn(f64) -> Result<f64, SynthError>,
     a: (f64, f64),
@@ -623,16 +673,43 @@ pub(crate) fn hidden_brackets(
     tolerance: f64,
     brackets: &mut Vec<Bracket>,
 ) -> Result<usize, SynthError> {
-    let settled = |a: (f64, f64), b: (f64, f64), curvature: f64, level: usize, spent: usize| {
-        a.1.abs().min(b.1.abs()) > HIDDEN_ROOT_SAFETY * curvature / 8.0
-            || level == HIDDEN_ROOT_LEVELS
-            || b.0 - a.0 <= 4.0 * tolerance
-            || spent + 3 > HIDDEN_ROOT_BUDGET
-    };
-    // Nearly every cell is settled at once: no stack is allocated for those.
-    if settled(a, b, curvature, 0, 0) {
+    // Nearly every cell is settled at once: that test is inlined into the sweep's loop, and
+    // no stack is allocated for those cells.
+    if hidden_settled(a, b, curvature, 0, 0, tolerance) {
         return Ok(0);
     }
+    hidden_search(eval, a, b, curvature, tolerance, brackets)
+}
+
+/// Whether the search of [`hidden_brackets`] stops on a (sub-)cell.
+#[inline(always)]
+fn hidden_settled(
+    a: (f64, f64),
+    b: (f64, f64),
+    curvature: f64,
+    level: usize,
+    spent: usize,
+    tolerance: f64,
+) -> bool {
+    a.1.abs().min(b.1.abs()) > HIDDEN_ROOT_SAFETY * curvature / 8.0
+        || level == HIDDEN_ROOT_LEVELS
+        || b.0 - a.0 <= 4.0 * tolerance
+        || spent + 3 > HIDDEN_ROOT_BUDGET
+}
+
+/// The search of [`hidden_brackets`] on a cell that its first test did not settle.
+#[inline(never)]
+fn hidden_search(
+    eval: &dyn Fn(f64) -> Result<f64, SynthError>,
+    a: (f64, f64),
+    b: (f64, f64),
+    curvature: f64,
+    tolerance: f64,
+    brackets: &mut Vec<Bracket>,
+) -> Result<usize, SynthError> {
+    let settled = |a: (f64, f64), b: (f64, f64), curvature: f64, level: usize, spent: usize| {
+        hidden_settled(a, b, curvature, level, spent, tolerance)
+    };
     let mut stack = vec![(a, b, curvature, 0usize)];
     let mut spent = 0;
     while let Some((a, b, curvature, level)) = stack.pop() {
@@ -1159,6 +1236,35 @@ mod tests {
                     let got = f.g1_runs_about(at.position, at.normal, lo, hi);
                     let want = g1_runs_by_flags(&f, at.position, at.normal, lo, hi);
                     assert_eq!(got, want, "{m} {mu} {iq} between samples");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn blocks_max_is_the_fold_over_the_span_bit_for_bit() {
+        // Every span of blocks, on grids with 1 to 70 blocks (powers of two and between).
+        let xy = [
+            (5.0, 0.0),
+            (3.5, 3.0),
+            (0.0, 2.2),
+            (-3.5, 3.2),
+            (-5.5, 0.0),
+            (0.0, -2.6),
+        ];
+        let bean = Contour::new(
+            grasp_geom::CubicBSpline::new(xy.iter().map(|&(x, y)| Vec2::new(x, y)).collect())
+                .unwrap(),
+        )
+        .unwrap();
+        for m in [3, 16, 17, 64, 250, 1024, 1111] {
+            let f = GridFrames::from_contour(&bean, m, 0.5);
+            let blocks = &f.block_curvature_bound;
+            assert_eq!(blocks.len(), m.div_ceil(SKIP_BLOCK));
+            for a in 0..blocks.len() {
+                for b in a..blocks.len() {
+                    let fold = blocks[a..=b].iter().copied().fold(0.0, f64::max);
+                    assert_eq!(f.blocks_max(a, b).to_bits(), fold.to_bits(), "{m} {a} {b}");
                 }
             }
         }

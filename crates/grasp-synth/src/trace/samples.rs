@@ -41,8 +41,11 @@ impl FingerSamples {
     pub(super) fn fill(&self, row: &mut [f64]) {
         let m = row.len();
         for run in &self.runs {
-            for (t, &v) in run.values.iter().enumerate() {
-                row[(run.first + t) % m] = v;
+            // Index (first + t) mod m, advanced with the loop (no division per sample).
+            let mut k = run.first % m;
+            for &v in &run.values {
+                row[k] = v;
+                k = if k + 1 == m { 0 } else { k + 1 };
             }
         }
     }
