@@ -15,25 +15,36 @@
 use std::io::{self, Write};
 
 use serde::Serialize;
-use serde_json::ser::{Formatter, PrettyFormatter};
+use serde_json::ser::Formatter;
 
 use crate::error::Error;
 
 /// Keys whose value may legitimately be `null`.
 pub const OPTIONAL_KEYS: [&str; 3] = ["nodes", "q", "p"];
 
-/// Where the formatter is in the document: an object field or an array element.
-#[derive(Debug)]
+/// Where the formatter is in the document: an object field (its key is `keys[start..]` once
+/// written, see [`CheckedPretty::keys`]) or an array element.
+#[derive(Debug, Clone, Copy)]
 enum Step {
-    Key(String),
+    Key { start: usize },
     Index(usize),
 }
 
-/// The pretty formatter of serde_json, which also keeps the path to the current value and
-/// refuses a `null` that stands for a non-finite number.
+/// Spaces for one write of an indentation (two per level); deeper levels take several.
+const SPACES: &[u8; 64] = b"                                                                ";
+
+/// serde_json's pretty format (two spaces per level, `": "` after a key, empty containers as
+/// `[]` and `{}`), written with one write per indentation rather than one per level, and
+/// keeping the path to the current value so that a `null` standing for a non-finite number is
+/// refused with its place. The path's keys live in one string, so no value allocates.
 struct CheckedPretty<'a> {
-    inner: PrettyFormatter<'a>,
+    /// Nesting depth.
+    depth: usize,
+    /// Whether the innermost container has had a value.
+    has_value: bool,
     path: Vec<Step>,
+    /// The keys of the object fields on the path, one after the other.
+    keys: String,
     in_key: bool,
     /// The path of the non-finite value that stopped the writing, for the caller.
     refused: &'a std::cell::RefCell<Option<String>>,
@@ -42,11 +53,12 @@ struct CheckedPretty<'a> {
 impl CheckedPretty<'_> {
     /// The key of the innermost object field around the current value ("" at the top).
     fn key(&self) -> &str {
+        // The innermost field's key is the last in `keys` (deeper steps are array indices).
         self.path
             .iter()
             .rev()
-            .find_map(|s| match s {
-                Step::Key(k) => Some(k.as_str()),
+            .find_map(|s| match *s {
+                Step::Key { start } => Some(&self.keys[start..]),
                 Step::Index(_) => None,
             })
             .unwrap_or("")
@@ -56,13 +68,56 @@ impl CheckedPretty<'_> {
     fn path_text(&self) -> String {
         use std::fmt::Write as _;
         let mut at = String::new();
+        let starts: Vec<usize> = self
+            .path
+            .iter()
+            .filter_map(|s| match s {
+                Step::Key { start } => Some(*start),
+                Step::Index(_) => None,
+            })
+            .chain([self.keys.len()])
+            .collect();
+        let mut next_key = 0;
         for s in &self.path {
             let _ = match s {
-                Step::Key(k) => write!(at, ".{k}"),
+                Step::Key { start } => {
+                    next_key += 1;
+                    write!(at, ".{}", &self.keys[*start..starts[next_key]])
+                }
                 Step::Index(i) => write!(at, "[{i}]"),
             };
         }
         at
+    }
+
+    fn indent<W: ?Sized + Write>(&self, writer: &mut W) -> io::Result<()> {
+        let mut n = 2 * self.depth;
+        while n > 0 {
+            let k = n.min(SPACES.len());
+            writer.write_all(&SPACES[..k])?;
+            n -= k;
+        }
+        Ok(())
+    }
+
+    fn begin<W: ?Sized + Write>(&mut self, writer: &mut W, open: &[u8]) -> io::Result<()> {
+        self.depth += 1;
+        self.has_value = false;
+        writer.write_all(open)
+    }
+
+    fn end<W: ?Sized + Write>(&mut self, writer: &mut W, close: &[u8]) -> io::Result<()> {
+        self.depth -= 1;
+        if self.has_value {
+            writer.write_all(b"\n")?;
+            self.indent(writer)?;
+        }
+        writer.write_all(close)
+    }
+
+    fn begin_value<W: ?Sized + Write>(&mut self, writer: &mut W, first: bool) -> io::Result<()> {
+        writer.write_all(if first { b"\n" } else { b",\n" })?;
+        self.indent(writer)
     }
 }
 
@@ -74,17 +129,17 @@ impl Formatter for CheckedPretty<'_> {
             *self.refused.borrow_mut() = Some(at);
             return Err(io::Error::other(message));
         }
-        self.inner.write_null(writer)
+        writer.write_all(b"null")
     }
 
     fn begin_array<W: ?Sized + Write>(&mut self, writer: &mut W) -> io::Result<()> {
         self.path.push(Step::Index(0));
-        self.inner.begin_array(writer)
+        self.begin(writer, b"[")
     }
 
     fn end_array<W: ?Sized + Write>(&mut self, writer: &mut W) -> io::Result<()> {
         self.path.pop();
-        self.inner.end_array(writer)
+        self.end(writer, b"]")
     }
 
     fn begin_array_value<W: ?Sized + Write>(
@@ -97,21 +152,26 @@ impl Formatter for CheckedPretty<'_> {
                 *i += 1;
             }
         }
-        self.inner.begin_array_value(writer, first)
+        self.begin_value(writer, first)
     }
 
-    fn end_array_value<W: ?Sized + Write>(&mut self, writer: &mut W) -> io::Result<()> {
-        self.inner.end_array_value(writer)
+    fn end_array_value<W: ?Sized + Write>(&mut self, _writer: &mut W) -> io::Result<()> {
+        self.has_value = true;
+        Ok(())
     }
 
     fn begin_object<W: ?Sized + Write>(&mut self, writer: &mut W) -> io::Result<()> {
-        self.path.push(Step::Key(String::new()));
-        self.inner.begin_object(writer)
+        self.path.push(Step::Key {
+            start: self.keys.len(),
+        });
+        self.begin(writer, b"{")
     }
 
     fn end_object<W: ?Sized + Write>(&mut self, writer: &mut W) -> io::Result<()> {
-        self.path.pop();
-        self.inner.end_object(writer)
+        if let Some(Step::Key { start }) = self.path.pop() {
+            self.keys.truncate(start);
+        }
+        self.end(writer, b"}")
     }
 
     fn begin_object_key<W: ?Sized + Write>(
@@ -119,24 +179,25 @@ impl Formatter for CheckedPretty<'_> {
         writer: &mut W,
         first: bool,
     ) -> io::Result<()> {
-        if let Some(Step::Key(k)) = self.path.last_mut() {
-            k.clear();
+        if let Some(Step::Key { start }) = self.path.last() {
+            self.keys.truncate(*start);
         }
         self.in_key = true;
-        self.inner.begin_object_key(writer, first)
+        self.begin_value(writer, first)
     }
 
-    fn end_object_key<W: ?Sized + Write>(&mut self, writer: &mut W) -> io::Result<()> {
+    fn end_object_key<W: ?Sized + Write>(&mut self, _writer: &mut W) -> io::Result<()> {
         self.in_key = false;
-        self.inner.end_object_key(writer)
+        Ok(())
     }
 
     fn begin_object_value<W: ?Sized + Write>(&mut self, writer: &mut W) -> io::Result<()> {
-        self.inner.begin_object_value(writer)
+        writer.write_all(b": ")
     }
 
-    fn end_object_value<W: ?Sized + Write>(&mut self, writer: &mut W) -> io::Result<()> {
-        self.inner.end_object_value(writer)
+    fn end_object_value<W: ?Sized + Write>(&mut self, _writer: &mut W) -> io::Result<()> {
+        self.has_value = true;
+        Ok(())
     }
 
     fn write_string_fragment<W: ?Sized + Write>(
@@ -145,9 +206,7 @@ impl Formatter for CheckedPretty<'_> {
         fragment: &str,
     ) -> io::Result<()> {
         if self.in_key {
-            if let Some(Step::Key(k)) = self.path.last_mut() {
-                k.push_str(fragment);
-            }
+            self.keys.push_str(fragment);
         }
         writer.write_all(fragment.as_bytes())
     }
@@ -173,8 +232,10 @@ impl Formatter for CheckedPretty<'_> {
 pub fn write_pretty<W: Write, T: Serialize + ?Sized>(writer: W, value: &T) -> Result<(), Error> {
     let refused = std::cell::RefCell::new(None);
     let formatter = CheckedPretty {
-        inner: PrettyFormatter::new(),
+        depth: 0,
+        has_value: false,
         path: Vec::new(),
+        keys: String::new(),
         in_key: false,
         refused: &refused,
     };
