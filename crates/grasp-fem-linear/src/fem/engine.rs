@@ -2,13 +2,16 @@
 //! and the O(N) fixed-finger sweep on the uniform mesh.
 
 use grasp_geom::{Contour, Vec2, cross};
+use rayon::prelude::*;
 use std::sync::OnceLock;
 
 use nalgebra::{Matrix2, SMatrix};
 
 use super::low_level::assembly::{PeriodicBandMatrix, assemble_stiffness};
 use super::low_level::basis::PeriodicBasis;
-use super::low_level::constraint::{BorderRow, ConstrainedSystem, MovedSupport, SharedSystem};
+use super::low_level::constraint::{
+    BorderRow, ConstrainedSystem, MovedSupport, NodeForm, SharedSystem,
+};
 use super::low_level::element::strains;
 use super::low_level::mesh::{ContactKnot, Discretisation, Mesh, RotationRow, ValueRow};
 use crate::{
@@ -91,6 +94,9 @@ pub struct FemEngine {
     /// The uniform mesh's stiffness factorised once for every still finger, built on the
     /// first fixed finger.
     shared: OnceLock<Result<SharedSystem, FemError>>,
+    /// The node functionals' forms with the shared factorisation, one per node (built with
+    /// the first grid compliance).
+    forms: OnceLock<Vec<NodeForm>>,
 }
 
 /// What the sweep needs at node i of the uniform mesh (s = i L/N), evaluated once per engine
@@ -178,6 +184,7 @@ impl FemEngine {
             curvature_scale,
             nodes: OnceLock::new(),
             shared: OnceLock::new(),
+            forms: OnceLock::new(),
         })
     }
 
@@ -589,6 +596,32 @@ impl FemEngine {
             .map_err(Clone::clone)
     }
 
+    /// The forms of every node's functionals with the shared factorisation, built once (in
+    /// parallel; each node's is independent of the others).
+    fn node_forms(&self) -> Result<&[NodeForm], FemError> {
+        if let Some(forms) = self.forms.get() {
+            return Ok(forms);
+        }
+        let shared = self.shared_system()?;
+        let nodes = self.uniform_nodes()?;
+        let forms = nodes
+            .par_iter()
+            .map(|node| {
+                let (v, c) = (&node.vp.coeffs, &node.cp.coeffs);
+                let e = std::array::from_fn(|i| {
+                    let r = i / 2;
+                    if i % 2 == 0 {
+                        [v[r], 0.0, c[r].x]
+                    } else {
+                        [0.0, v[r], c[r].y]
+                    }
+                });
+                shared.node_form(node.vp.first, e)
+            })
+            .collect();
+        Ok(self.forms.get_or_init(|| forms))
+    }
+
     /// Compliance of p on the uniform mesh from the near-diagonal window of G at p.
     pub(crate) fn window_compliance(
         &self,
@@ -701,6 +734,30 @@ pub(crate) fn window_formulas(
                 Vec2::new(cq[0], cq[1]),
                 Vec2::new(orientation * mu[0], orientation * mu[1]),
             )
+        }
+    }
+}
+
+/// B, couple_q and couple_p (dimensionless, per unit force) from `Q = Eᵀ G E` and
+/// `ℓ = Eᵀ λ_rot`, with `E = [n_x, n_y, c]` p's value rows and rotation row: the formulas of
+/// [`window_formulas`] on the products they read.
+fn form_formulas(
+    q: &[[f64; 3]; 3],
+    l: &[f64; 3],
+    model: ContactModel,
+    orientation: f64,
+) -> (Matrix2<f64>, Vec2, Vec2) {
+    let b0 = Matrix2::new(q[0][0], q[0][1], q[1][0], q[1][1]);
+    let lq = Vec2::new(l[0], l[1]);
+    match model {
+        ContactModel::Point => (b0, -orientation * lq, Vec2::zeros()),
+        ContactModel::Clamped => {
+            let gv = Vec2::new(q[0][2], q[1][2]);
+            let gamma = q[2][2];
+            let b = b0 - gv * gv.transpose() / gamma;
+            let mu = -gv / gamma;
+            let cq = -orientation * (lq + mu * l[2]);
+            (b, cq, orientation * mu)
         }
     }
 }
@@ -832,13 +889,20 @@ impl FixedFinger for UniformFinger<'_> {
         if m != self.engine.mesh.n_elements() || k >= m {
             return self.compliance(s_p);
         }
-        let node = &self.engine.uniform_nodes()?[k];
-        self.engine.check_separation(self.s_q, node.s)?;
-        Ok(self
-            .engine
-            .rows_compliance(self.s_q, self.q, node.s, node.p, &node.vp, &node.cp, |f| {
-                self.system.window_row(f, 2)
-            }))
+        let engine = self.engine;
+        let node = &engine.uniform_nodes()?[k];
+        engine.check_separation(self.s_q, node.s)?;
+        let (q, l) = self.system.node_forms(&engine.node_forms()?[k]);
+        let (b, cq, cp) = form_formulas(&q, &l, engine.model, engine.orientation());
+        Ok(Compliance {
+            s_q: self.s_q,
+            s_p: node.s,
+            q: self.q,
+            p: node.p,
+            matrix: b * engine.compliance_unit(),
+            couple_q: cq * engine.length,
+            couple_p: cp * engine.length,
+        })
     }
 }
 

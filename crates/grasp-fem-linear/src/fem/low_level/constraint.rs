@@ -17,6 +17,7 @@
 //! (`MovedSupport`).
 
 use nalgebra::DMatrix;
+use rayon::prelude::*;
 
 use super::assembly::{PeriodicBandMatrix, lower_band_entry};
 use crate::FemError;
@@ -152,6 +153,56 @@ impl BandLdlt {
                 v.iter_mut().zip(xk).for_each(|(a, b)| *a += lki * b);
             }
             x[i].iter_mut().zip(&v).for_each(|(a, b)| *a -= b);
+        }
+    }
+
+    /// As [`BandLdlt::solve_columns_in_place`] on a vector padded with `SCALAR_BANDWIDTH` zero
+    /// rows before and after (row i at `xp[i + 7]`): every row's loop then has the same
+    /// constant length (unrolled, one bounds check per row), with the virtual rows of L, zero,
+    /// standing in for the entries before the first row and past the last. Rows before `start`
+    /// must be zero.
+    ///
+    /// # Panics
+    /// If `xp` is not `dim() + 14` rows long.
+    fn solve_padded_in_place<const C: usize>(&self, xp: &mut [[f64; C]], start: usize) {
+        const BW: usize = SCALAR_BANDWIDTH;
+        let n = self.d.len();
+        assert_eq!(xp.len(), n + 2 * BW, "padded solve: wrong length");
+        for i in start..n {
+            let row = &self.l[i + BW];
+            let win: &mut [[f64; C]; BW + 1] =
+                (&mut xp[i..=i + BW]).try_into().expect("eight rows");
+            let mut v = [0.0; C];
+            for d in 1..=BW {
+                for (a, x) in v.iter_mut().zip(&win[BW - d]) {
+                    *a += row[d] * x;
+                }
+            }
+            for (x, a) in win[BW].iter_mut().zip(&v) {
+                *x -= a;
+            }
+        }
+        for (xi, r) in xp[BW..BW + n].iter_mut().zip(&self.inv_d) {
+            xi.iter_mut().for_each(|a| *a *= r);
+        }
+        for i in (0..n).rev() {
+            let win: &mut [[f64; C]; BW + 1] = (&mut xp[i + BW..=i + 2 * BW])
+                .try_into()
+                .expect("eight rows");
+            // L(i + d, i) for d = 1..=7, from the rows below i (one bounds check).
+            let below: &[[f64; BW + 1]; BW] = self.l[i + BW + 1..=i + 2 * BW]
+                .try_into()
+                .expect("seven rows");
+            let mut v = [0.0; C];
+            for d in 1..=BW {
+                let ld = below[d - 1][d];
+                for (a, x) in v.iter_mut().zip(&win[d]) {
+                    *a += ld * x;
+                }
+            }
+            for (x, a) in win[0].iter_mut().zip(&v) {
+                *x -= a;
+            }
         }
     }
 
@@ -421,16 +472,21 @@ impl ConstrainedSystem {
         2 * ((first + b / 2) % self.m) + b % 2
     }
 
-    /// Displacements (per global dof) under the C load columns `loads[b]` on the dofs of blocks
-    /// `first .. first + 3` (slot `b` as in [`BorderRow`]): `G [loads]`, in one banded solve.
+    /// The parts of `G [loads]` for the C load columns `loads[b]` on the dofs of blocks
+    /// `first .. first + 3` (slot `b` as in [`BorderRow`]), in one banded solve: the interior
+    /// solve `y = A⁻¹ (loads_I)` (padded: row a at `y[a + 7]`) and the border displacement
+    /// `x_B`. The displacement at a dof
+    /// is then `x_B` on the border and `y − W x_B` inside ([`ConstrainedSystem::displacement_at`]).
     /// Only the displacement is formed (the multipliers are not needed by the callers).
-    fn solve_local_loads<const C: usize>(
+    fn solve_local_load_parts<const C: usize>(
         &self,
         first: usize,
         loads: &[[f64; C]; 8],
-    ) -> Vec<[f64; C]> {
+    ) -> (Vec<[f64; C]>, [[f64; C]; 8]) {
+        const BW: usize = SCALAR_BANDWIDTH;
         let ni = self.factor.dim();
-        let mut y = vec![[0.0; C]; ni];
+        // Padded: interior row a at y[a + BW] (see `BandLdlt::solve_padded_in_place`).
+        let mut y = vec![[0.0; C]; ni + 2 * BW];
         let mut bb = [[0.0; C]; 8];
         let mut start = ni;
         for (i, load) in loads.iter().enumerate() {
@@ -438,15 +494,17 @@ impl ConstrainedSystem {
                 Slot::Border(b) => &mut bb[b],
                 Slot::Interior(a) => {
                     start = start.min(a);
-                    &mut y[a]
+                    &mut y[a + BW]
                 }
             };
             target.iter_mut().zip(load).for_each(|(t, l)| *t += l);
         }
-        self.factor.solve_columns_in_place(&mut y, start);
+        self.factor.solve_padded_in_place(&mut y, start);
         for (a, row) in &self.kib {
             for (rb, kb) in bb.iter_mut().zip(row) {
-                rb.iter_mut().zip(&y[*a]).for_each(|(r, ya)| *r -= kb * ya);
+                rb.iter_mut()
+                    .zip(&y[*a + BW])
+                    .for_each(|(r, ya)| *r -= kb * ya);
             }
         }
         // Border displacement: the first 8 rows of S⁻¹ against [rhs_B; 0].
@@ -457,18 +515,27 @@ impl ConstrainedSystem {
             }
             v
         });
-        (0..2 * self.m)
-            .map(|dof| match self.slot(dof) {
-                Slot::Border(i) => xb[i],
-                Slot::Interior(a) => {
-                    let mut v = y[a];
-                    for (wq, xq) in self.w[a].iter().zip(&xb) {
-                        v.iter_mut().zip(xq).for_each(|(t, x)| *t -= wq * x);
-                    }
-                    v
+        (y, xb)
+    }
+
+    /// The displacement at global dof `dof` from the parts of
+    /// [`ConstrainedSystem::solve_local_load_parts`].
+    fn displacement_at<const C: usize>(
+        &self,
+        y: &[[f64; C]],
+        xb: &[[f64; C]; 8],
+        dof: usize,
+    ) -> [f64; C] {
+        match self.slot(dof) {
+            Slot::Border(i) => xb[i],
+            Slot::Interior(a) => {
+                let mut v = y[a + SCALAR_BANDWIDTH];
+                for (wq, xq) in self.w[a].iter().zip(xb) {
+                    v.iter_mut().zip(xq).for_each(|(t, x)| *t -= wq * x);
                 }
-            })
-            .collect()
+                v
+            }
+        }
     }
 
     /// The displacement part of `M⁻¹ [0; e_r]` for the three constraints, per global dof: the
@@ -581,7 +648,11 @@ impl SharedSystem {
         let rigid = reference.rigid_motions().ok_or(FemError::Singular {
             what: "reference support",
         })?;
-        let windows = (0..reference.m).map(|f| reference.window_g(f).1).collect();
+        // Independent per block, so in parallel (each window is computed as before).
+        let windows = (0..reference.m)
+            .into_par_iter()
+            .map(|f| reference.window_g(f).1)
+            .collect();
         let nc = 3;
         let mut lam0 = nalgebra::Matrix3::from_fn(|r, k| {
             0.5 * (reference.s_inv[(8 + r, 8 + k)] + reference.s_inv[(8 + k, 8 + r)])
@@ -671,16 +742,16 @@ impl SharedSystem {
     ) -> Result<MovedSupport<'_>, FemError> {
         let sys = &self.reference;
         let loads: [[f64; 3]; 8] = std::array::from_fn(|b| std::array::from_fn(|r| rows[r][b]));
-        let z = sys.solve_local_loads(first, &loads);
-        let on_border = |v: &[[f64; 3]]| {
-            nalgebra::Matrix3::from_fn(|r, k| {
-                (0..8)
-                    .map(|b| rows[r][b] * v[sys.local_dof(first, b)][k])
-                    .sum::<f64>()
-            })
+        // Z = G₀ Cᵀ, kept as the interior solve and the border displacement (Z at a dof is
+        // formed only where it is read).
+        let (y_int, xb) = sys.solve_local_load_parts(first, &loads);
+        let z_border: [[f64; 3]; 8] =
+            std::array::from_fn(|b| sys.displacement_at(&y_int, &xb, sys.local_dof(first, b)));
+        let on_border = |v: &dyn Fn(usize) -> [f64; 3]| {
+            nalgebra::Matrix3::from_fn(|r, k| (0..8).map(|b| rows[r][b] * v(b)[k]).sum::<f64>())
         };
-        let hc = on_border(&self.rigid);
-        let y = on_border(&z);
+        let hc = on_border(&|b| self.rigid[sys.local_dof(first, b)]);
+        let y = on_border(&|b| z_border[b]);
         let singular = FemError::Singular {
             what: "support rows against the rigid motions",
         };
@@ -722,20 +793,84 @@ impl SharedSystem {
         });
         let s: [[f64; 6]; 6] =
             std::array::from_fn(|i| std::array::from_fn(|k| 0.5 * (s_raw[(i, k)] + s_raw[(k, i)])));
-        let dot6 = |a: &[f64; 6], w: &[f64; 6]| {
-            a[0] * w[0] + a[1] * w[1] + a[2] * w[2] + a[3] * w[3] + a[4] * w[4] + a[5] * w[5]
-        };
-        let uv = self
-            .rigid
-            .iter()
-            .zip(&z)
-            .map(|(r, z)| {
-                let w: [f64; 6] = [z[0], z[1], z[2], r[0], r[1], r[2]];
-                let t: [f64; 6] = std::array::from_fn(|i| dot6(&s[i], &w));
-                DofParts { w, t }
+        Ok(MovedSupport {
+            shared: self,
+            y: y_int,
+            xb,
+            s,
+        })
+    }
+}
+
+/// What the fixed finger needs at one node p of the uniform mesh, for any support: the three
+/// functionals there (p's value rows along x and y and its rotation row, columns of
+/// `E = [n_x, n_y, c]` over the 8 dofs of p's window) and their forms with the shared
+/// factorisation's parts, prepared once per engine ([`SharedSystem::node_form`]).
+#[derive(Debug, Clone)]
+pub(crate) struct NodeForm {
+    /// `E` by window dof (row i: `[n_x, n_y, c]` at dof `2 first + i`).
+    e: [[f64; 3]; 8],
+    /// Where each window dof's interior solve sits in a [`MovedSupport`]'s padded `y`
+    /// (`usize::MAX` on the reference border).
+    interior: [usize; 8],
+    /// `Eᵀ G₀ E`.
+    q0: [[f64; 3]; 3],
+    /// `Σ_i R_i ⊗ E_i` (`[k][c]`: rigid motion k against functional c).
+    rigid: [[f64; 3]; 3],
+    /// `Σ_i M_i ⊗ E_i` (`[b][c]`), where a dof's displacement under border-slot loads is
+    /// `y_i + Σ_b M_ib x_B,b` (`M_i = −W_i` inside, the unit vector on the reference border).
+    border: [[f64; 3]; 8],
+}
+
+impl SharedSystem {
+    /// The forms of node functionals `e` (rows by dof of the window on blocks
+    /// `first .. first + 3`; columns n_x, n_y, c) with G₀, R and W.
+    pub(crate) fn node_form(&self, first: usize, e: [[f64; 3]; 8]) -> NodeForm {
+        let sys = &self.reference;
+        let m = sys.m;
+        let first = first % m;
+        let g0 = &self.windows[first];
+        let dofs: [usize; 8] = std::array::from_fn(|i| sys.local_dof(first, i));
+        let q0 = std::array::from_fn(|c| {
+            std::array::from_fn(|d| {
+                let mut v = 0.0;
+                for i in 0..8 {
+                    for j in 0..8 {
+                        v += e[i][c] * g0[(i, j)] * e[j][d];
+                    }
+                }
+                v
             })
-            .collect();
-        Ok(MovedSupport { shared: self, uv })
+        });
+        let rigid = std::array::from_fn(|k| {
+            std::array::from_fn(|c| (0..8).map(|i| self.rigid[dofs[i]][k] * e[i][c]).sum())
+        });
+        let mut border = [[0.0; 3]; 8];
+        let mut interior = [usize::MAX; 8];
+        for (i, &dof) in dofs.iter().enumerate() {
+            match sys.slot(dof) {
+                Slot::Border(b) => {
+                    for c in 0..3 {
+                        border[b][c] += e[i][c];
+                    }
+                }
+                Slot::Interior(a) => {
+                    interior[i] = a + SCALAR_BANDWIDTH;
+                    for (bb, wb) in border.iter_mut().zip(&sys.w[a]) {
+                        for c in 0..3 {
+                            bb[c] -= wb * e[i][c];
+                        }
+                    }
+                }
+            }
+        }
+        NodeForm {
+            e,
+            interior,
+            q0,
+            rigid,
+            border,
+        }
     }
 }
 
@@ -744,44 +879,48 @@ impl SharedSystem {
 #[derive(Debug, Clone)]
 pub(crate) struct MovedSupport<'a> {
     shared: &'a SharedSystem,
-    /// Per global dof: `w = [Z; R]` and `t = S w` (Z = G₀ Cᵀ).
-    uv: Vec<DofParts>,
-}
-
-/// One dof's share of a moved support's windows: `G_ij = G₀,ij + w_i · t_j`.
-#[derive(Debug, Clone, Copy)]
-struct DofParts {
-    w: [f64; 6],
-    t: [f64; 6],
+    /// `Z = G₀ Cᵀ` as the reference's interior solve and border displacement (see
+    /// [`ConstrainedSystem::solve_local_load_parts`]).
+    y: Vec<[f64; 3]>,
+    xb: [[f64; 3]; 8],
+    /// S of `G = G₀ + W S Wᵀ` (`docs/mechanics.md` §2.2), symmetrised.
+    s: [[f64; 6]; 6],
 }
 
 impl MovedSupport<'_> {
+    /// `w = [Z; R]` at global dof `dof`.
+    fn dof_w(&self, dof: usize) -> [f64; 6] {
+        let z = self
+            .shared
+            .reference
+            .displacement_at(&self.y, &self.xb, dof);
+        let r = self.shared.rigid[dof];
+        [z[0], z[1], z[2], r[0], r[1], r[2]]
+    }
+
     /// The 8 × 8 block of G on blocks `first .. first + 3` and the multiplier rows there
     /// (`U = R H`, column r for constraint r).
     fn window_parts(&self, first: usize) -> (nalgebra::SMatrix<f64, 8, 8>, [[f64; 3]; 8]) {
         let m = self.shared.reference.m;
-        let first = if first >= m { first % m } else { first };
+        let first = first % m;
         let g0 = &self.shared.windows[first];
-        // The window's dofs 2 first .. 2 first + 8, cyclically.
-        let n2 = 2 * m;
-        let rows: [&DofParts; 8] = std::array::from_fn(|i| {
-            let d = 2 * first + i;
-            &self.uv[if d >= n2 { d - n2 } else { d }]
+        let w: [[f64; 6]; 8] =
+            std::array::from_fn(|i| self.dof_w(self.shared.reference.local_dof(first, i)));
+        let t: [[f64; 6]; 8] = std::array::from_fn(|i| {
+            std::array::from_fn(|r| (0..6).map(|k| self.s[r][k] * w[i][k]).sum::<f64>())
         });
         // G = G₀ + W S Wᵀ.
         let mut g = *g0;
         for i in 0..8 {
-            let wi = &rows[i].w;
             for j in i..8 {
-                let tj = &rows[j].t;
-                let c = (0..6).map(|k| wi[k] * tj[k]).sum::<f64>();
+                let c = (0..6).map(|k| w[i][k] * t[j][k]).sum::<f64>();
                 let val = g0[(i, j)] + c;
                 g[(i, j)] = val;
                 g[(j, i)] = val;
             }
         }
         // The multiplier rows B₁₁ Rᵀ + B₁₂ Zᵀ are the first half of −t (S's first block row).
-        (g, rows.map(|r| [-r.t[0], -r.t[1], -r.t[2]]))
+        (g, t.map(|r| [-r[0], -r[1], -r[2]]))
     }
 
     /// As [`ConstrainedSystem::window`].
@@ -790,10 +929,11 @@ impl MovedSupport<'_> {
         (g, DMatrix::from_fn(3, 8, |r, j| u[j][r]))
     }
 
-    /// As [`MovedSupport::window`] with only multiplier row `r` (no allocation; the sweep).
+    /// As [`MovedSupport::window`] with only multiplier row `r` (no allocation).
     ///
     /// # Panics
     /// If `r` is not one of the three constraints.
+    #[cfg(test)]
     pub(crate) fn window_row(
         &self,
         first: usize,
@@ -802,6 +942,46 @@ impl MovedSupport<'_> {
         assert!(r < 3, "no constraint row {r}");
         let (g, u) = self.window_parts(first);
         (g, nalgebra::SMatrix::<f64, 1, 8>::from_fn(|_, j| u[j][r]))
+    }
+
+    /// At a node: `Eᵀ G E` (3 × 3, symmetric) and `E` against the multiplier row of q's
+    /// rotation constraint, in O(1) without forming the window of G.
+    ///
+    /// With `P = Wᵀ E = [Σ Z_i ⊗ E_i; Σ R_i ⊗ E_i]` (6 × 3), `Eᵀ G E = Eᵀ G₀ E + Pᵀ S P`, and
+    /// the multiplier row is `−(S w_j)₂` per dof, so its products with E are `−(S P)₂`.
+    pub(crate) fn node_forms(&self, form: &NodeForm) -> ([[f64; 3]; 3], [f64; 3]) {
+        let mut p = [[0.0; 3]; 6];
+        // Σ_i y_i ⊗ E_i over the window's interior dofs, then the border part through M.
+        for (&a, e) in form.interior.iter().zip(&form.e) {
+            if a != usize::MAX {
+                let y = &self.y[a];
+                for k in 0..3 {
+                    for c in 0..3 {
+                        p[k][c] += y[k] * e[c];
+                    }
+                }
+            }
+        }
+        for (xb, bv) in self.xb.iter().zip(&form.border) {
+            for k in 0..3 {
+                for c in 0..3 {
+                    p[k][c] += xb[k] * bv[c];
+                }
+            }
+        }
+        p[3..].copy_from_slice(&form.rigid);
+        let sp: [[f64; 3]; 6] = std::array::from_fn(|r| {
+            std::array::from_fn(|c| (0..6).map(|k| self.s[r][k] * p[k][c]).sum::<f64>())
+        });
+        let mut q = form.q0;
+        for c in 0..3 {
+            for d in c..3 {
+                let v = q[c][d] + (0..6).map(|r| p[r][c] * sp[r][d]).sum::<f64>();
+                q[c][d] = v;
+                q[d][c] = v;
+            }
+        }
+        (q, [-sp[2][0], -sp[2][1], -sp[2][2]])
     }
 }
 
@@ -880,6 +1060,32 @@ mod tests {
                         let (gr, lr) = moved.window_row(f, 2);
                         assert_eq!(&gr, g2);
                         assert!((0..8).all(|j| lr[(0, j)] == lam2[(2, j)]));
+                        // The node forms Eᵀ G E and Eᵀ λ_rot (no window formed) against the
+                        // support's own window, for functionals E of unit size.
+                        let e: [[f64; 3]; 8] = std::array::from_fn(|i| {
+                            std::array::from_fn(|c| (((i * 7 + c * 3 + f) % 11) as f64 - 5.0) / 5.0)
+                        });
+                        let (q, l) = moved.node_forms(&shared.node_form(f, e));
+                        for c in 0..3 {
+                            for d in 0..3 {
+                                let want: f64 = (0..8)
+                                    .map(|i| {
+                                        (0..8).map(|j| e[i][c] * g[(i, j)] * e[j][d]).sum::<f64>()
+                                    })
+                                    .sum();
+                                let err = (q[c][d] - want).abs();
+                                assert!(
+                                    err <= 64.0 * tol * scale,
+                                    "{space:?} block {f}: Q {err:e}"
+                                );
+                            }
+                            let want: f64 = (0..8).map(|j| e[j][c] * lam[(2, j)]).sum();
+                            let err = (l[c] - want).abs();
+                            assert!(
+                                err <= 8.0 * tol * lam.amax().max(1.0),
+                                "{space:?} block {f}: l {err:e}"
+                            );
+                        }
                     }
                 }
             }
