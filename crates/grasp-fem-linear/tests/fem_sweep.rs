@@ -1,6 +1,7 @@
 //! The sweep reads curve data from the engine's node table; it must give exactly what the
 //! fixed finger computes for a node (regression for the node table of the fast sweep): from
-//! arc lengths in the paper's space, and through `grid_compliance` in either space.
+//! arc lengths in the paper's space (to rounding: the table reads node forms, the continuous
+//! path a window), and through `grid_compliance` in either space (bit for bit).
 use grasp_fem_linear::fem::{FemEngine, SweepSpace};
 use grasp_fem_linear::{Compliance, ContactModel, FixedFinger, Material};
 use grasp_geom::{Contour, Ellipse, Vec2};
@@ -51,8 +52,22 @@ fn sweep_equals_the_fixed_finger_at_every_node_bit_for_bit() {
                             "{model:?} N = {n} q {node_q} k {k}"
                         );
                         if space == SweepSpace::Spline {
+                            // The continuous path forms the window of G, the table the node
+                            // forms E^T G E: the same place and points bit for bit, the same
+                            // sums in another order (rounding absolute at G0's level, so up to
+                            // N^3 eps relative next to q; docs/mechanics.md §2.2).
                             let want = finger.compliance(s).unwrap();
-                            assert_eq!(fields(c), fields(&want), "{model:?} N = {n} q {node_q}");
+                            let msg = format!("{model:?} N = {n} q {node_q} k {k}");
+                            assert_eq!(fields(c)[..6], fields(&want)[..6], "{msg}");
+                            let tol = 1e-13f64.max(16.0 * f64::EPSILON * (n as f64).powi(3));
+                            let rel = |a: f64, b: f64| a / b.max(f64::MIN_POSITIVE);
+                            let dm = (c.matrix - want.matrix).norm();
+                            assert!(rel(dm, want.matrix.norm()) <= tol, "{msg}: B {dm:e}");
+                            let dq = (c.couple_q - want.couple_q).norm();
+                            assert!(rel(dq, want.couple_q.norm()) <= tol, "{msg}: C_q {dq:e}");
+                            let dp = (c.couple_p - want.couple_p).norm();
+                            let cp = want.couple_p.norm();
+                            assert!(cp == 0.0 && dp == 0.0 || rel(dp, cp) <= tol, "{msg}: C_p");
                         }
                     }
                 }
