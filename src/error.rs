@@ -233,7 +233,7 @@ mod tests {
         assert_eq!(placement.exit_code(), EXIT_BAD_INPUT);
         assert_eq!(
             placement.line(),
-            "linear engine: contacts coincide: s_q = 1, s_p = 1"
+            "linear engine: contacts coincide: s_q = 1 m, s_p = 1 m"
         );
         let singular = Error::from(SynthError::Fem(FemError::Singular { what: "K" }));
         assert_eq!(singular.exit_code(), EXIT_NUMERICAL);
