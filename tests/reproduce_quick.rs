@@ -116,13 +116,22 @@ fn quick_reproduction_writes_every_file_with_library_numbers() {
         assert!(keys.contains(&k), "no step {k} in {keys:?}");
     }
     assert_eq!(keys.last(), Some(&"report"));
-    let mut sum = 0.0;
+    // The two sections beyond the paper run side by side; every other step runs alone.
+    let (mut serial, mut side_by_side) = (0.0f64, 0.0f64);
     for (k, s) in &outcome.steps[..outcome.steps.len() - 1] {
         let recorded = number(&numbers, &format!("run.steps.{k}.seconds"));
         assert!(close(recorded, *s) && *s >= 0.0, "{k}: {recorded} vs {s}");
-        sum += s;
+        if ["strength", "at_force"].contains(k) {
+            side_by_side = side_by_side.max(*s);
+        } else {
+            serial += s;
+        }
     }
-    assert!(sum <= number(&numbers, "run.seconds"), "steps {sum} s");
+    let run = number(&numbers, "run.seconds");
+    assert!(
+        serial + side_by_side <= run,
+        "steps {serial} s + {side_by_side} s > {run} s"
+    );
     assert!(outcome.step_summary().contains("at_force"));
 
     // Perimeters, recomputed through the facade's parser.

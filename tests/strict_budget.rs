@@ -1,32 +1,31 @@
-//! `NewtonParams::strict_iteration_budget`: a load path that finds no stable equilibrium gives
-//! up within its `max_total_iterations`, the searches past critical points included, and a
-//! load path that does find one is not changed by it.
+//! `NewtonParams::strict_iteration_budget`: a load path that reaches no stable equilibrium
+//! within its `max_total_iterations` gives up there, the searches past critical points
+//! included, and a load path that does reach one is not changed by it.
 //!
-//! The placement is one the atlas at a force samples (the Fig. 4 shape at 5e-7 N, 200 still
-//! fingers, 200 elements, `Clamped`): still finger 99 of 200, p at sample 49 of 96, 0.46 mm
-//! from q. Its path passes critical points and reaches no stable equilibrium; without the
-//! strict budget every search past a critical point starts a fresh budget, and the solve took
-//! 1 124 iterations.
+//! The failing case is a ring under two antipodal point loads past its bifurcation
+//! (P R²/EI = 2.5 > 1.946, `Point`, 64 elements) with a budget of 30 iterations: the path
+//! crosses the bifurcation, and without the strict budget the search past it started a fresh
+//! budget (123 iterations in all when this test was written). The succeeding case is a
+//! placement of the Fig. 4 shape the atlas at a force samples (5e-7 N, 200 elements).
 
 use std::path::Path;
 
 use grasp::Shape;
 use grasp::fem_linear::ContactModel;
-use grasp::fem_nonlinear::{NewtonParams, NonlinearError, NonlinearModel};
-
-const FORCE: f64 = 5e-7;
+use grasp::fem_nonlinear::{NewtonParams, NonlinearError, NonlinearModel, Solution};
 
 /// The atlas's load-path parameters, with the strict budget on or off.
-fn params(strict: bool) -> NewtonParams {
+fn params(strict: bool, budget: usize) -> NewtonParams {
     NewtonParams {
         fail_stalled_steps: true,
         strict_iteration_budget: strict,
+        max_total_iterations: budget,
         ..NewtonParams::default()
     }
 }
 
 /// Iterations of a failed solve that only says "no equilibrium reached".
-fn failed_iterations(r: Result<grasp::fem_nonlinear::Solution, NonlinearError>) -> usize {
+fn failed_iterations(r: Result<Solution, NonlinearError>) -> usize {
     match r {
         Err(NonlinearError::NoConvergence {
             iterations, last, ..
@@ -40,7 +39,36 @@ fn failed_iterations(r: Result<grasp::fem_nonlinear::Solution, NonlinearError>) 
 }
 
 #[test]
-fn a_failing_load_path_keeps_its_budget_and_a_succeeding_one_is_unchanged() {
+fn a_failing_load_path_keeps_its_budget() {
+    let shape = Shape::load(Path::new("tests/data/circle_mm.json")).unwrap();
+    let radius = 5e-3;
+    let force = 2.5 * shape.material.bending_stiffness() / (radius * radius);
+    let model = NonlinearModel::new(
+        shape.contour.clone(),
+        shape.material,
+        64,
+        ContactModel::Point.into(),
+    )
+    .unwrap();
+    let squeeze = model.squeeze(0.0, 0.5 * shape.contour.perimeter()).unwrap();
+    let budget = 30;
+    // One pseudo-arclength step (at most 12 corrections) may finish after the budget is spent.
+    let cap = budget + 12;
+    let strict = failed_iterations(squeeze.solve(force, &params(true, budget)));
+    assert!(
+        strict <= cap,
+        "strict budget {budget} overrun: {strict} iterations"
+    );
+    // The case is one that overruns without the strict budget (else it tests nothing).
+    let loose = failed_iterations(squeeze.solve(force, &params(false, budget)));
+    assert!(
+        loose > cap,
+        "only {loose} iterations without the strict budget"
+    );
+}
+
+#[test]
+fn a_succeeding_load_path_is_unchanged_by_the_strict_budget() {
     let shape = Shape::load(Path::new("fixtures/fig4.json")).unwrap();
     let model = NonlinearModel::new(
         shape.contour.clone(),
@@ -51,27 +79,9 @@ fn a_failing_load_path_keeps_its_budget_and_a_succeeding_one_is_unchanged() {
     .unwrap();
     let l = shape.contour.perimeter();
     let s_q = 99.0 * l / 200.0;
-    let near = model.squeeze(s_q, 49.0 * l / 96.0).unwrap();
-
-    let strict = params(true);
-    let spent = failed_iterations(near.solve(FORCE, &strict));
-    // One pseudo-arclength step (at most 12 corrections) may finish after the budget is spent.
-    assert!(
-        spent <= strict.max_total_iterations + 12,
-        "strict budget of {} overrun: {spent} iterations",
-        strict.max_total_iterations
-    );
-    // The case is one that overruns without the strict budget (else it tests nothing).
-    let loose = failed_iterations(near.solve(FORCE, &params(false)));
-    assert!(
-        loose > strict.max_total_iterations + 12,
-        "only {loose} iterations without the strict budget"
-    );
-
-    // A placement whose path reaches a stable equilibrium: the same solution, bit for bit.
     let far = model.squeeze(s_q, s_q + 0.5 * l).unwrap();
-    let a = far.solve(FORCE, &strict).unwrap();
-    let b = far.solve(FORCE, &params(false)).unwrap();
+    let a = far.solve(5e-7, &params(true, 400)).unwrap();
+    let b = far.solve(5e-7, &params(false, 400)).unwrap();
     assert!(a.info.converged);
     assert_eq!(a.dofs, b.dofs);
     assert_eq!(a.p_tilde, b.p_tilde);
