@@ -589,7 +589,14 @@ pub fn strength(
         } else {
             limited_by
         };
-    let (limited_by, critical) = if limited_by == StrengthLimit::Instability {
+    // A loss of stability, or a solve that gave up, is classified by one branch-switching
+    // solve past the end: only a critical point it locates makes the verdict a bifurcation or
+    // an instability (a solve that gives up next to a critical point is common, e.g. where
+    // the load path needs more iterations than its budget).
+    let (limited_by, critical) = if matches!(
+        limited_by,
+        StrengthLimit::Instability | StrengthLimit::SolverFailure
+    ) {
         classify_critical(
             model,
             s_q,
@@ -701,9 +708,13 @@ fn classify_critical(
         Err(NonlinearError::ForceBeyondModel { .. }) => (Vec::new(), None),
         Err(e) => return Err(e.into()),
     };
-    // The first critical point on the path: an event, or a located critical force past which
-    // no stable equilibrium was found.
-    let first = match (events.first(), no_stable_at) {
+    // The followed path was verified stable up to F*, so an event the classification solve
+    // reports below it (its own path can stop at a spurious one, with no sway, e.g. with p on
+    // the mesh's seam) is not where the grasp was lost.
+    let low = f_lo * (1.0 - params.force_accuracy);
+    // The first critical point past F*: an event, or a located critical force past which no
+    // stable equilibrium was found.
+    let first = match (events.iter().find(|e| e.force >= low), no_stable_at) {
         (Some(e), _) => Some(CriticalPoint {
             force: e.force,
             kind: e.kind,
@@ -716,9 +727,7 @@ fn classify_critical(
         }),
         (None, None) => None,
     };
-    // It must lie where the followed path was lost: not below F* (the path was verified
-    // stable there), not beyond the classification's end.
-    let low = f_lo * (1.0 - params.force_accuracy);
+    // It must lie where the followed path was lost: not beyond the classification's end.
     Ok(match first {
         Some(c) if c.force >= low && c.force <= target => {
             let limit = match c.kind {
