@@ -83,55 +83,8 @@ fn every_grasp_at_a_force_is_a_root_of_its_own_load_path() {
 /// warm start), and the atlas must list it for that finger to 1e-4 L.
 #[test]
 fn a_warm_start_chain_that_changes_branch_does_not_lose_the_load_paths_root() {
-    let (shape, atlas) = fig4_atlas();
-    let force = FORCE;
-    let finger = 24;
-    let l = shape.contour.perimeter();
-    let s_q = finger as f64 * l / 48.0;
-    let model = NonlinearModel::new(
-        shape.contour.clone(),
-        shape.material,
-        120,
-        ContactModel::Clamped.into(),
-    )
-    .unwrap();
-    let offset = |s_p: f64| {
-        let sol = model
-            .squeeze(s_q, s_p)
-            .unwrap()
-            .solve(force, &NewtonParams::default())
-            .unwrap();
-        g2_offset(sol.p, sol.q, sol.p_tilde)
-    };
-    // A bracket of 1 mm (1/30 of L) about the root, checked, then halved to 1e-9 L.
-    let (mut lo, mut hi) = (28.0e-3, 29.0e-3);
-    let (f_lo, f_hi) = (offset(lo), offset(hi));
-    assert!(f_lo < 0.0 && f_hi > 0.0, "no bracket: {f_lo:e}, {f_hi:e}");
-    while hi - lo > 1e-9 * l {
-        let mid = 0.5 * (lo + hi);
-        if offset(mid) < 0.0 {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    let root = 0.5 * (lo + hi);
-    let grasps: Vec<_> = atlas
-        .atlas
-        .grasps
-        .iter()
-        .filter(|g| g.finger == finger)
-        .collect();
-    let nearest = grasps
-        .iter()
-        .map(|g| (g.s_p - root).abs())
-        .fold(f64::INFINITY, f64::min);
-    assert!(
-        nearest < 1e-4 * l,
-        "the load path's root s_p = {:.6} mm is not among the finger's grasps {:?} (mm)",
-        root * 1e3,
-        grasps.iter().map(|g| g.s_p * 1e3).collect::<Vec<_>>()
-    );
+    // A bracket of 1 mm (1/30 of L) about the root.
+    assert_the_atlas_lists_the_load_paths_root(24, (28.0e-3, 29.0e-3));
 }
 
 /// Regression: finger 23 (s_q = 23 L / 48) has a root of the load path's offset just past the
@@ -144,8 +97,17 @@ fn a_warm_start_chain_that_changes_branch_does_not_lose_the_load_paths_root() {
 /// atlas must list it for that finger to 1e-4 L.
 #[test]
 fn the_root_just_past_the_seam_is_listed() {
+    // A bracket across the seam, 4e-3 L on each side.
+    let l = fig4_atlas().0.contour.perimeter();
+    assert_the_atlas_lists_the_load_paths_root(23, (-4e-3 * l, 4e-3 * l));
+}
+
+/// The root of the (G2) offset of still finger `finger` (of 48) in the arc-length bracket
+/// `(lo, hi)` (it may reach past the seam), located by bisection to 1e-9 L on load-path solves
+/// from rest alone (no atlas, no warm start) after checking the bracket's signs, must be among
+/// the atlas's grasps of that finger to 1e-4 L (cyclic distance).
+fn assert_the_atlas_lists_the_load_paths_root(finger: usize, (mut lo, mut hi): (f64, f64)) {
     let (shape, atlas) = fig4_atlas();
-    let finger = 23;
     let l = shape.contour.perimeter();
     let s_q = finger as f64 * l / 48.0;
     let model = NonlinearModel::new(
@@ -163,8 +125,6 @@ fn the_root_just_past_the_seam_is_listed() {
             .unwrap();
         g2_offset(sol.p, sol.q, sol.p_tilde)
     };
-    // A bracket across the seam, 4e-3 L on each side, checked, then halved to 1e-9 L.
-    let (mut lo, mut hi) = (-4e-3 * l, 4e-3 * l);
     let (f_lo, f_hi) = (offset(lo), offset(hi));
     assert!(f_lo < 0.0 && f_hi > 0.0, "no bracket: {f_lo:e}, {f_hi:e}");
     while hi - lo > 1e-9 * l {
@@ -191,7 +151,7 @@ fn the_root_just_past_the_seam_is_listed() {
         .fold(f64::INFINITY, f64::min);
     assert!(
         nearest < 1e-4 * l,
-        "the load path's root s_p = {:.3e} L is not among the finger's grasps {:?} (L)",
+        "finger {finger}: the load path's root s_p = {:.6e} L is not among its grasps {:?} (L)",
         root / l,
         grasps.iter().map(|g| g.s_p / l).collect::<Vec<_>>()
     );
