@@ -506,11 +506,13 @@ struct FingerResult {
     info: ForceInfo,
 }
 
-/// Whether a solver error only means "no stable equilibrium reachable here".
+/// Whether a solver error only means "no stable equilibrium reachable here" (the placement is
+/// no grasp at this force), as opposed to bad input, which ends the atlas with the error.
 fn no_equilibrium(e: &NonlinearError) -> bool {
     matches!(
         e,
         NonlinearError::LimitPoint { .. }
+            | NonlinearError::NoStableEquilibrium { .. }
             | NonlinearError::NoConvergence { .. }
             | NonlinearError::SingularTangent { .. }
             | NonlinearError::ForceBeyondModel { .. }
@@ -1041,5 +1043,52 @@ fn slope_at(s: &[f64], r: &[f64], k: usize, l: f64) -> f64 {
         0.0
     } else {
         l * (r[j] - r[i]) / (s[j] - s[i])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use grasp_fem_linear::Material;
+    use grasp_fem_nonlinear::Support;
+    use grasp_geom::{Circle, Vec2};
+
+    /// Every way a load path can end without a stable equilibrium makes the placement a
+    /// non-grasp; an input error does not. (A load path that passed a critical point with no
+    /// stable branch beyond it used to end the whole atlas with its error.)
+    #[test]
+    fn a_placement_without_stable_equilibrium_is_no_grasp_not_an_error() {
+        let ring = Contour::new(Circle::new(Vec2::zeros(), 4e-3).unwrap()).unwrap();
+        let material = Material::new(1e6, 1e-4, 1e-4).unwrap();
+        let model = NonlinearModel::new(ring, material, 16, Support::Point).unwrap();
+        let last = || Box::new(model.squeeze(0.0, 0.0125).unwrap().rest_solution());
+        for e in [
+            NonlinearError::LimitPoint {
+                force: 1.0,
+                last: last(),
+            },
+            NonlinearError::NoStableEquilibrium {
+                force: 1.0,
+                last: last(),
+            },
+            NonlinearError::ForceBeyondModel {
+                force: 1.0,
+                limit: 0.5,
+            },
+        ] {
+            assert!(no_equilibrium(&e), "{e}");
+        }
+        for e in [
+            NonlinearError::InvalidParameter {
+                name: "force",
+                value: -1.0,
+            },
+            NonlinearError::NonFinite {
+                name: "x",
+                value: f64::NAN,
+            },
+        ] {
+            assert!(!no_equilibrium(&e), "{e}");
+        }
     }
 }
