@@ -569,8 +569,14 @@ fn squeeze_needs_the_nonlinear_model_and_a_positive_approach() {
     for bad in ["-0.01", "nan", "20"] {
         let mut args = base.to_vec();
         args.extend(["--model", "nonlinear", "--squeeze", bad]);
-        grasp(&args).fails_with(2);
+        let line = grasp(&args).fails_with(2);
+        assert!(line.contains("--squeeze"), "{line}");
     }
+    // An approach past the other contact is refused in the file's units (the diameter here).
+    let mut args = base.to_vec();
+    args.extend(["--model", "nonlinear", "--squeeze", "20"]);
+    let line = grasp(&args).fails_with(2);
+    assert!(line.contains("|pq| = 10.000000 mm"), "{line}");
     let mut both = base.to_vec();
     both.extend([
         "--model",

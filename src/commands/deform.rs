@@ -559,6 +559,23 @@ pub fn deform(shape: &Shape, req: &DeformRequest) -> Result<DeformReport, Failur
             )
             .map_err(Error::from)?;
             let squeeze = model.squeeze(s_q, s_p).map_err(Error::from)?;
+            if let Some(d) = req.squeeze {
+                // p cannot move past q: say so in the user's units, before the solver
+                // refuses the approach in metres.
+                let gap = (contour.point(s_p) - contour.point(s_q)).norm();
+                if u.to_si(d) >= gap {
+                    return Err(Error::request(
+                        "squeeze",
+                        format!(
+                            "an approach of {d} {sym} is not shorter than the distance \
+                             |pq| = {:.6} {sym} between the contacts",
+                            u.from_si(gap),
+                            sym = u.symbol()
+                        ),
+                    )
+                    .into());
+                }
+            }
             let params = GraspParams {
                 friction: shape.friction,
                 g2_tolerance: req.g2_tolerance,
