@@ -822,6 +822,40 @@ impl Squeeze {
         // Switch a little past the critical force: right at it the Hessian is singular along
         // the mode and Newton would converge only linearly.
         let f_s = f_hi.min(f_c + SWITCH_MARGIN * f_c.abs()).max(hi);
+        // A fold is a maximum of the force along the path. Where the mode is nearly across
+        // the load (an imperfect bifurcation: a shape close to a symmetric one) the path can
+        // instead turn sharply into a sway with no maximum: the eigenvalue dips close to zero
+        // and the load steps, which stay near their tangent predictor, lose the path, but the
+        // equilibrium stays stable and the force keeps rising. Pseudo-arclength continuation
+        // from the last stable state along the path's tangent tells the two apart: when it
+        // gets past the critical force stable with the force rising, the point was regular
+        // and the load path goes on from there, with no event.
+        if kind == PathEventKind::Fold {
+            if let (Some(psi2), Some(t)) = (self.path_metric(), self.load_tangent(&kkt)) {
+                let norm = (dot(&t, &t) + psi2).sqrt();
+                let direction = (t.iter().map(|v| v / norm).collect(), 1.0 / norm);
+                let mut its = rec.iterations;
+                let passed = self.follow_to_force(
+                    (x_c.clone(), f_lo_end, kkt.clone()),
+                    direction,
+                    f_s,
+                    psi2,
+                    BRANCH_STEPS,
+                    true,
+                    params,
+                    &mut its,
+                );
+                rec.iterations = its;
+                if let Some((xs, k, _)) = passed {
+                    if k.negative_eigenvalues() == 0 {
+                        return Ok((xs, f_s, k));
+                    }
+                }
+                if params.budget_spent(rec.iterations) {
+                    return Err(spent(&x_c, f_lo_end, rec));
+                }
+            }
+        }
         let mut descent = *params;
         descent.max_iterations = params.max_iterations.max(200);
         let mut best: Option<(Vec<f64>, Kkt, f64)> = None;

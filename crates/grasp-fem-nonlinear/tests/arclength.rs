@@ -104,3 +104,32 @@ fn bad_limits_are_typed_errors() {
         assert!(sq.trace_path(limit, &params).is_err(), "{limit:?}");
     }
 }
+
+#[test]
+fn load_stepping_passes_the_imperfect_rings_stall_without_a_critical_point() {
+    // The same imperfect ring under a dead load past its stall, by `Squeeze::solve` (load
+    // steps, critical-point search, branch switching). The eigenvalue nearest zero dips close
+    // to zero at the stall, but the traced path above shows no fold and no unstable point:
+    // the solve must report no critical point and reach the traced equilibrium.
+    let unit = material().bending_stiffness() / (R * R);
+    let sq = ring_squeeze(Support::Clamped, 0.27);
+    let params = NewtonParams::default();
+    for load in [2.9, 3.2] {
+        let force = load * unit;
+        let solved = sq.solve(force, &params).unwrap();
+        assert!(
+            solved.info.events.is_empty(),
+            "P R²/EI = {load}: {:?}",
+            solved.info.events
+        );
+        let traced = sq.trace_path(PathLimit::Force(force), &params).unwrap();
+        let end = traced.points.last().unwrap();
+        assert!(end.force >= force * (1.0 - 1e-12));
+        let sway = grasp_geom::cross(&solved.direction, &(solved.p_tilde - solved.p));
+        assert!(
+            (sway - end.sway).abs() < 1e-6 * R,
+            "P R²/EI = {load}: sway {sway} vs traced {}",
+            end.sway
+        );
+    }
+}

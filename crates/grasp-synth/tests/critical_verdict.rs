@@ -1,16 +1,18 @@
-//! A strength verdict names a critical point only when the solver located one. Here the end of
-//! a grasp of the Fig. 4 shape (48 elements, `Clamped`, the `rank` defaults) whose range does
-//! end at a critical point, checked independently of the solver's regula falsi and mode: the
-//! lowest eigenvalue of the reduced stiffness on the stable path, by spectrum slicing (inertia
-//! counts of the shifted stiffness, bisected), vanishes where the solver says, and vanishes
-//! linearly in the force, the law of a simple bifurcation (a fold's is a square root). The
-//! solver's own test of the mode's load alignment (0.020 > 1e-3) calls it a fold, so the
-//! strength reports `instability`; the test holds either critical verdict.
+//! A strength verdict names a critical point only where there is one. The end of a grasp of
+//! the Fig. 4 shape (48 elements, `Clamped`, the `rank` defaults) where the load steps lose the
+//! path: the critical mode there is nearly across the load (load alignment 0.020), the lowest
+//! eigenvalue of the reduced stiffness dips close to zero, and the path turns sharply into a
+//! sway, as an imperfect bifurcation does. Pseudo-arclength continuation of the dead-load path
+//! (`Squeeze::trace_path`, which follows the path through any fold and counts the negative
+//! eigenvalues at every point) shows that nothing is lost there: no fold, every point stable,
+//! the force rising. So the strength may not call it `instability` or `bifurcation`; the
+//! load path that gave up makes it a `solver_failure`, its F* a lower bound. (It was reported
+//! as a fold, `instability`, until the solver checked a fold candidate by continuation.)
 
 use std::path::PathBuf;
 
 use grasp_fem_linear::Material;
-use grasp_fem_nonlinear::{NewtonParams, NonlinearModel, Support};
+use grasp_fem_nonlinear::{NewtonParams, NonlinearModel, PathLimit, Support};
 use grasp_geom::{Contour, CubicBSpline, Vec2};
 use grasp_synth::{StrengthLimit, StrengthParams, strength};
 
@@ -34,56 +36,37 @@ fn fig4() -> Contour {
 }
 
 #[test]
-fn a_fig4_range_that_ends_at_a_critical_point_ends_where_the_stiffness_turns_singular() {
+fn a_sharp_turn_into_a_sway_is_no_critical_point() {
     let material = Material::new(1e6, 1e-4, 1e-4).unwrap();
     let model = NonlinearModel::new(fig4(), material, 48, Support::Clamped).unwrap();
     let st = strength(&model, S_Q, S_P0, 1.0, &StrengthParams::default()).unwrap();
-    assert!(
-        matches!(
-            st.limited_by,
-            StrengthLimit::Instability | StrengthLimit::Bifurcation
-        ),
-        "{:?}",
-        st.limited_by
-    );
-    let c = st.critical.expect("a located critical point");
-    assert!(c.force >= st.force * (1.0 - 1e-3) && c.force <= 1.02 * st.fails_at);
+    assert_eq!(st.limited_by, StrengthLimit::SolverFailure, "{st:?}");
+    assert!(st.critical.is_none(), "{:?}", st.critical);
+    // The independent look at the placement where the range ended: the traced path.
     let sq = model.squeeze(S_Q, st.s_p_at_limit).unwrap();
-    let stop = NewtonParams {
-        switch_branches: false,
-        ..NewtonParams::default()
-    };
-    // The lowest eigenvalue μ of the reduced Hessian at the stable state at force f: the
-    // largest t with no eigenvalue below t (Sylvester's inertia of H − t I on the constraints'
-    // null space), bisected.
-    let lowest = |f: f64| {
-        let s = sq.solve(f, &stop).expect("stable below the critical point");
-        let below = |t: f64| sq.negative_eigenvalues(&s.dofs, -t).unwrap() > 0;
-        assert!(!below(0.0));
-        let mut hi = 1e-12;
-        while !below(hi) {
-            hi *= 2.0;
-        }
-        let mut lo = 0.0;
-        for _ in 0..60 {
-            let mid = 0.5 * (lo + hi);
-            if below(mid) {
-                hi = mid;
-            } else {
-                lo = mid;
-            }
-        }
-        0.5 * (lo + hi)
-    };
-    let (f1, f2) = (c.force * (1.0 - 1e-2), c.force * (1.0 - 1e-3));
-    let (m1, m2) = (lowest(f1), lowest(f2));
-    // Linear law: μ shrinks tenfold (√10 at a fold) ...
-    let ratio = m1 / m2;
+    let end = 1.02 * st.fails_at;
+    let traced = sq
+        .trace_path(PathLimit::Force(end), &NewtonParams::default())
+        .unwrap();
+    assert!(traced.folds.is_empty(), "{:?}", traced.folds);
+    let last = traced.points.last().unwrap();
+    assert!(last.force >= end * (1.0 - 1e-9));
+    for w in traced.points.windows(2) {
+        assert!(w[1].force >= w[0].force, "{w:?}");
+        assert_eq!(w[1].unstable_modes, 0, "{w:?}");
+    }
+    // ... and the path does turn into a sway: p, nearly on the line pq below F*, is more than
+    // a hundred times farther off it at the end.
+    let before = traced
+        .points
+        .iter()
+        .rev()
+        .find(|p| p.force <= 0.97 * st.force)
+        .unwrap();
     assert!(
-        (ratio / 10.0 - 1.0).abs() < 0.05,
-        "eigenvalue ratio {ratio}"
+        last.sway.abs() > 100.0 * before.sway.abs(),
+        "{} vs {}",
+        last.sway,
+        before.sway
     );
-    // ... and its zero, extrapolated from the two, is the solver's critical force.
-    let zero = f2 + (f2 - f1) * m2 / (m1 - m2);
-    assert!((zero / c.force - 1.0).abs() < 1e-4, "{zero} vs {}", c.force);
 }
