@@ -828,8 +828,9 @@ impl Squeeze {
         // and the load steps, which stay near their tangent predictor, lose the path, but the
         // equilibrium stays stable and the force keeps rising. Pseudo-arclength continuation
         // from the last stable state along the path's tangent tells the two apart: when it
-        // gets past the critical force stable with the force rising, the point was regular
-        // and the load path goes on from there, with no event.
+        // gets past the critical force stable with the force rising, the path turned into a
+        // sway there (an imperfect bifurcation, recorded as a bifurcation with no jump) and
+        // the load path goes on from the state it reached.
         if kind == PathEventKind::Fold {
             if let (Some(psi2), Some(t)) = (self.path_metric(), self.load_tangent(&kkt)) {
                 let norm = (dot(&t, &t) + psi2).sqrt();
@@ -848,6 +849,15 @@ impl Squeeze {
                 rec.iterations = its;
                 if let Some((xs, k, _)) = passed {
                     if k.negative_eigenvalues() == 0 {
+                        let (p_s, _) = deformed_jet(self, &xs, self.u_p);
+                        rec.events.push(PathEvent {
+                            kind: PathEventKind::Bifurcation,
+                            force: f_c * self.force_unit,
+                            load_alignment: alignment,
+                            jump: 0.0,
+                            sway: crate::grasp::g2_offset_raw(self.direction, p_s - self.p_hat)
+                                * self.mesh.perimeter(),
+                        });
                         return Ok((xs, f_s, k));
                     }
                 }

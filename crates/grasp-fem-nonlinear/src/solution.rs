@@ -17,7 +17,10 @@ pub enum Method {
 #[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
 pub enum PathEventKind {
     /// A simple bifurcation: the critical mode moves p across the load (a sway), so the load
-    /// does no work on it; the path switched onto the stable branch along that mode.
+    /// does no work on it; the path switched onto the stable branch along that mode. Also an
+    /// imperfect one (a shape close to a symmetric one): the mode nearly across the load, the
+    /// path turning sharply into the sway with the force rising and every state stable, so
+    /// that the path goes on continuously (`jump` 0) on the swayed side.
     Bifurcation,
     /// A limit point (fold): the critical mode moves p along the load; past it the loop jumps
     /// (snaps) to the stable equilibrium it reaches by descending in energy.

@@ -3,7 +3,9 @@
 //! which passes the near-singular stretch of an imperfect ring as a continuous curve.
 
 use grasp_fem_linear::Material;
-use grasp_fem_nonlinear::{NewtonParams, NonlinearModel, PathLimit, Squeeze, Support};
+use grasp_fem_nonlinear::{
+    NewtonParams, NonlinearModel, PathEventKind, PathLimit, Squeeze, Support,
+};
 use grasp_geom::{Circle, Contour, Vec2};
 
 const R: f64 = 4e-3;
@@ -106,22 +108,27 @@ fn bad_limits_are_typed_errors() {
 }
 
 #[test]
-fn load_stepping_passes_the_imperfect_rings_stall_without_a_critical_point() {
+fn load_stepping_passes_the_imperfect_rings_stall_without_a_fold() {
     // The same imperfect ring under a dead load past its stall, by `Squeeze::solve` (load
     // steps, critical-point search, branch switching). The eigenvalue nearest zero dips close
     // to zero at the stall, but the traced path above shows no fold and no unstable point:
-    // the solve must report no critical point and reach the traced equilibrium.
+    // the solve must report no fold (at most the sway, as a bifurcation the path passes
+    // continuously) and reach the traced equilibrium.
     let unit = material().bending_stiffness() / (R * R);
     let sq = ring_squeeze(Support::Clamped, 0.27);
     let params = NewtonParams::default();
     for load in [2.9, 3.2] {
         let force = load * unit;
         let solved = sq.solve(force, &params).unwrap();
-        assert!(
-            solved.info.events.is_empty(),
-            "P R²/EI = {load}: {:?}",
-            solved.info.events
-        );
+        for e in &solved.info.events {
+            assert_eq!(
+                e.kind,
+                PathEventKind::Bifurcation,
+                "P R²/EI = {load}: {e:?}"
+            );
+            assert_eq!(e.jump, 0.0, "P R²/EI = {load}: {e:?}");
+            assert!(e.force <= force, "P R²/EI = {load}: {e:?}");
+        }
         let traced = sq.trace_path(PathLimit::Force(force), &params).unwrap();
         let end = traced.points.last().unwrap();
         assert!(end.force >= force * (1.0 - 1e-12));
