@@ -11,7 +11,7 @@
 //! reports the force at which the offset first exceeds a tolerance.
 
 use grasp_fem_nonlinear::{
-    GraspCheck, GraspParams, NewtonParams, NonlinearError, NonlinearModel, PathEventKind,
+    GraspCheck, GraspParams, NewtonParams, NonlinearError, NonlinearModel, PathEventKind, PathLimit,
 };
 use rayon::prelude::*;
 
@@ -246,7 +246,9 @@ pub struct CriticalPoint {
     /// A bifurcation (the critical mode moves p across the load) or a fold (along it).
     pub kind: PathEventKind,
     /// |u · φ(p)| / |φ(p)| of the critical mode φ (below
-    /// [`NewtonParams::bifurcation_alignment`] for a bifurcation); `None` when no stable
+    /// [`NewtonParams::bifurcation_alignment`] for a bifurcation the solver named; a point it
+    /// named a fold is a bifurcation too when the placement's path, traced through it by
+    /// pseudo-arclength continuation, does not turn back in force); `None` when no stable
     /// equilibrium was found past the point, so the mode was not classified and the point
     /// counts as a fold.
     pub load_alignment: Option<f64>,
@@ -593,22 +595,33 @@ pub fn strength(
     // solve past the end: only a critical point it locates makes the verdict a bifurcation or
     // an instability (a solve that gives up next to a critical point is common, e.g. where
     // the load path needs more iterations than its budget).
-    let (limited_by, critical) = if matches!(
+    // That solve and the fixed placement's tolerance are independent: they run side by side
+    // (a strength's last solves are then not one thread's tail in a parallel map).
+    let classify = matches!(
         limited_by,
         StrengthLimit::Instability | StrengthLimit::SolverFailure
-    ) {
-        classify_critical(
-            model,
-            s_q,
-            last.s_p,
-            (force, fails_at),
-            params,
-            &mut fol.solves,
-        )?
-    } else {
-        (limited_by, None)
-    };
-    let fixed = fixed_tolerance(model, s_q, s_p, fails_at, params, &mut fol.solves)?;
+    );
+    let (mut classify_solves, mut fixed_solves) = (0, 0);
+    let (classified, fixed) = rayon::join(
+        || {
+            if classify {
+                classify_critical(
+                    model,
+                    s_q,
+                    last.s_p,
+                    (force, fails_at),
+                    params,
+                    &mut classify_solves,
+                )
+            } else {
+                Ok((limited_by, None))
+            }
+        },
+        || fixed_tolerance(model, s_q, s_p, fails_at, params, &mut fixed_solves),
+    );
+    let (limited_by, critical) = classified?;
+    let fixed = fixed?;
+    fol.solves += classify_solves + fixed_solves;
     Ok(Strength {
         s_q,
         s_p,
@@ -697,7 +710,8 @@ fn classify_critical(
     };
     *solves += 1;
     let target = (1.0 + CLASSIFY_MARGIN) * f_hi;
-    let (events, no_stable_at) = match model.squeeze(s_q, s_p)?.solve(target, &newton) {
+    let sq = model.squeeze(s_q, s_p)?;
+    let (events, no_stable_at) = match sq.solve(target, &newton) {
         Ok(sol) => (sol.info.events, None),
         Err(NonlinearError::NoStableEquilibrium { force, last }) => (last.info.events, Some(force)),
         Err(
@@ -729,15 +743,47 @@ fn classify_critical(
     };
     // It must lie where the followed path was lost: not beyond the classification's end.
     Ok(match first {
-        Some(c) if c.force >= low && c.force <= target => {
-            let limit = match c.kind {
-                PathEventKind::Bifurcation => StrengthLimit::Bifurcation,
-                PathEventKind::Fold => StrengthLimit::Instability,
-            };
-            (limit, Some(c))
-        }
+        Some(c) if c.force >= low && c.force <= target => match c.kind {
+            PathEventKind::Bifurcation => (StrengthLimit::Bifurcation, Some(c)),
+            // The solver tells a fold from a bifurcation by the load alignment of the critical
+            // mode alone, a test made for symmetric shapes; where the path itself, followed
+            // through the point, never turns back in force, the point is no limit point.
+            PathEventKind::Fold
+                if c.load_alignment.is_some() && force_keeps_rising(&sq, target, &newton) =>
+            {
+                let c = CriticalPoint {
+                    kind: PathEventKind::Bifurcation,
+                    ..c
+                };
+                (StrengthLimit::Bifurcation, Some(c))
+            }
+            PathEventKind::Fold => (StrengthLimit::Instability, Some(c)),
+        },
         _ => (StrengthLimit::SolverFailure, None),
     })
+}
+
+/// Newton iterations allowed to the trace of [`force_keeps_rising`] (a trace to 1.02 F* of a
+/// Fig. 4 grasp at 48 elements takes a few hundred).
+const TRACE_ITERATIONS: usize = 1000;
+
+/// Whether the equilibrium path of `sq`, traced from rest by pseudo-arclength continuation
+/// (which stays on the path through a fold, where the force turns back, instead of leaving
+/// it), reaches `target` (N) with its force rising at every step: then no critical point below
+/// `target` is a limit point in force. A trace that fails says nothing (`false`).
+fn force_keeps_rising(
+    sq: &grasp_fem_nonlinear::Squeeze,
+    target: f64,
+    newton: &NewtonParams,
+) -> bool {
+    let params = NewtonParams {
+        max_total_iterations: TRACE_ITERATIONS,
+        ..*newton
+    };
+    match sq.trace_path(PathLimit::Force(target), &params) {
+        Ok(t) => t.folds.is_empty() && t.points.windows(2).all(|w| w[1].force > w[0].force),
+        Err(_) => false,
+    }
 }
 
 /// A friction coefficient μ must be finite and non-negative.

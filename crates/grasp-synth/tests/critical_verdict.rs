@@ -3,9 +3,12 @@
 //! end at a critical point, checked independently of the solver's regula falsi and mode: the
 //! lowest eigenvalue of the reduced stiffness on the stable path, by spectrum slicing (inertia
 //! counts of the shifted stiffness, bisected), vanishes where the solver says, and vanishes
-//! linearly in the force, the law of a simple bifurcation (a fold's is a square root). The
-//! solver's own test of the mode's load alignment (0.020 > 1e-3) calls it a fold, so the
-//! strength reports `instability`; the test holds either critical verdict.
+//! linearly in the force, the law of a simple bifurcation (a fold's is a square root), and the
+//! placement pushed under displacement control (a method that passes a limit point in force
+//! stably, the force turning down) goes through the critical force with the force rising and
+//! the path stable: no limit point, so the verdict is `bifurcation`. The solver's own test of
+//! the mode's load alignment (0.020 > 1e-3, a criterion for symmetric shapes) calls it a fold;
+//! the strength overrides that where the traced path does not turn back in force.
 
 use std::path::PathBuf;
 
@@ -38,14 +41,7 @@ fn a_fig4_range_that_ends_at_a_critical_point_ends_where_the_stiffness_turns_sin
     let material = Material::new(1e6, 1e-4, 1e-4).unwrap();
     let model = NonlinearModel::new(fig4(), material, 48, Support::Clamped).unwrap();
     let st = strength(&model, S_Q, S_P0, 1.0, &StrengthParams::default()).unwrap();
-    assert!(
-        matches!(
-            st.limited_by,
-            StrengthLimit::Instability | StrengthLimit::Bifurcation
-        ),
-        "{:?}",
-        st.limited_by
-    );
+    assert_eq!(st.limited_by, StrengthLimit::Bifurcation);
     let c = st.critical.expect("a located critical point");
     assert!(c.force >= st.force * (1.0 - 1e-3) && c.force <= 1.02 * st.fails_at);
     let sq = model.squeeze(S_Q, st.s_p_at_limit).unwrap();
@@ -86,4 +82,23 @@ fn a_fig4_range_that_ends_at_a_critical_point_ends_where_the_stiffness_turns_sin
     // ... and its zero, extrapolated from the two, is the solver's critical force.
     let zero = f2 + (f2 - f1) * m2 / (m1 - m2);
     assert!((zero / c.force - 1.0).abs() < 1e-4, "{zero} vs {}", c.force);
+    // Not a limit point in force: pushed by a prescribed approach from rest to 1.2 times the
+    // approach at f1, the loop passes the critical force with the force rising at every step
+    // and never loses stability (at a fold the force would peak at the critical force and
+    // fall).
+    let below = sq.solve(f1, &stop).unwrap();
+    let a1 = (below.p_tilde - below.p).dot(&below.direction);
+    let ctl = sq
+        .solve_squeeze(1.2 * a1, &NewtonParams::default())
+        .unwrap();
+    assert!(ctl.critical.is_none(), "{:?}", ctl.critical);
+    assert!(
+        ctl.path
+            .windows(2)
+            .all(|w| w[1].0 > w[0].0 && w[1].1 > w[0].1),
+        "{:?}",
+        ctl.path
+    );
+    let end = ctl.solution.force / c.force;
+    assert!(end > 1.005, "force at the end of the push {end} F_c");
 }
