@@ -53,6 +53,34 @@ pub fn fig6_readjusted(
     }
 }
 
+/// The Fig. 6 placement's strength in the footnote-5 model with `elements` elements, and
+/// [`fig6_readjusted`]'s re-adjusted s_p (m) and f₁ (N).
+fn fig6_strength(
+    fx: &Fixture,
+    (s_q, s_p): (f64, f64),
+    elements: usize,
+) -> Result<(grasp::synth::Strength, f64, f64), XtaskError> {
+    let fig6 = NonlinearModel::new(
+        fx.contour.clone(),
+        fx.material,
+        elements,
+        Support::MeanRotation,
+    )?;
+    let st = strength(
+        &fig6,
+        s_q,
+        s_p,
+        fx.friction,
+        &StrengthParams {
+            newton: study::newton(),
+            ..StrengthParams::default()
+        },
+    )
+    .map_err(strength_error)?;
+    let (root, f1) = fig6_readjusted(fx, (s_q, s_p), elements)?;
+    Ok((st, root, f1))
+}
+
 /// The section and its numbers (keys `strength.*`). `report_root_mm` is the Fig. 6 section's
 /// secant search result (s_p in mm), if it ran.
 ///
@@ -82,9 +110,19 @@ pub fn strength_section(
         Support::Clamped,
     )?;
     let params = StrengthParams::default();
-    let t = std::time::Instant::now();
-    let map = strength_map(&model, &run.atlas, &params, &|| {}).map_err(strength_error)?;
-    let seconds = t.elapsed().as_secs_f64();
+    // The map and the Fig. 6 placement are independent: side by side, the placement's solves
+    // fill the core the map's last grasps leave idle.
+    let (mapped, fig6) = rayon::join(
+        || {
+            let t = std::time::Instant::now();
+            strength_map(&model, &run.atlas, &params, &|| {})
+                .map_err(strength_error)
+                .map(|map| (map, t.elapsed().as_secs_f64()))
+        },
+        || fig6_strength(fx, placement, elements),
+    );
+    let (map, seconds) = mapped?;
+    let (st, root, f1) = fig6?;
     let mut forces: Vec<f64> = map.iter().map(|s| s.force).collect();
     forces.sort_by(f64::total_cmp);
     let mut by_limit: Vec<(StrengthLimit, usize)> = Vec::new();
@@ -144,25 +182,6 @@ pub fn strength_section(
         rows,
     );
     // The Fig. 6 placement.
-    let (s_q, s_p) = placement;
-    let fig6 = NonlinearModel::new(
-        fx.contour.clone(),
-        fx.material,
-        elements,
-        Support::MeanRotation,
-    )?;
-    let st = strength(
-        &fig6,
-        s_q,
-        s_p,
-        fx.friction,
-        &StrengthParams {
-            newton: study::newton(),
-            ..StrengthParams::default()
-        },
-    )
-    .map_err(strength_error)?;
-    let (root, f1) = fig6_readjusted(fx, placement, elements)?;
     out.push(("strength.fig6_F_star_N".into(), json!(st.force)));
     out.push(("strength.fig6_F_star_over_f1".into(), json!(st.force / f1)));
     out.push((
