@@ -246,7 +246,8 @@ pub struct CriticalPoint {
     /// A bifurcation (the critical mode moves p across the load) or a fold (along it).
     pub kind: PathEventKind,
     /// |u · φ(p)| / |φ(p)| of the critical mode φ (below
-    /// [`NewtonParams::bifurcation_alignment`] for a bifurcation); `None` when no stable
+    /// [`NewtonParams::bifurcation_alignment`] for a bifurcation, or above it for an imperfect
+    /// one, a point the path passes with the force rising); `None` when no stable
     /// equilibrium was found past the point, so the mode was not classified and the point
     /// counts as a fold.
     pub load_alignment: Option<f64>,
@@ -593,22 +594,33 @@ pub fn strength(
     // solve past the end: only a critical point it locates makes the verdict a bifurcation or
     // an instability (a solve that gives up next to a critical point is common, e.g. where
     // the load path needs more iterations than its budget).
-    let (limited_by, critical) = if matches!(
+    // That solve and the fixed placement's tolerance are independent: they run side by side
+    // (a strength's last solves are then not one thread's tail in a parallel map).
+    let classify = matches!(
         limited_by,
         StrengthLimit::Instability | StrengthLimit::SolverFailure
-    ) {
-        classify_critical(
-            model,
-            s_q,
-            last.s_p,
-            (force, fails_at),
-            params,
-            &mut fol.solves,
-        )?
-    } else {
-        (limited_by, None)
-    };
-    let fixed = fixed_tolerance(model, s_q, s_p, fails_at, params, &mut fol.solves)?;
+    );
+    let (mut classify_solves, mut fixed_solves) = (0, 0);
+    let (classified, fixed) = rayon::join(
+        || {
+            if classify {
+                classify_critical(
+                    model,
+                    s_q,
+                    last.s_p,
+                    (force, fails_at),
+                    params,
+                    &mut classify_solves,
+                )
+            } else {
+                Ok((limited_by, None))
+            }
+        },
+        || fixed_tolerance(model, s_q, s_p, fails_at, params, &mut fixed_solves),
+    );
+    let (limited_by, critical) = classified?;
+    let fixed = fixed?;
+    fol.solves += classify_solves + fixed_solves;
     Ok(Strength {
         s_q,
         s_p,

@@ -1,13 +1,16 @@
-//! A strength verdict names a critical point only where there is one. The end of a grasp of
-//! the Fig. 4 shape (48 elements, `Clamped`, the `rank` defaults) where the load steps lose the
-//! path: the critical mode there is nearly across the load (load alignment 0.020), the lowest
-//! eigenvalue of the reduced stiffness dips close to zero, and the path turns sharply into a
-//! sway, as an imperfect bifurcation does. Pseudo-arclength continuation of the dead-load path
-//! (`Squeeze::trace_path`, which follows the path through any fold and counts the negative
-//! eigenvalues at every point) shows that nothing is lost there: no fold, every point stable,
-//! the force rising. So the strength may not call it `instability` or `bifurcation`; the
-//! load path that gave up makes it a `solver_failure`, its F* a lower bound. (It was reported
-//! as a fold, `instability`, until the solver checked a fold candidate by continuation.)
+//! A strength verdict names a critical point only when the solver located one. Here the end of
+//! a grasp of the Fig. 4 shape (48 elements, `Clamped`, the `rank` defaults) whose range ends
+//! where the path turns sharply into a sway, checked independently of the solver's regula
+//! falsi, mode and continuation: the lowest eigenvalue of the reduced stiffness on the stable
+//! path, by spectrum slicing (inertia counts of the shifted stiffness, bisected), vanishes
+//! where the solver says, and linearly in the force, the law of a simple bifurcation (a fold's
+//! is a square root); the placement pushed under displacement control (a method that passes a
+//! limit point in force stably, the force turning down) goes through the critical force with
+//! the force rising and the path stable; and the dead-load path traced from rest by
+//! pseudo-arclength continuation has no fold, every point stable, while p swings off the line
+//! pq. No limit point, so the verdict is `bifurcation` (an imperfect one), although the mode's
+//! load alignment (0.020 > 1e-3, a criterion made for symmetric shapes) alone would call it a
+//! fold; it was reported `instability` before the solver checked its fold candidates.
 
 use std::path::PathBuf;
 
@@ -36,37 +39,94 @@ fn fig4() -> Contour {
 }
 
 #[test]
-fn a_sharp_turn_into_a_sway_is_no_critical_point() {
+fn a_fig4_range_that_ends_at_a_critical_point_ends_where_the_stiffness_turns_singular() {
     let material = Material::new(1e6, 1e-4, 1e-4).unwrap();
     let model = NonlinearModel::new(fig4(), material, 48, Support::Clamped).unwrap();
     let st = strength(&model, S_Q, S_P0, 1.0, &StrengthParams::default()).unwrap();
-    assert_eq!(st.limited_by, StrengthLimit::SolverFailure, "{st:?}");
-    assert!(st.critical.is_none(), "{:?}", st.critical);
-    // The independent look at the placement where the range ended: the traced path.
+    assert_eq!(st.limited_by, StrengthLimit::Bifurcation);
+    let c = st.critical.expect("a located critical point");
+    assert!(c.force >= st.force * (1.0 - 1e-3) && c.force <= 1.02 * st.fails_at);
     let sq = model.squeeze(S_Q, st.s_p_at_limit).unwrap();
-    let end = 1.02 * st.fails_at;
+    let stop = NewtonParams {
+        switch_branches: false,
+        ..NewtonParams::default()
+    };
+    // The lowest eigenvalue μ of the reduced Hessian at the stable state at force f: the
+    // largest t with no eigenvalue below t (Sylvester's inertia of H − t I on the constraints'
+    // null space), bisected.
+    let lowest = |f: f64| {
+        let s = sq.solve(f, &stop).expect("stable below the critical point");
+        let below = |t: f64| sq.negative_eigenvalues(&s.dofs, -t).unwrap() > 0;
+        assert!(!below(0.0));
+        let mut hi = 1e-12;
+        while !below(hi) {
+            hi *= 2.0;
+        }
+        let mut lo = 0.0;
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if below(mid) {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    };
+    let (f1, f2) = (c.force * (1.0 - 1e-2), c.force * (1.0 - 1e-3));
+    let (m1, m2) = (lowest(f1), lowest(f2));
+    // Linear law: μ shrinks tenfold (√10 at a fold) ...
+    let ratio = m1 / m2;
+    assert!(
+        (ratio / 10.0 - 1.0).abs() < 0.05,
+        "eigenvalue ratio {ratio}"
+    );
+    // ... and its zero, extrapolated from the two, is the solver's critical force.
+    let zero = f2 + (f2 - f1) * m2 / (m1 - m2);
+    assert!((zero / c.force - 1.0).abs() < 1e-4, "{zero} vs {}", c.force);
+    // Not a limit point in force: pushed by a prescribed approach from rest to 1.2 times the
+    // approach at f1, the loop passes the critical force with the force rising at every step
+    // and never loses stability (at a fold the force would peak at the critical force and
+    // fall).
+    let below = sq.solve(f1, &stop).unwrap();
+    let a1 = (below.p_tilde - below.p).dot(&below.direction);
+    let ctl = sq
+        .solve_squeeze(1.2 * a1, &NewtonParams::default())
+        .unwrap();
+    assert!(ctl.critical.is_none(), "{:?}", ctl.critical);
+    assert!(
+        ctl.path
+            .windows(2)
+            .all(|w| w[1].0 > w[0].0 && w[1].1 > w[0].1),
+        "{:?}",
+        ctl.path
+    );
+    let end = ctl.solution.force / c.force;
+    assert!(end > 1.005, "force at the end of the push {end} F_c");
+    // The dead-load path itself, traced from rest past the end of the range: no fold, every
+    // point stable with the force rising, and p, nearly on the line pq below F*, more than a
+    // hundred times farther off it at the end (the sway).
+    let target = 1.02 * st.fails_at;
     let traced = sq
-        .trace_path(PathLimit::Force(end), &NewtonParams::default())
+        .trace_path(PathLimit::Force(target), &NewtonParams::default())
         .unwrap();
     assert!(traced.folds.is_empty(), "{:?}", traced.folds);
     let last = traced.points.last().unwrap();
-    assert!(last.force >= end * (1.0 - 1e-9));
+    assert!(last.force >= target * (1.0 - 1e-9));
     for w in traced.points.windows(2) {
         assert!(w[1].force >= w[0].force, "{w:?}");
         assert_eq!(w[1].unstable_modes, 0, "{w:?}");
     }
-    // ... and the path does turn into a sway: p, nearly on the line pq below F*, is more than
-    // a hundred times farther off it at the end.
-    let before = traced
+    let early = traced
         .points
         .iter()
         .rev()
         .find(|p| p.force <= 0.97 * st.force)
         .unwrap();
     assert!(
-        last.sway.abs() > 100.0 * before.sway.abs(),
+        last.sway.abs() > 100.0 * early.sway.abs(),
         "{} vs {}",
         last.sway,
-        before.sway
+        early.sway
     );
 }
