@@ -83,6 +83,18 @@ impl BorderedBand {
         }
     }
 
+    /// Length of the band storage: positions below it index [`BorderedBand::band_mut`].
+    pub fn band_len(&self) -> usize {
+        self.band.len()
+    }
+
+    /// The band storage (lower band, row-major, as in [`BorderedBand::position`]), to be
+    /// refilled at positions below [`BorderedBand::band_len`].
+    #[inline]
+    pub fn band_mut(&mut self) -> &mut [f64] {
+        &mut self.band
+    }
+
     /// Adds `v` at a flat position from [`BorderedBand::position`].
     #[inline]
     pub fn add_at(&mut self, pos: usize, v: f64) {
@@ -96,33 +108,48 @@ impl BorderedBand {
         }
     }
 
-    #[inline]
+    #[cfg(test)]
     fn band_at(&self, i: usize, j: usize) -> f64 {
         // j ≤ i, i − j ≤ bw
         self.band[i * (self.bw + 1) + self.bw + j - i]
     }
 
     /// y = A x.
+    ///
+    /// Row i of the band is one contiguous slice, so the loops run over slices (no index
+    /// arithmetic, no bounds checks inside). Every y[i] receives its terms in the order of the
+    /// textbook loop (row i's own entries by column, its diagonal, its border, then the
+    /// transposed entries of the later rows), so the result is the same to the bit.
     pub fn mul(&self, x: &[f64]) -> Vec<f64> {
         let (n, k, bw) = (self.n, self.k, self.bw);
+        let w = bw + 1;
         let mut y = vec![0.0; n + k];
+        let (xb, xr) = x[..n + k].split_at(n);
+        let (yb, yr) = y.split_at_mut(n);
         for i in 0..n {
             let lo = i.saturating_sub(bw);
-            for j in lo..i {
-                let a = self.band_at(i, j);
-                y[i] += a * x[j];
-                y[j] += a * x[i];
+            let row = &self.band[i * w + bw - (i - lo)..i * w + w];
+            let (off, diag) = row.split_at(i - lo);
+            let xi = xb[i];
+            // y[i] has received nothing yet: later rows add to it after this one.
+            let mut acc = yb[i];
+            for (a, xj) in off.iter().zip(&xb[lo..i]) {
+                acc += a * xj;
             }
-            y[i] += self.band_at(i, i) * x[i];
-            for c in 0..k {
-                let a = self.border[i * k + c];
-                y[i] += a * x[n + c];
-                y[n + c] += a * x[i];
+            for (yj, a) in yb[lo..i].iter_mut().zip(off) {
+                *yj += a * xi;
             }
+            acc += diag[0] * xi;
+            let border = &self.border[i * k..i * k + k];
+            for ((a, xc), yc) in border.iter().zip(xr.iter()).zip(yr.iter_mut()) {
+                acc += a * xc;
+                *yc += a * xi;
+            }
+            yb[i] = acc;
         }
         for r in 0..k {
             for c in 0..k {
-                y[n + r] += self.corner[r * k + c] * x[n + c];
+                yr[r] += self.corner[r * k + c] * xr[c];
             }
         }
         y
@@ -139,20 +166,27 @@ impl BorderedBand {
         let mut negative = 0usize;
         for i in 0..n {
             let lo = i.saturating_sub(bw);
-            // Row i of L: l_ij = (a_ij − Σ_m l_im d_m l_jm) / d_j for lo ≤ j < i.
-            for j in lo..i {
-                let mut s = l[i * w + bw + j - i];
-                let mlo = lo.max(j.saturating_sub(bw));
-                for m in mlo..j {
-                    s -= scratch[m - lo] * l[j * w + bw + m - j];
+            let len = i - lo;
+            // Row i of L: l_ij = (a_ij − Σ_m l_im d_m l_jm) / d_j for lo ≤ j < i, every sum
+            // taken over m = lo, lo + 1, … in order (the rows of the band are contiguous: row
+            // j's entries from column lo on are the slice just before its diagonal).
+            let (done, rest) = l.split_at_mut(i * w);
+            let row_i = &mut rest[bw - len..w];
+            for t in 0..len {
+                let j = lo + t;
+                let row_j = &done[j * w + bw - t..j * w + bw];
+                let mut s = row_i[t];
+                for (a, b) in scratch[..t].iter().zip(row_j) {
+                    s -= a * b;
                 }
                 // scratch holds l_im d_m for the finished entries of row i.
-                scratch[j - lo] = s;
-                l[i * w + bw + j - i] = s / d[j];
+                scratch[t] = s;
+                row_i[t] = s / d[j];
             }
-            let mut di = l[i * w + bw];
-            for j in lo..i {
-                di -= scratch[j - lo] * l[i * w + bw + j - i];
+            let (off, diag) = row_i.split_at_mut(len);
+            let mut di = diag[0];
+            for (a, b) in scratch[..len].iter().zip(off.iter()) {
+                di -= a * b;
             }
             if !di.is_finite() || di == 0.0 {
                 return None;
@@ -161,7 +195,7 @@ impl BorderedBand {
                 negative += 1;
             }
             d[i] = di;
-            l[i * w + bw] = 1.0;
+            diag[0] = 1.0;
         }
         let mut fac = BandLdlt {
             n,
@@ -286,25 +320,32 @@ impl BandLdlt {
         self.band_negative + self.schur_negative
     }
 
+    /// Solves the band part L D Lᵀ x = b in place, each row's sum in column order (as the
+    /// textbook loop, so the same bits), over contiguous slices.
     fn band_solve(&self, b: &mut [f64]) {
         let (n, bw) = (self.n, self.bw);
         let w = bw + 1;
+        let b = &mut b[..n];
         for i in 0..n {
             let lo = i.saturating_sub(bw);
-            let mut s = b[i];
-            for j in lo..i {
-                s -= self.l[i * w + bw + j - i] * b[j];
+            let row = &self.l[i * w + bw - (i - lo)..i * w + bw];
+            let (head, tail) = b.split_at_mut(i);
+            let mut s = tail[0];
+            for (l, bj) in row.iter().zip(&head[lo..]) {
+                s -= l * bj;
             }
-            b[i] = s;
+            tail[0] = s;
         }
-        for i in 0..n {
-            b[i] /= self.d[i];
+        for (bi, di) in b.iter_mut().zip(&self.d) {
+            *bi /= di;
         }
         for i in (0..n).rev() {
-            let bi = b[i];
             let lo = i.saturating_sub(bw);
-            for j in lo..i {
-                b[j] -= self.l[i * w + bw + j - i] * bi;
+            let row = &self.l[i * w + bw - (i - lo)..i * w + bw];
+            let (head, tail) = b.split_at_mut(i);
+            let bi = tail[0];
+            for (bj, l) in head[lo..].iter_mut().zip(row) {
+                *bj -= l * bi;
             }
         }
     }
@@ -423,6 +464,133 @@ mod tests {
             seen.contains(&0) && seen.iter().any(|&c| c >= 2),
             "{seen:?}"
         );
+    }
+
+    /// The band elimination and solves as first written, with explicit index arithmetic: the
+    /// reference that the slice loops must reproduce to the bit.
+    fn textbook(a: &BorderedBand) -> Option<(Vec<f64>, Vec<f64>, usize)> {
+        let (n, bw) = (a.n, a.bw);
+        let w = bw + 1;
+        let mut l = a.band.clone();
+        let mut d = vec![0.0; n];
+        let mut scratch = vec![0.0; w];
+        let mut negative = 0usize;
+        for i in 0..n {
+            let lo = i.saturating_sub(bw);
+            for j in lo..i {
+                let mut s = l[i * w + bw + j - i];
+                let mlo = lo.max(j.saturating_sub(bw));
+                for m in mlo..j {
+                    s -= scratch[m - lo] * l[j * w + bw + m - j];
+                }
+                scratch[j - lo] = s;
+                l[i * w + bw + j - i] = s / d[j];
+            }
+            let mut di = l[i * w + bw];
+            for j in lo..i {
+                di -= scratch[j - lo] * l[i * w + bw + j - i];
+            }
+            if !di.is_finite() || di == 0.0 {
+                return None;
+            }
+            negative += usize::from(di < 0.0);
+            d[i] = di;
+            l[i * w + bw] = 1.0;
+        }
+        Some((l, d, negative))
+    }
+
+    fn textbook_solve(l: &[f64], d: &[f64], bw: usize, b: &mut [f64]) {
+        let n = d.len();
+        let w = bw + 1;
+        for i in 0..n {
+            let lo = i.saturating_sub(bw);
+            let mut s = b[i];
+            for j in lo..i {
+                s -= l[i * w + bw + j - i] * b[j];
+            }
+            b[i] = s;
+        }
+        for i in 0..n {
+            b[i] /= d[i];
+        }
+        for i in (0..n).rev() {
+            let bi = b[i];
+            for j in i.saturating_sub(bw)..i {
+                b[j] -= l[i * w + bw + j - i] * bi;
+            }
+        }
+    }
+
+    fn textbook_mul(a: &BorderedBand, x: &[f64]) -> Vec<f64> {
+        let (n, k, bw) = (a.n, a.k, a.bw);
+        let mut y = vec![0.0; n + k];
+        for i in 0..n {
+            for j in i.saturating_sub(bw)..i {
+                let v = a.band_at(i, j);
+                y[i] += v * x[j];
+                y[j] += v * x[i];
+            }
+            y[i] += a.band_at(i, i) * x[i];
+            for c in 0..k {
+                let v = a.border[i * k + c];
+                y[i] += v * x[n + c];
+                y[n + c] += v * x[i];
+            }
+        }
+        for r in 0..k {
+            for c in 0..k {
+                y[n + r] += a.corner[r * k + c] * x[n + c];
+            }
+        }
+        y
+    }
+
+    /// The slice loops of `factor`, `band_solve` and `mul` give the textbook loops' results bit
+    /// for bit (the same operations in the same order) on random indefinite bordered bands of
+    /// several bandwidths, including rows shorter than the band (the first bw rows) and a
+    /// bandwidth as wide as the matrix; and their inertia and solution match a dense
+    /// eigen-decomposition.
+    #[test]
+    fn slice_loops_reproduce_the_textbook_elimination_bit_for_bit() {
+        for (n, bw, k, shift) in [
+            (40, 1, 0, 2.0),
+            (60, 7, 2, 0.5),
+            (80, 16, 0, 1.0),
+            (50, 16, 3, -1.0),
+            (9, 8, 1, 0.0),
+            (30, 29, 0, 0.3),
+        ] {
+            let (a, dense) = sample(n, bw, k, shift);
+            let fac = a.factor().expect("non-singular");
+            let (l, d, negative) = textbook(&a).expect("non-singular");
+            assert_eq!(fac.l, l, "n {n} bw {bw}");
+            assert_eq!(fac.d, d, "n {n} bw {bw}");
+            assert_eq!(fac.band_negative, negative);
+            let eig = dense.clone().symmetric_eigen();
+            let want = eig.eigenvalues.iter().filter(|v| **v < 0.0).count();
+            assert_eq!(fac.negative_eigenvalues(), want, "n {n} bw {bw} k {k}");
+            let x: Vec<f64> = (0..n + k).map(|i| (0.7 * i as f64).cos() - 0.2).collect();
+            let y = a.mul(&x);
+            assert_eq!(y, textbook_mul(&a, &x));
+            let mut got = x[..n].to_vec();
+            fac.band_solve(&mut got);
+            let mut want_solve = x[..n].to_vec();
+            textbook_solve(&l, &d, bw, &mut want_solve);
+            assert_eq!(got, want_solve);
+            let mut sol = y.clone();
+            fac.solve_in_place(&mut sol);
+            let cond = eig.eigenvalues.amax()
+                / eig.eigenvalues.iter().fold(f64::MAX, |m, v| m.min(v.abs()));
+            for i in 0..n + k {
+                assert!(
+                    (sol[i] - x[i]).abs() <= 1e3 * cond * f64::EPSILON,
+                    "n {n} bw {bw}: solve {i}: {} vs {} (cond {cond:e})",
+                    sol[i],
+                    x[i]
+                );
+            }
+        }
     }
 
     #[test]

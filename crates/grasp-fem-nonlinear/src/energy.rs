@@ -30,7 +30,8 @@ impl Squeeze {
             let mut du = Vec2::zeros();
             let mut duu = Vec2::zeros();
             for r in 0..4 {
-                let j = (b.first + r) % m;
+                // b.first < m: one subtraction wraps it (no division per point).
+                let j = wrap_index(b.first + r, m);
                 idx[2 * r] = 2 * j;
                 idx[2 * r + 1] = 2 * j + 1;
                 let d = Vec2::new(x[2 * j], x[2 * j + 1]);
@@ -92,7 +93,7 @@ impl Squeeze {
             let (mut du, mut duu, mut ddu, mut dduu) =
                 (Vec2::zeros(), Vec2::zeros(), Vec2::zeros(), Vec2::zeros());
             for r in 0..4 {
-                let j = (b.first + r) % m;
+                let j = wrap_index(b.first + r, m);
                 let xv = Vec2::new(x[2 * j], x[2 * j + 1]);
                 let dv = Vec2::new(d[2 * j], d[2 * j + 1]);
                 du += b.ders[1][r] * xv;
@@ -110,6 +111,13 @@ impl Squeeze {
         c[0] -= force_hat * self.load.iter().map(|&(i, w)| w * d[i]).sum::<f64>();
         c
     }
+}
+
+/// `j mod m` for `j < 2 m` (a basis index past the seam wraps once).
+#[inline]
+fn wrap_index(j: usize, m: usize) -> usize {
+    debug_assert!(j < 2 * m);
+    if j >= m { j - m } else { j }
 }
 
 /// The 8 × 8 Hessian block of one quadrature point (per unit ds) in the unknowns of its four

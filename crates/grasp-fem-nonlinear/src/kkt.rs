@@ -10,6 +10,8 @@
 // Index loops follow the block formulas of `docs/mechanics.md` §4.
 #![allow(clippy::needless_range_loop)]
 
+use std::sync::Arc;
+
 use crate::banded::{BandLdlt, BorderedBand};
 use crate::energy::element_hessian;
 use crate::error::NonlinearError;
@@ -21,7 +23,7 @@ use crate::squeeze::{Row, Squeeze, dot};
 pub(crate) struct Layout {
     /// Slot of every natural unknown (dofs, then the band rows' multipliers, then the dense
     /// row's): `< band` is a band position, `≥ band` a border position.
-    pub slot: Vec<usize>,
+    pub slot: Arc<[usize]>,
     /// Number of band unknowns.
     pub band: usize,
     /// Number of border unknowns.
@@ -29,9 +31,20 @@ pub(crate) struct Layout {
     pub bandwidth: usize,
     /// For every quadrature point, an index into `scatter`.
     pub point_pattern: Vec<usize>,
-    /// Per distinct element pattern: the (row r, column c, flat position) of the stored
-    /// entries of its 8 × 8 Hessian block (the symbolic pass of the assembly).
-    pub scatter: Vec<Vec<(u8, u8, usize)>>,
+    /// Per distinct element pattern: where the stored entries of its 8 × 8 Hessian block go
+    /// (the symbolic pass of the assembly).
+    pub scatter: Vec<Scatter>,
+}
+
+/// The stored entries of one element pattern's 8 × 8 Hessian block, as (8 r + c, position):
+/// those of the band part (positions into the band storage) apart from the few of the border
+/// and corner (flat positions of [`BorderedBand::position`]), so that the common case is one
+/// indexed add. Each position occurs once per block, so the split keeps the order in which
+/// every stored entry receives its terms.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Scatter {
+    pub band: Vec<(u8, u32)>,
+    pub other: Vec<(u8, usize)>,
 }
 
 impl Layout {
@@ -111,18 +124,24 @@ impl Layout {
         // (one triangle) and where.
         let probe = BorderedBand::zeros(band, bandwidth, border);
         let mut point_pattern = Vec::with_capacity(mesh.points().len());
-        let mut scatter: Vec<Vec<(u8, u8, usize)>> = Vec::new();
+        let mut scatter: Vec<Scatter> = Vec::new();
         let mut pattern_of: std::collections::HashMap<usize, usize> = Default::default();
         for qp in mesh.points() {
             let f = qp.basis.first;
             let id = *pattern_of.entry(f).or_insert_with(|| {
-                let mut entries = Vec::with_capacity(40);
+                let mut entries = Scatter::default();
                 for a in 0..8 {
                     for b in 0..8 {
                         let i = 2 * ((f + a / 2) % m) + a % 2;
                         let j = 2 * ((f + b / 2) % m) + b % 2;
-                        if let Some(pos) = probe.position(slot[i], slot[j]) {
-                            entries.push((a as u8, b as u8, pos));
+                        let flat = (8 * a + b) as u8;
+                        match probe.position(slot[i], slot[j]) {
+                            Some(pos) if pos < probe.band_len() => {
+                                let pos = u32::try_from(pos).expect("band storage below 2³²");
+                                entries.band.push((flat, pos));
+                            }
+                            Some(pos) => entries.other.push((flat, pos)),
+                            None => {}
                         }
                     }
                 }
@@ -132,7 +151,7 @@ impl Layout {
             point_pattern.push(id);
         }
         Self {
-            slot,
+            slot: slot.into(),
             band,
             border,
             bandwidth,
@@ -147,7 +166,7 @@ impl Layout {
 pub(crate) struct Kkt {
     matrix: BorderedBand,
     factors: BandLdlt,
-    slot: Vec<usize>,
+    slot: Arc<[usize]>,
     dofs: usize,
     constraints: usize,
     scale: f64,
@@ -188,8 +207,14 @@ impl Squeeze {
         let mut point = 0usize;
         self.for_each_point(x, |ds, _, dens, idx, ders| {
             let block = element_hessian(dens, ders);
-            for &(r, c, pos) in &lay.scatter[lay.point_pattern[point]] {
-                a.add_at(pos, ds * block[r as usize][c as usize]);
+            let block: &[f64; 64] = block.as_flattened().try_into().expect("8 × 8");
+            let pattern = &lay.scatter[lay.point_pattern[point]];
+            let band = a.band_mut();
+            for &(f, pos) in &pattern.band {
+                band[pos as usize] += ds * block[usize::from(f) & 63];
+            }
+            for &(f, pos) in &pattern.other {
+                a.add_at(pos, ds * block[usize::from(f) & 63]);
             }
             if let Some(g) = gradient.as_deref_mut() {
                 for (k, &i) in idx.iter().enumerate() {
@@ -216,7 +241,7 @@ impl Squeeze {
         Some(Kkt {
             matrix: a,
             factors,
-            slot: slot.clone(),
+            slot: Arc::clone(slot),
             dofs,
             constraints: self.constraint_count(),
             scale: s,
@@ -371,6 +396,70 @@ impl Kkt {
                 for &(i, c) in row {
                     dx[i] -= m * c;
                 }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{NonlinearModel, Support};
+    use grasp_fem_linear::Material;
+    use grasp_geom::{Contour, Ellipse, Vec2};
+
+    /// The split scatter (band entries by one indexed add, the rest by position) fills the same
+    /// matrix, bit for bit, as adding every entry of every 8 × 8 block through
+    /// [`BorderedBand::add`] (which keeps the stored triangle), for each support (the mean
+    /// rotation has a border); and that matrix is the Hessian of the energy: H v agrees with
+    /// the independently summed triplets of [`Squeeze::hessian_triplets`].
+    #[test]
+    fn split_scatter_assembles_the_entrywise_sum_and_the_hessian() {
+        let shape = Contour::new(Ellipse::new(Vec2::zeros(), 4e-3, 2.5e-3).unwrap()).unwrap();
+        let material = Material::new(1e6, 1e-4, 1e-4).unwrap();
+        for support in [Support::Point, Support::Clamped, Support::MeanRotation] {
+            let model = NonlinearModel::new(shape.clone(), material, 24, support).unwrap();
+            let l = model.contour().perimeter();
+            let sq = model.squeeze(0.1 * l, 0.55 * l).unwrap();
+            let n = sq.dof_count();
+            let x: Vec<f64> = (0..n).map(|i| 1e-2 * (1.3 * i as f64).sin()).collect();
+            let shift = 0.25;
+            let kkt = sq.factor_kkt(&x, shift).expect("non-singular");
+            let lay = &sq.layout;
+            let mut want = BorderedBand::zeros(lay.band, lay.bandwidth, lay.border);
+            sq.for_each_point(&x, |ds, _, dens, idx, ders| {
+                let block = element_hessian(dens, ders);
+                for a in 0..8 {
+                    for b in 0..8 {
+                        want.add(lay.slot[idx[a]], lay.slot[idx[b]], ds * block[a][b]);
+                    }
+                }
+            });
+            for i in 0..n {
+                want.add(lay.slot[i], lay.slot[i], shift);
+            }
+            for (k, row) in sq.active_rows().into_iter().enumerate() {
+                for &(i, c) in &row.entries {
+                    let v = sq.row_scale * c;
+                    want.add(lay.slot[n + k], lay.slot[i], v);
+                    want.add(lay.slot[i], lay.slot[n + k], v);
+                }
+            }
+            assert!(kkt.matrix == want, "{support:?}");
+            let mut h = vec![vec![0.0; n]; n];
+            for (i, j, v) in sq.hessian_triplets(&x) {
+                h[i][j] += v;
+            }
+            let v: Vec<f64> = (0..n).map(|i| (0.37 * i as f64).cos()).collect();
+            let hv = kkt.hessian_times(&v);
+            let scale = h.iter().flatten().fold(0.0f64, |m, a| m.max(a.abs()));
+            for i in 0..n {
+                let want: f64 = (0..n).map(|j| h[i][j] * v[j]).sum::<f64>() + shift * v[i];
+                assert!(
+                    (hv[i] - want).abs() <= 1e-12 * scale * n as f64,
+                    "{support:?} row {i}: {} vs {want}",
+                    hv[i]
+                );
             }
         }
     }
