@@ -129,7 +129,11 @@ impl Layout {
         for qp in mesh.points() {
             let f = qp.basis.first;
             let id = *pattern_of.entry(f).or_insert_with(|| {
-                let mut entries = Scatter::default();
+                // 36 of the 64 entries are stored (one triangle of the block).
+                let mut entries = Scatter {
+                    band: Vec::with_capacity(36),
+                    other: Vec::new(),
+                };
                 for a in 0..8 {
                     for b in 0..8 {
                         let i = 2 * ((f + a / 2) % m) + a % 2;
