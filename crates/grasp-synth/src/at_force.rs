@@ -26,7 +26,7 @@ use grasp_geom::{Contour, Vec2};
 use rayon::prelude::*;
 
 use crate::root::{RootFailure, brent};
-use crate::sweep::{GridFrames, cell_curvature, hidden_brackets, order_by_s_p};
+use crate::sweep::{GridFrames, HIDDEN_ROOT_SAFETY, cell_curvature, hidden_brackets, order_by_s_p};
 use crate::trace::{
     Crossing, FingerSamples, SampleRun, merge_regions, non_negative, strip_links, trace_with_strips,
 };
@@ -54,6 +54,12 @@ pub struct ForceParams {
     /// fall-back). Default true; false solves every sample along its whole path (slow; for
     /// checking).
     pub warm_start: bool,
+    /// Solve every second p sample of a run first, and the samples between two of them only
+    /// where a root, a degenerate region, a gap or a change of branch may lie between them
+    /// (the same bound on the offset's curvature as the search for hidden pairs of roots,
+    /// taken over the two cells; `docs/mechanics.md`, "Grasps at a force"). Default true;
+    /// false solves every sample (for checking).
+    pub coarse_scan: bool,
     /// The Newton solver of the full load path. Default [`NewtonParams::default`] with
     /// `fail_stalled_steps` (a placement with no equilibrium reachable to the tolerance, such as
     /// p so close to q that the loop cannot carry F, is given up in tens of iterations instead
@@ -74,6 +80,7 @@ impl Default for ForceParams {
             root_tolerance: 1e-9,
             max_root_iterations: 100,
             warm_start: true,
+            coarse_scan: true,
             newton: NewtonParams {
                 fail_stalled_steps: true,
                 strict_iteration_budget: true,
@@ -208,6 +215,10 @@ pub struct ForceInfo {
     /// Of those, samples where the load path reached another equilibrium than the warm start
     /// (the chain had changed branch; the load path's is kept).
     pub branch_changes: usize,
+    /// Grid samples that the coarse scan passed over without a solve: both solved samples
+    /// around them (`COARSE_STRIDE` cells apart) have offsets of one sign, far from zero
+    /// against the offset's curvature, so no root lies between them (counted in `samples`).
+    pub skipped_samples: usize,
 }
 
 /// Every squeeze grasp of one shape at one force under the nonlinear model.
@@ -261,6 +272,11 @@ const BRANCH_FLOOR: f64 = 1e-9;
 /// their offsets or positions along u differ by more than this (dimensionless).
 const BRANCH_SAME: f64 = 1e-6;
 
+/// The coarse scan of a run solves every `COARSE_STRIDE`-th grid sample (and the run's last)
+/// first; the samples between two of them are solved only where a root, a degenerate region,
+/// a gap or a change of branch may lie between them (see [`Ctx::run_samples_coarse`]).
+const COARSE_STRIDE: usize = 2;
+
 /// One solved sample: its offset, where p̃ sits along u, the state, and whether it came from
 /// a warm start (not from the load path).
 #[derive(Clone)]
@@ -277,6 +293,17 @@ impl Sample {
     fn jumps_from(&self, a: &Sample, b: &Sample) -> bool {
         let miss = (self.offset - (2.0 * b.offset - a.offset)).abs()
             + (self.along - (2.0 * b.along - a.along)).abs();
+        let change = (b.offset - a.offset).abs() + (b.along - a.along).abs();
+        miss > BRANCH_JUMP * change + BRANCH_FLOOR
+    }
+
+    /// Whether `self`, a sample between `a` and `b` at the fraction `t` of the way, is not
+    /// explained by the chord between them: it misses the chord by more than `BRANCH_JUMP`
+    /// times their difference (on one branch the miss is of the order of the curvature over
+    /// the cell, well below that).
+    fn jumps_from_chord(&self, a: &Sample, b: &Sample, t: f64) -> bool {
+        let miss = (self.offset - (a.offset + t * (b.offset - a.offset))).abs()
+            + (self.along - (a.along + t * (b.along - a.along))).abs();
         let change = (b.offset - a.offset).abs() + (b.along - a.along).abs();
         miss > BRANCH_JUMP * change + BRANCH_FLOOR
     }
@@ -360,6 +387,7 @@ impl ForceAtlas {
             })
             .collect();
         let segments = trace_with_strips(&grasps, &samples, strips, m, l);
+        profile::report();
         let regions = merge_regions(&rows, n, l);
         let ei = material.bending_stiffness();
         let atlas = GraspAtlas {
@@ -478,6 +506,7 @@ fn add(a: &mut ForceInfo, b: &ForceInfo) {
     a.rejected_path += b.rejected_path;
     a.branch_checks += b.branch_checks;
     a.branch_changes += b.branch_changes;
+    a.skipped_samples += b.skipped_samples;
 }
 
 /// Shared by every still finger.
@@ -584,12 +613,14 @@ impl<'a> Ctx<'a> {
         reuse: Option<Squeeze>,
         info: &mut ForceInfo,
     ) -> Result<Option<(Squeeze, Sample)>, SynthError> {
+        let t = profile::start();
         let built = match reuse {
             Some(mut sq) if sq.arc_lengths().0 == self.contour.wrap(s_q) => {
                 sq.move_p(self.contour.wrap(s_p)).map(|()| sq)
             }
             _ => self.model.squeeze(s_q, self.contour.wrap(s_p)),
         };
+        profile::record(profile::Kind::Build, t, 0, built.is_err());
         let sq = match built {
             Ok(sq) => sq,
             Err(e) if no_equilibrium(&e) => return Ok(None),
@@ -600,7 +631,10 @@ impl<'a> Ctx<'a> {
             Some(start) if self.params.warm_start && start.dofs.len() == sq.dof_count() => {
                 info.warm_solves += 1;
                 let params = if coarse { &self.coarse } else { &self.warm };
-                match sq.solve_near(&start.dofs, force, params) {
+                let t = profile::start();
+                let got = sq.solve_near(&start.dofs, force, params);
+                profile::record(profile::Kind::Warm, t, solve_iterations(&got), got.is_err());
+                match got {
                     Ok(s) => Some(s),
                     Err(e) if no_equilibrium(&e) => None,
                     Err(e) => return Err(e.into()),
@@ -629,7 +663,10 @@ impl<'a> Ctx<'a> {
         info: &mut ForceInfo,
     ) -> Result<Option<Sample>, SynthError> {
         info.path_solves += 1;
-        match sq.solve(self.params.force, &self.params.newton) {
+        let t = profile::start();
+        let got = sq.solve(self.params.force, &self.params.newton);
+        profile::record(profile::Kind::Path, t, solve_iterations(&got), got.is_err());
+        match got {
             Ok(s) => Ok(Some(sample_of(s, false))),
             Err(e) if no_equilibrium(&e) => Ok(None),
             Err(e) => Err(e.into()),
@@ -663,14 +700,16 @@ impl<'a> Ctx<'a> {
                     && smp.jumps_from(a, b)
                 {
                     info.branch_checks += 1;
-                    match self.path_sample(sq, info)? {
+                    match profile::with(profile::Phase::Check, || self.path_sample(sq, info))? {
                         Some(path) => {
                             if path.differs_from(smp) {
                                 info.branch_changes += 1;
                                 *smp = path;
                                 // The second sample was judged by nothing: check it too.
                                 if k == 2 && b.warm {
-                                    self.recheck(s_q, s[1], &mut states[1], info)?;
+                                    profile::with(profile::Phase::Check, || {
+                                        self.recheck(s_q, s[1], &mut states[1], info)
+                                    })?;
                                 }
                             }
                         }
@@ -690,6 +729,119 @@ impl<'a> Ctx<'a> {
             }));
         }
         Ok(states)
+    }
+
+    /// The samples of one run by the coarse scan: every `COARSE_STRIDE`-th sample and the last
+    /// are solved as one chain ([`Ctx::run_samples`]); then each coarse cell between two of
+    /// them is filled in (its samples solved in order, each warm-started from the one before
+    /// it and checked against the cell's chord) unless both ends are solved, stable states of
+    /// the warm chain, neither is small enough to be part of a degenerate region, their
+    /// offsets have one sign, and the cell cannot hide a pair of roots: the smaller |offset|
+    /// exceeds `HIDDEN_ROOT_SAFETY` × the coarse second difference / 8, the bound of
+    /// [`hidden_brackets`] on how far a smooth offset dips below its chord, taken at the
+    /// coarse cell's scale. Such a cell holds no root, so its inner samples are not solved:
+    /// their offsets are returned (in the second vector) interpolated along the chord, which
+    /// has the ends' sign; their states are `None`.
+    #[allow(clippy::type_complexity)]
+    fn run_samples_coarse(
+        &self,
+        s_q: f64,
+        s: &[f64],
+        info: &mut ForceInfo,
+    ) -> Result<(Vec<Option<Sample>>, Vec<Option<f64>>), SynthError> {
+        let n = s.len();
+        if !self.params.coarse_scan || n < 2 * COARSE_STRIDE + 1 {
+            return Ok((self.run_samples(s_q, s, info)?, vec![None; n]));
+        }
+        let mut idx: Vec<usize> = (0..n).step_by(COARSE_STRIDE).collect();
+        if idx.last() != Some(&(n - 1)) {
+            idx.push(n - 1);
+        }
+        let cs: Vec<f64> = idx.iter().map(|&k| s[k]).collect();
+        let coarse = self.run_samples(s_q, &cs, info)?;
+        let rc: Vec<f64> = coarse
+            .iter()
+            .map(|st| st.as_ref().map_or(f64::NAN, |x| x.offset))
+            .collect();
+        let gap_c: Vec<bool> = rc.iter().map(|v| v.is_nan()).collect();
+        let mut states: Vec<Option<Sample>> = vec![None; n];
+        let mut skipped: Vec<Option<f64>> = vec![None; n];
+        for (j, &k) in idx.iter().enumerate() {
+            states[k] = coarse[j].clone();
+        }
+        for j in 0..idx.len() - 1 {
+            let (ia, ib) = (idx[j], idx[j + 1]);
+            if ib - ia < 2 {
+                continue;
+            }
+            let settled = match (&coarse[j], &coarse[j + 1]) {
+                (Some(a), Some(b)) => {
+                    let small = |x: &Sample| x.offset.abs() <= REGION_ANGLE * x.along.abs();
+                    let curvature = cell_curvature(&rc, &gap_c, j);
+                    let usable = |c: usize| {
+                        c >= 1 && c + 1 < rc.len() && !gap_c[c - 1] && !gap_c[c] && !gap_c[c + 1]
+                    };
+                    (j == 0 || a.warm)
+                        && b.warm
+                        && !small(a)
+                        && !small(b)
+                        && a.offset != 0.0
+                        && b.offset != 0.0
+                        && non_negative(a.offset) == non_negative(b.offset)
+                        && (usable(j) || usable(j + 1))
+                        && a.offset.abs().min(b.offset.abs()) > HIDDEN_ROOT_SAFETY * curvature / 8.0
+                }
+                _ => false,
+            };
+            if settled {
+                let (ra, rb) = (rc[j], rc[j + 1]);
+                for k in ia + 1..ib {
+                    let t = (k - ia) as f64 / (ib - ia) as f64;
+                    skipped[k] = Some(ra + t * (rb - ra));
+                    info.samples += 1;
+                    info.skipped_samples += 1;
+                }
+                continue;
+            }
+            let mut last: Option<Squeeze> = None;
+            for k in ia + 1..ib {
+                info.samples += 1;
+                let near = states[k - 1]
+                    .as_ref()
+                    .or(states[ib].as_ref())
+                    .map(|p| p.state.clone());
+                let mut got =
+                    self.solve_reusing(s_q, s[k], near.as_ref(), true, last.take(), info)?;
+                if let (Some((sq, smp)), Some(a), Some(b)) = (&mut got, &states[ia], &states[ib]) {
+                    let t = (k - ia) as f64 / (ib - ia) as f64;
+                    if smp.warm && smp.jumps_from_chord(a, b, t) {
+                        info.branch_checks += 1;
+                        let path =
+                            profile::with(profile::Phase::Check, || self.path_sample(sq, info))?;
+                        match path {
+                            Some(path) => {
+                                if path.differs_from(smp) {
+                                    info.branch_changes += 1;
+                                    *smp = path;
+                                }
+                            }
+                            None => {
+                                info.branch_changes += 1;
+                                got = None;
+                            }
+                        }
+                    }
+                }
+                if got.is_none() {
+                    info.failed_samples += 1;
+                }
+                states[k] = got.map(|(sq, smp)| {
+                    last = Some(sq);
+                    smp
+                });
+            }
+        }
+        Ok((states, skipped))
     }
 
     /// Solves a warm-started sample again along its load path from rest, keeping the load
@@ -732,10 +884,11 @@ impl<'a> Ctx<'a> {
         let mut out = FingerResult::default();
         for (a, b) in self.g1_runs(s_q) {
             let s: Vec<f64> = (a..=b).map(|k| k as f64 * h).collect();
-            let states = self.run_samples(s_q, &s, &mut out.info)?;
+            let (states, skipped) = self.run_samples_coarse(s_q, &s, &mut out.info)?;
             let r: Vec<f64> = states
                 .iter()
-                .map(|st| st.as_ref().map_or(f64::NAN, |x| x.offset))
+                .zip(&skipped)
+                .map(|(st, sk)| sk.unwrap_or(st.as_ref().map_or(f64::NAN, |x| x.offset)))
                 .collect();
             let gap: Vec<bool> = r.iter().map(|v| v.is_nan()).collect();
             let in_region = self.regions(i, s_q, &s, &states, &mut out.rows);
@@ -782,19 +935,23 @@ impl<'a> Ctx<'a> {
                     continue;
                 }
                 if non_negative(r[k]) == non_negative(r[k + 1]) {
-                    if r[k] != 0.0 && r[k + 1] != 0.0 {
+                    // A cell inside a coarse cell that the coarse scan settled holds no root.
+                    let settled = skipped[k].is_some() || skipped[k + 1].is_some();
+                    if r[k] != 0.0 && r[k + 1] != 0.0 && !settled {
                         let mut brackets = Vec::new();
-                        let found = hidden_brackets(
-                            // Solved to the roots' tolerance: a sample-tolerance scan sees
-                            // its own rounding as dips that cross zero (16 antipodal grasps of
-                            // a ring became 36).
-                            &eval,
-                            (s[k], r[k]),
-                            (s[k + 1], r[k + 1]),
-                            cell_curvature(&r, &blocked, k),
-                            self.params.root_tolerance * l,
-                            &mut brackets,
-                        );
+                        let found = profile::with(profile::Phase::Hidden, || {
+                            hidden_brackets(
+                                // Solved to the roots' tolerance: a sample-tolerance scan sees
+                                // its own rounding as dips that cross zero (16 antipodal grasps of
+                                // a ring became 36).
+                                &eval,
+                                (s[k], r[k]),
+                                (s[k + 1], r[k + 1]),
+                                fine_curvature(&r, &blocked, &skipped, k),
+                                self.params.root_tolerance * l,
+                                &mut brackets,
+                            )
+                        });
                         match found {
                             Ok(spent) => out.info.hidden_solves += spent,
                             // A gap inside the cell: no hidden pair can be resolved there.
@@ -922,13 +1079,15 @@ impl<'a> Ctx<'a> {
         hi: (f64, f64),
     ) -> Result<Option<f64>, SynthError> {
         let l = self.contour.perimeter();
-        match brent(
-            eval,
-            lo,
-            hi,
-            self.params.root_tolerance * l,
-            self.params.max_root_iterations,
-        ) {
+        match profile::with(profile::Phase::Brent, || {
+            brent(
+                eval,
+                lo,
+                hi,
+                self.params.root_tolerance * l,
+                self.params.max_root_iterations,
+            )
+        }) {
             Ok(root) => Ok(Some(root.x)),
             Err(RootFailure::Function(SynthError::NonFiniteResidual { .. })) => Ok(None),
             Err(RootFailure::Function(e)) => Err(e),
@@ -963,7 +1122,10 @@ impl<'a> Ctx<'a> {
             out.info.rejected_friction += 1;
             return Ok(None);
         }
-        let Some((sq, smp)) = self.solve(s_q, s_p, None, false, &mut out.info)? else {
+        let solved = profile::with(profile::Phase::Accept, || {
+            self.solve(s_q, s_p, None, false, &mut out.info)
+        })?;
+        let Some((sq, smp)) = solved else {
             out.info.rejected_path += 1;
             return Ok(None);
         };
@@ -1021,6 +1183,20 @@ impl<'a> Ctx<'a> {
     }
 }
 
+/// Newton iterations of a solve, also of one that failed (its last iterate's record).
+fn solve_iterations(got: &Result<Solution, NonlinearError>) -> usize {
+    match got {
+        Ok(s) => s.info.iterations,
+        Err(
+            NonlinearError::NoConvergence { last, .. }
+            | NonlinearError::SingularTangent { last, .. }
+            | NonlinearError::LimitPoint { last, .. }
+            | NonlinearError::NoStableEquilibrium { last, .. },
+        ) => last.info.iterations,
+        Err(_) => 0,
+    }
+}
+
 fn sample_of(state: Solution, warm: bool) -> Sample {
     let pq = (state.q - state.p).norm();
     let u: Vec2 = state.direction;
@@ -1032,6 +1208,34 @@ fn sample_of(state: Solution, warm: bool) -> Sample {
     }
 }
 
+/// As [`cell_curvature`], where some samples were passed over by the coarse scan (their
+/// interpolated offsets have no second difference to give): a second difference centred at
+/// k or k + 1 whose neighbours were not both solved is replaced by the coarse one
+/// (neighbours `COARSE_STRIDE` away) over `COARSE_STRIDE`², its value at the grid's scale
+/// for a smooth offset. Next to a gap it is left out, as [`cell_curvature`] leaves it.
+fn fine_curvature(r: &[f64], blocked: &[bool], skipped: &[Option<f64>], k: usize) -> f64 {
+    let solved = |j: usize| j < r.len() && !blocked[j] && skipped[j].is_none();
+    let w = COARSE_STRIDE;
+    let mut d = 0.0f64;
+    for c in [k, k + 1] {
+        if !solved(c) {
+            continue;
+        }
+        let passed_over = |j: usize| j < r.len() && skipped[j].is_some();
+        if c >= 1 && solved(c - 1) && solved(c + 1) {
+            d = d.max((r[c - 1] - 2.0 * r[c] + r[c + 1]).abs());
+        } else if c >= 1
+            && (passed_over(c - 1) || passed_over(c + 1))
+            && c >= w
+            && solved(c - w)
+            && solved(c + w)
+        {
+            d = d.max((r[c - w] - 2.0 * r[c] + r[c + w]).abs() / (w * w) as f64);
+        }
+    }
+    d
+}
+
 /// Dimensionless slope d(offset)/d(s/L) at sample k from its solved neighbours.
 fn slope_at(s: &[f64], r: &[f64], k: usize, l: f64) -> f64 {
     let ok = |j: usize| j < r.len() && r[j].is_finite();
@@ -1041,5 +1245,101 @@ fn slope_at(s: &[f64], r: &[f64], k: usize, l: f64) -> f64 {
         0.0
     } else {
         l * (r[j] - r[i]) / (s[j] - s[i])
+    }
+}
+
+/// Where the atlas's solves go, for measurement only: with `GRASP_FORCE_PROFILE` set in the
+/// environment, [`ForceAtlas::compute`] prints to stderr, per phase, the squeezes built, the
+/// warm starts and load paths solved, their Newton iterations and their thread time. Nothing
+/// else reads these counters, so the atlas is the same with or without them.
+mod profile {
+    use std::cell::Cell;
+    use std::sync::OnceLock;
+    use std::sync::atomic::{AtomicU64, Ordering};
+    use std::time::Instant;
+
+    /// What a solve is for.
+    #[derive(Clone, Copy)]
+    pub(super) enum Phase {
+        /// Grid samples (warm starts and their load-path fall-backs).
+        Sample = 0,
+        /// Load paths of the branch check.
+        Check = 1,
+        /// Evaluations of the search for hidden pairs of roots.
+        Hidden = 2,
+        /// Brent's iterates.
+        Brent = 3,
+        /// The load path that judges a root.
+        Accept = 4,
+    }
+    const PHASES: usize = 5;
+    const NAMES: [&str; PHASES] = ["samples", "branch check", "hidden pairs", "brent", "accept"];
+
+    /// What was done.
+    #[derive(Clone, Copy)]
+    pub(super) enum Kind {
+        Build = 0,
+        Warm = 1,
+        Path = 2,
+    }
+    const KINDS: usize = 3;
+    const KIND_NAMES: [&str; KINDS] = ["build", "warm", "path"];
+
+    // [phase][kind][count, iterations, nanoseconds, failures]
+    static TABLE: [[[AtomicU64; 4]; KINDS]; PHASES] =
+        [const { [const { [const { AtomicU64::new(0) }; 4] }; KINDS] }; PHASES];
+
+    thread_local! {
+        static PHASE: Cell<Phase> = const { Cell::new(Phase::Sample) };
+    }
+
+    pub(super) fn enabled() -> bool {
+        static ON: OnceLock<bool> = OnceLock::new();
+        *ON.get_or_init(|| std::env::var_os("GRASP_FORCE_PROFILE").is_some())
+    }
+
+    /// Runs `f` with the current phase set to `phase`.
+    pub(super) fn with<T>(phase: Phase, f: impl FnOnce() -> T) -> T {
+        let old = PHASE.with(|p| p.replace(phase));
+        let out = f();
+        PHASE.with(|p| p.set(old));
+        out
+    }
+
+    /// A timer for one solve of `kind` in the current phase.
+    pub(super) fn start() -> Option<Instant> {
+        enabled().then(Instant::now)
+    }
+
+    pub(super) fn record(kind: Kind, since: Option<Instant>, iterations: usize, failed: bool) {
+        let Some(t) = since else { return };
+        let phase = PHASE.with(Cell::get) as usize;
+        let row = &TABLE[phase][kind as usize];
+        row[0].fetch_add(1, Ordering::Relaxed);
+        row[1].fetch_add(iterations as u64, Ordering::Relaxed);
+        row[2].fetch_add(t.elapsed().as_nanos() as u64, Ordering::Relaxed);
+        row[3].fetch_add(u64::from(failed), Ordering::Relaxed);
+    }
+
+    pub(super) fn report() {
+        if !enabled() {
+            return;
+        }
+        eprintln!("phase          kind   count  iterations  failed  thread-s");
+        for (p, name) in NAMES.iter().enumerate() {
+            for (k, kind) in KIND_NAMES.iter().enumerate() {
+                let row = &TABLE[p][k];
+                let get = |j: usize| row[j].load(Ordering::Relaxed);
+                if get(0) > 0 {
+                    eprintln!(
+                        "{name:<14} {kind:<6} {:>5} {:>11} {:>7} {:>9.3}",
+                        get(0),
+                        get(1),
+                        get(3),
+                        get(2) as f64 * 1e-9
+                    );
+                }
+            }
+        }
     }
 }

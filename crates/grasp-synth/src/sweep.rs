@@ -633,7 +633,7 @@ type Bracket = ((f64, f64), (f64, f64));
 
 /// Safety factor on the curvature of the residual over a cell, estimated from second
 /// differences of the samples (see [`hidden_brackets`]).
-const HIDDEN_ROOT_SAFETY: f64 = 4.0;
+pub(crate) const HIDDEN_ROOT_SAFETY: f64 = 4.0;
 /// A cell is quartered at most this many times in the search for a hidden pair of roots.
 const HIDDEN_ROOT_LEVELS: usize = 12;
 /// Residual evaluations allowed per grid cell in that search.

@@ -354,3 +354,58 @@ fn roots_at_a_large_force_match_a_shooting_rod() {
         "{checked} roots moved clearly away from the linear ones"
     );
 }
+
+#[test]
+fn the_coarse_scan_finds_the_grasps_of_solving_every_sample() {
+    // The bean at F L² / EI = 60 (the roots moved well away from the linear ones), with a p
+    // grid fine enough that most cells are far from any root: the coarse scan must pass over
+    // samples, and still give the grasps, crossings and segments of the scan that solves every
+    // sample.
+    let (contour, material) = bean();
+    let l = contour.perimeter();
+    let ei = material.bending_stiffness();
+    let mut params = ForceParams::new(60.0 * ei / (l * l), 12);
+    params.p_samples = Some(48);
+    params.elements = 80;
+    let coarse =
+        ForceAtlas::compute(&contour, &material, 1.0, ContactModel::Clamped, &params).unwrap();
+    params.coarse_scan = false;
+    let full =
+        ForceAtlas::compute(&contour, &material, 1.0, ContactModel::Clamped, &params).unwrap();
+    assert_eq!(full.info.skipped_samples, 0);
+    assert_eq!(coarse.info.samples, full.info.samples);
+    assert!(
+        coarse.info.skipped_samples * 4 >= coarse.info.samples,
+        "{:?}",
+        coarse.info
+    );
+    let (a, b) = (&coarse.atlas, &full.atlas);
+    assert!(!b.grasps.is_empty());
+    assert_eq!(
+        a.grasps.len(),
+        b.grasps.len(),
+        "{:?}\n{:?}",
+        a.grasps,
+        b.grasps
+    );
+    for (x, y) in a.grasps.iter().zip(&b.grasps) {
+        assert_eq!(x.finger, y.finger);
+        // Both are within the root tolerance (1e-9 L) of the same sign change; Brent's iterates
+        // start from states that differ by the samples' rounding.
+        assert!(
+            cyclic(x.s_p, y.s_p, l) <= 2e-9 * l,
+            "finger {}: {} vs {}",
+            x.finger,
+            x.s_p,
+            y.s_p
+        );
+    }
+    assert_eq!(coarse.info.sign_changes, full.info.sign_changes);
+    assert_eq!(a.segments.len(), b.segments.len());
+    for (x, y) in a.segments.iter().zip(&b.segments) {
+        assert_eq!(
+            (&x.grasps, x.closed, x.folds),
+            (&y.grasps, y.closed, y.folds)
+        );
+    }
+}
