@@ -776,20 +776,14 @@ impl<'a> Ctx<'a> {
             }
             let settled = match (&coarse[j], &coarse[j + 1]) {
                 (Some(a), Some(b)) => {
-                    let small = |x: &Sample| x.offset.abs() <= REGION_ANGLE * x.along.abs();
-                    let curvature = cell_curvature(&rc, &gap_c, j);
                     let usable = |c: usize| {
                         c >= 1 && c + 1 < rc.len() && !gap_c[c - 1] && !gap_c[c] && !gap_c[c + 1]
                     };
-                    (j == 0 || a.warm)
-                        && b.warm
-                        && !small(a)
-                        && !small(b)
-                        && a.offset != 0.0
-                        && b.offset != 0.0
-                        && non_negative(a.offset) == non_negative(b.offset)
-                        && (usable(j) || usable(j + 1))
-                        && a.offset.abs().min(b.offset.abs()) > HIDDEN_ROOT_SAFETY * curvature / 8.0
+                    coarse_cell_settled(
+                        (a, j == 0 || a.warm),
+                        (b, b.warm),
+                        (usable(j) || usable(j + 1)).then(|| cell_curvature(&rc, &gap_c, j)),
+                    )
                 }
                 _ => false,
             };
@@ -1208,6 +1202,32 @@ fn sample_of(state: Solution, warm: bool) -> Sample {
     }
 }
 
+/// Whether a coarse cell between two solved samples `a` and `b` (each with whether it may be
+/// trusted as a state of the warm chain: not a fall-back or a changed branch) holds no root, so
+/// that its inner samples need no solve: neither end is small enough to be part of a degenerate
+/// region, the offsets are non-zero and of one sign, and the smaller exceeds the bound of
+/// [`hidden_brackets`] on how far a smooth offset dips below its chord, `HIDDEN_ROOT_SAFETY` ×
+/// `curvature` / 8, where `curvature` is the coarse samples' second difference (`None`: no
+/// second difference is available, and nothing is settled).
+fn coarse_cell_settled(
+    (a, a_trusted): (&Sample, bool),
+    (b, b_trusted): (&Sample, bool),
+    curvature: Option<f64>,
+) -> bool {
+    let small = |x: &Sample| x.offset.abs() <= REGION_ANGLE * x.along.abs();
+    let Some(curvature) = curvature else {
+        return false;
+    };
+    a_trusted
+        && b_trusted
+        && !small(a)
+        && !small(b)
+        && a.offset != 0.0
+        && b.offset != 0.0
+        && non_negative(a.offset) == non_negative(b.offset)
+        && a.offset.abs().min(b.offset.abs()) > HIDDEN_ROOT_SAFETY * curvature / 8.0
+}
+
 /// As [`cell_curvature`], where some samples were passed over by the coarse scan (their
 /// interpolated offsets have no second difference to give): a second difference centred at
 /// k or k + 1 whose neighbours were not both solved is replaced by the coarse one
@@ -1341,5 +1361,88 @@ mod profile {
                 }
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample(offset: f64, along: f64) -> Sample {
+        let state = Solution {
+            force: 0.0,
+            q: Vec2::zeros(),
+            p: Vec2::zeros(),
+            p_tilde: Vec2::zeros(),
+            direction: Vec2::new(1.0, 0.0),
+            tangent_q: Vec2::zeros(),
+            tangent_p: Vec2::zeros(),
+            couple_q: None,
+            couple_p: None,
+            dofs: Vec::new(),
+            info: grasp_fem_nonlinear::SolveInfo {
+                method: grasp_fem_nonlinear::Method::Newton,
+                iterations: 0,
+                load_steps: 0,
+                residual_history: Vec::new(),
+                force_residual_history: Vec::new(),
+                energy_history: Vec::new(),
+                energy_step_starts: Vec::new(),
+                relative_residual: 0.0,
+                energy: 0.0,
+                converged: true,
+                events: Vec::new(),
+            },
+        };
+        Sample {
+            offset,
+            along,
+            state,
+            warm: true,
+        }
+    }
+
+    #[test]
+    fn a_coarse_cell_is_settled_only_far_from_any_root() {
+        let (a, b) = (sample(0.02, 0.1), sample(0.03, 0.1));
+        // |offset| 0.02 against a dip of at most 4 × 0.01 / 8 = 0.005: no root.
+        assert!(coarse_cell_settled((&a, true), (&b, true), Some(0.01)));
+        // A dip of up to 4 × 0.05 / 8 = 0.025 may reach zero: a hidden pair is possible.
+        assert!(!coarse_cell_settled((&a, true), (&b, true), Some(0.05)));
+        // No second difference to bound the dip.
+        assert!(!coarse_cell_settled((&a, true), (&b, true), None));
+        // A sign change, an exact zero, a degenerate-region sample, an untrusted end.
+        let neg = sample(-0.03, 0.1);
+        assert!(!coarse_cell_settled((&a, true), (&neg, true), Some(0.0)));
+        let zero = sample(0.0, 0.1);
+        assert!(!coarse_cell_settled((&zero, true), (&b, true), Some(0.0)));
+        let flat = sample(1e-9, 0.1);
+        assert!(!coarse_cell_settled((&flat, true), (&b, true), Some(0.0)));
+        assert!(!coarse_cell_settled((&a, false), (&b, true), Some(0.01)));
+        assert!(!coarse_cell_settled((&a, true), (&b, false), Some(0.01)));
+    }
+
+    #[test]
+    fn fine_curvature_takes_the_coarse_difference_next_to_passed_over_samples() {
+        // r = x² on x = 0..6: second differences 2 at the grid's scale, 8 at twice it.
+        let r: Vec<f64> = (0..7).map(|x| (x * x) as f64).collect();
+        let blocked = vec![false; 7];
+        let none = vec![None; 7];
+        assert_eq!(fine_curvature(&r, &blocked, &none, 2), 2.0);
+        assert_eq!(
+            fine_curvature(&r, &blocked, &none, 2),
+            cell_curvature(&r, &blocked, 2)
+        );
+        // Samples 1 and 5 passed over (their chord values): the cell (2, 3) has the fine
+        // difference at 3 and the coarse one at 2, 8 / 4 = 2.
+        let mut skipped = none.clone();
+        skipped[1] = Some(2.0);
+        skipped[5] = Some(26.0);
+        let mut chord = r.clone();
+        chord[1] = 2.0;
+        chord[5] = 26.0;
+        assert_eq!(fine_curvature(&chord, &blocked, &skipped, 2), 2.0);
+        // A cell with a passed-over end has no difference of its own there.
+        assert_eq!(fine_curvature(&chord, &blocked, &skipped, 0), 0.0);
     }
 }
