@@ -57,7 +57,8 @@ pub struct ForceParams {
     /// Solve every second p sample of a run first, and the samples between two of them only
     /// where a root, a degenerate region, a gap or a change of branch may lie between them
     /// (the same bound on the offset's curvature as the search for hidden pairs of roots,
-    /// taken over the two cells; `docs/mechanics.md`, "Grasps at a force"). Default true;
+    /// taken over the two cells; `docs/mechanics.md`, "Grasps at a force"). Used only on p
+    /// grids of at least 96 samples (coarser grids' chains would step too far). Default true;
     /// false solves every sample (for checking).
     pub coarse_scan: bool,
     /// The Newton solver of the full load path. Default [`NewtonParams::default`] with
@@ -276,6 +277,11 @@ const BRANCH_SAME: f64 = 1e-6;
 /// first; the samples between two of them are solved only where a root, a degenerate region,
 /// a gap or a change of branch may lie between them (see [`Ctx::run_samples_coarse`]).
 const COARSE_STRIDE: usize = 2;
+/// The coarse scan runs only on p grids of at least this many samples: its chain then steps
+/// at most 2 L / 96. Measured on the Fig. 4 shape at 5e-7 N, 200 elements: at M = 96 it saves
+/// 28 % of all Newton iterations; at M = 40 the chain's steps of L / 20 fail and fall back to
+/// load paths so often that it cost 8 % more instructions.
+const COARSE_MIN_P_SAMPLES: usize = 96;
 
 /// One solved sample: its offset, where p̃ sits along u, the state, and whether it came from
 /// a warm start (not from the load path).
@@ -750,7 +756,10 @@ impl<'a> Ctx<'a> {
         info: &mut ForceInfo,
     ) -> Result<(Vec<Option<Sample>>, Vec<Option<f64>>), SynthError> {
         let n = s.len();
-        if !self.params.coarse_scan || n < 2 * COARSE_STRIDE + 1 {
+        if !self.params.coarse_scan
+            || self.params.p_grid() < COARSE_MIN_P_SAMPLES
+            || n < 2 * COARSE_STRIDE + 1
+        {
             return Ok((self.run_samples(s_q, s, info)?, vec![None; n]));
         }
         let mut idx: Vec<usize> = (0..n).step_by(COARSE_STRIDE).collect();

@@ -365,7 +365,7 @@ fn the_coarse_scan_finds_the_grasps_of_solving_every_sample() {
     let l = contour.perimeter();
     let ei = material.bending_stiffness();
     let mut params = ForceParams::new(60.0 * ei / (l * l), 12);
-    params.p_samples = Some(48);
+    params.p_samples = Some(96);
     params.elements = 80;
     let coarse =
         ForceAtlas::compute(&contour, &material, 1.0, ContactModel::Clamped, &params).unwrap();
