@@ -798,9 +798,9 @@ impl<'a> Ctx<'a> {
             };
             if settled {
                 let (ra, rb) = (rc[j], rc[j + 1]);
-                for k in ia + 1..ib {
-                    let t = (k - ia) as f64 / (ib - ia) as f64;
-                    skipped[k] = Some(ra + t * (rb - ra));
+                for (d, slot) in skipped[ia + 1..ib].iter_mut().enumerate() {
+                    let t = (d + 1) as f64 / (ib - ia) as f64;
+                    *slot = Some(ra + t * (rb - ra));
                     info.samples += 1;
                     info.skipped_samples += 1;
                 }
