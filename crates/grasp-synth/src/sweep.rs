@@ -510,6 +510,9 @@ pub(crate) fn sweep_finger(
                 }
             }
         };
+        // |second difference| at each sample, once per run (each cell's curvature estimate
+        // takes two of them, and nearly every cell asks for it).
+        let second = second_differences(&r, &in_region);
         for k in 0..s.len() {
             if in_region[k] {
                 continue;
@@ -522,7 +525,7 @@ pub(crate) fn sweep_finger(
             }
             if non_negative(r[k]) == non_negative(r[k + 1]) {
                 if r[k] != 0.0 && r[k + 1] != 0.0 {
-                    let curvature = cell_curvature(&r, &in_region, k);
+                    let curvature = cell_curvature_of(&second, k);
                     let mut brackets = Vec::new();
                     out.counters.evaluations += hidden_brackets(
                         &eval,
@@ -651,6 +654,29 @@ pub(crate) fn cell_curvature(r: &[f64], in_region: &[bool], k: usize) -> f64 {
         }
     }
     d
+}
+
+/// The |second differences| [`cell_curvature`] takes, one per sample: entry c is
+/// |r[c − 1] − 2 r[c] + r[c + 1]| where samples c − 1, c and c + 1 lie on the run outside
+/// regions, else 0 (which the larger-of-two never picks over a real one, as all are ≥ 0).
+pub(crate) fn second_differences(r: &[f64], in_region: &[bool]) -> Vec<f64> {
+    let n = r.len().min(in_region.len());
+    let mut out = vec![0.0; r.len()];
+    for c in 1..n.saturating_sub(1) {
+        if !(in_region[c - 1] || in_region[c] || in_region[c + 1]) {
+            out[c] = (r[c - 1] - 2.0 * r[c] + r[c + 1]).abs();
+        }
+    }
+    out
+}
+
+/// [`cell_curvature`] of cell (k, k + 1) from [`second_differences`]: the same value bit for
+/// bit (the larger of the same two numbers, 0 standing for an absent one), without looking
+/// at four samples and six region flags per cell.
+#[inline(always)]
+pub(crate) fn cell_curvature_of(second: &[f64], k: usize) -> f64 {
+    let at = |c: usize| second.get(c).copied().unwrap_or(0.0);
+    0.0f64.max(at(k)).max(at(k + 1))
 }
 
 /// Brackets of the sign changes hidden inside a cell whose ends `a`, `b` have residuals of
@@ -964,6 +990,29 @@ mod tests {
     use grasp_geom::Circle;
     use nalgebra::Matrix2;
     use std::f64::consts::PI;
+
+    #[test]
+    fn precomputed_cell_curvature_is_the_direct_one_bit_for_bit() {
+        // Residual runs with regions at the ends, in the middle and everywhere, lengths 0 … 9,
+        // values of both signs, exact zeros and large and tiny magnitudes; every cell of each.
+        let values = [0.3, -1e-9, 0.0, 0.7, -0.2, 1e-300, -0.5, 0.25, 0.9];
+        let mut checked = 0;
+        for len in 0..=values.len() {
+            let r: Vec<f64> = values[..len].iter().map(|v| v * 0.8).collect();
+            for pattern in 0u32..(1 << len) {
+                let in_region: Vec<bool> = (0..len).map(|j| pattern >> j & 1 == 1).collect();
+                let second = second_differences(&r, &in_region);
+                for k in 0..len.saturating_sub(1) {
+                    let want = cell_curvature(&r, &in_region, k);
+                    let got = cell_curvature_of(&second, k);
+                    assert_eq!(got.to_bits(), want.to_bits(), "{len} {pattern:b} {k}");
+                    checked += usize::from(want > 0.0);
+                }
+            }
+        }
+        // Not a comparison of zeros only.
+        assert!(checked > 1000, "{checked}");
+    }
 
     /// A probe on a circle whose B has principal axes turned from u by a chosen angle g(s_p):
     /// u is an eigenvector exactly where g vanishes (|g| < π/4), so the roots are known.
