@@ -21,6 +21,7 @@ use grasp_geom::{
 use serde::{Deserialize, Serialize};
 
 use crate::error::Error;
+#[cfg(feature = "svg")]
 use crate::svg_path::{ClosedPath, PathOptions, SubpathChoice, YAxis};
 
 /// Length unit of a shape file and of everything printed about it.
@@ -861,6 +862,14 @@ fn build_contour(curve: &CurveSpec, units: Units, scale: f64) -> Result<Built, (
             let (pts, origin) = centred_points(field, points, units, scale)?;
             fitted(&pts, *tolerance, *control_points, units, origin, Vec::new())
         }
+        #[cfg(not(feature = "svg"))]
+        CurveSpec::SvgPath { .. } => Err((
+            "curve.type".into(),
+            "an `svg_path` curve needs the grasp library's `svg` feature (the `grasp` command \
+             has it; this build was made without it)"
+                .into(),
+        )),
+        #[cfg(feature = "svg")]
         CurveSpec::SvgPath {
             d,
             samples,
@@ -911,6 +920,7 @@ fn build_contour(curve: &CurveSpec, units: Units, scale: f64) -> Result<Built, (
 }
 
 /// The SVG reading options from the file's keys.
+#[cfg(feature = "svg")]
 fn svg_options(
     subpath: Option<&SubpathKey>,
     y_axis: Option<&str>,
@@ -1125,6 +1135,23 @@ mod tests {
     }
 
     #[test]
+    #[cfg(not(feature = "svg"))]
+    fn svg_path_without_the_reader_is_a_typed_error_naming_the_feature() {
+        let text = format!(
+            r#"{{"units": "mm", "curve": {{"type": "svg_path",
+                 "d": "M 3 0 A 3 3 0 0 1 -3 0 A 3 3 0 0 1 3 0 Z"}}, {MAT}, "friction": 0.5}}"#
+        );
+        match parse(&text) {
+            Err(Error::Invalid { field, message, .. }) => {
+                assert_eq!(field, "curve.type");
+                assert!(message.contains("`svg` feature"), "{message}");
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    #[cfg(feature = "svg")]
     fn svg_path_starts_at_its_move_to() {
         let s = parse(&format!(
             r#"{{"units": "mm", "curve": {{"type": "svg_path",
@@ -1184,7 +1211,12 @@ mod tests {
                 r#""curve": {"type": "svg_path", "d": "M 0 0 L 1 1"}"#,
                 MAT,
                 "1",
-                "curve.d",
+                // An open path; without the reader, any `svg_path` curve is refused as a type.
+                if cfg!(feature = "svg") {
+                    "curve.d"
+                } else {
+                    "curve.type"
+                },
             ),
         ];
         for (curve, mat, mu, field) in cases {

@@ -3,7 +3,8 @@
 //! This package is the top layer. It re-exports the four library crates under short names
 //! and adds what a user of the project needs without writing Rust:
 //! - [`format`](mod@format): the shape file (JSON), validated and converted to SI once;
-//! - [`svg_path`]: SVG path data for shapes drawn in a vector editor;
+//! - `svg_path` (with the default `svg` feature, which the `grasp` command always has): SVG
+//!   path data for shapes drawn in a vector editor;
 //! - [`plot`]: SVG pictures in the style of the paper's figures, and their PNG rendering;
 //! - [`commands`]: what the `grasp` command computes, as serialisable reports;
 //! - `output` (with the default `cli` feature): atomic file writes (a failed run leaves no
@@ -45,6 +46,7 @@ pub mod numfmt;
 #[cfg(feature = "cli")]
 pub mod output;
 pub mod plot;
+#[cfg(feature = "svg")]
 pub mod svg_path;
 
 pub use error::Error;
