@@ -598,10 +598,7 @@ impl Squeeze {
                 .is_some_and(|e| e.kind == PathEventKind::Bifurcation);
         if switched && lam < 1.0 {
             let psi2 = self.path_metric();
-            let dir = self.load_tangent(&kkt).and_then(|b| {
-                let norm = (dot(&b, &b) + psi2?).sqrt();
-                Some((b.iter().map(|v| v / norm).collect::<Vec<_>>(), 1.0 / norm))
-            });
+            let dir = psi2.and_then(|psi2| self.path_direction(&kkt, psi2));
             if let (Some(psi2), Some(dir)) = (psi2, dir) {
                 let mut its = rec.iterations;
                 let r = self.follow_to_force(
@@ -832,9 +829,9 @@ impl Squeeze {
         // sway there (an imperfect bifurcation, recorded as a bifurcation with no jump) and
         // the load path goes on from the state it reached.
         if kind == PathEventKind::Fold {
-            if let (Some(psi2), Some(t)) = (self.path_metric(), self.load_tangent(&kkt)) {
-                let norm = (dot(&t, &t) + psi2).sqrt();
-                let direction = (t.iter().map(|v| v / norm).collect(), 1.0 / norm);
+            let psi2 = self.path_metric();
+            let dir = psi2.and_then(|psi2| self.path_direction(&kkt, psi2));
+            if let (Some(psi2), Some(direction)) = (psi2, dir) {
                 let mut its = rec.iterations;
                 let passed = self.follow_to_force(
                     (x_c.clone(), f_lo_end, kkt.clone()),
@@ -1101,6 +1098,15 @@ impl Squeeze {
         let zeros = vec![0.0; self.constraint_count()];
         let (dx, _) = kkt.solve(&self.unit_load(), &zeros);
         dx.iter().all(|v| v.is_finite()).then_some(dx)
+    }
+
+    /// The unit direction (dx/df̂, 1) / ‖·‖ of the path through the state factorised in `kkt`,
+    /// in the path metric with force weight `psi2`: where pseudo-arclength steps along the
+    /// load path start.
+    fn path_direction(&self, kkt: &Kkt, psi2: f64) -> Option<(Vec<f64>, f64)> {
+        let b = self.load_tangent(kkt)?;
+        let norm = (dot(&b, &b) + psi2).sqrt();
+        Some((b.iter().map(|v| v / norm).collect(), 1.0 / norm))
     }
 
     fn record_solution(
