@@ -56,10 +56,15 @@ proptest! {
             for (g1, g2) in a1.grasps.iter().zip(&a2.grasps) {
                 let scaled = g1.displacement * (f2 / f1);
                 prop_assert!((g2.displacement - scaled).norm() <= 1e-12 * scaled.norm());
-                // p̃ on segment pq: along u, short of q.
+                // p̃ on segment pq: along u, short of q. The root is refined in arc length to
+                // `root_tolerance` L, so the (G2) sine left at it may reach the residual's
+                // slope times that: on a steep root (|slope| > 50) more than the 1e-7 that
+                // bounds it elsewhere.
                 let pq = g1.q - g1.p;
                 let d = g1.displacement;
-                prop_assert!(cross(&d, &pq).abs() <= 1e-7 * d.norm() * pq.norm(), "{:?}", g1);
+                let sine = cross(&d, &pq) / (d.norm() * pq.norm());
+                let bound = (2.0 * g1.residual_slope.abs() * p1.root_tolerance).max(1e-7);
+                prop_assert!(sine.abs() <= bound, "sine {:e} > {:e}: {:?}", sine, bound, g1);
                 prop_assert!(d.dot(&pq) > 0.0 && d.norm() < pq.norm());
             }
         }
