@@ -600,7 +600,6 @@ impl Squeeze {
             let psi2 = self.path_metric();
             let dir = psi2.and_then(|psi2| self.path_direction(&kkt, psi2));
             if let (Some(psi2), Some(dir)) = (psi2, dir) {
-                let mut its = rec.iterations;
                 let r = self.follow_to_force(
                     (x_new.clone(), f_new, kkt.clone()),
                     dir,
@@ -609,9 +608,8 @@ impl Squeeze {
                     PATH_STEPS,
                     true,
                     params,
-                    &mut its,
+                    &mut rec.iterations,
                 );
-                rec.iterations = its;
                 if let Some((x_end, k_end, res)) = r {
                     if k_end.negative_eigenvalues() == 0 {
                         self.record_state(rec, &x_end, span.1, res);
@@ -832,7 +830,6 @@ impl Squeeze {
             let psi2 = self.path_metric();
             let dir = psi2.and_then(|psi2| self.path_direction(&kkt, psi2));
             if let (Some(psi2), Some(direction)) = (psi2, dir) {
-                let mut its = rec.iterations;
                 let passed = self.follow_to_force(
                     (x_c.clone(), f_lo_end, kkt.clone()),
                     direction,
@@ -841,9 +838,8 @@ impl Squeeze {
                     BRANCH_STEPS,
                     true,
                     params,
-                    &mut its,
+                    &mut rec.iterations,
                 );
-                rec.iterations = its;
                 if let Some((xs, k, _)) = passed {
                     if k.negative_eigenvalues() == 0 {
                         let (p_s, _) = deformed_jet(self, &xs, self.u_p);
@@ -873,7 +869,6 @@ impl Squeeze {
         if kind == PathEventKind::Bifurcation {
             if let Some(psi2) = self.path_metric() {
                 let start = (x_c.clone(), f_lo_end, kkt.clone());
-                let mut its = rec.iterations;
                 let r = self.follow_to_force(
                     start,
                     (phi.clone(), 0.0),
@@ -882,9 +877,8 @@ impl Squeeze {
                     BRANCH_STEPS,
                     false,
                     params,
-                    &mut its,
+                    &mut rec.iterations,
                 );
-                rec.iterations = its;
                 if let Some((xs, k, res)) = r {
                     if k.negative_eigenvalues() == 0 {
                         let e = self.record_state(rec, &xs, f_s, res);
