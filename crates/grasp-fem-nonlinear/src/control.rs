@@ -356,3 +356,177 @@ impl Squeeze {
         None
     }
 }
+
+/// An equilibrium at a fixed force with p̃ held on the line through p along u
+/// ([`Squeeze::settle_on_line`]), and what it takes and tells there.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BranchState {
+    /// The equilibrium with p̃ on the line pq (its `info.converged` is true; `info.iterations`
+    /// the Newton steps). It is an equilibrium of the squeeze itself when `side_force` is zero.
+    pub solution: Solution,
+    /// The force across u (N, along the left normal of u) that a frictionless guide would
+    /// have to apply at p to keep p̃ on the line pq: zero exactly where the placement is a
+    /// root of the (G2) offset. Unlike the offset of the free equilibrium, a smooth function
+    /// of the placement through a critical point of the root curve.
+    pub side_force: f64,
+    /// The eigenvalue of the squeeze's own reduced Hessian (p̃ free) nearest zero at this
+    /// state, with its sign (dimensionless, the Rayleigh quotient of its mode): negative on an
+    /// unstable branch.
+    pub lowest_eigenvalue: f64,
+    /// Negative eigenvalues of that reduced Hessian (0: a stable minimum).
+    pub unstable_modes: usize,
+    /// The displacement of p in that eigenvalue's unit mode φ, signed so that p moves to the
+    /// left of u (or along u when it moves along u only): |u · φ(p)| / |φ(p)| is the mode's
+    /// load alignment (0 a pure sway, across the load; 1 along it).
+    pub mode_at_p: Vec2,
+    /// dx/dF (per N) of the held problem at this state: its load path's tangent.
+    pub tangent: Vec<f64>,
+    /// The unit mode φ of `lowest_eigenvalue` (a start for the next state's, see
+    /// [`Squeeze::settle_on_line`]).
+    pub mode: Vec<f64>,
+}
+
+impl Squeeze {
+    /// This squeeze with the sideways displacement of p, u⊥ · δ(p) = 0, as one more (last)
+    /// constraint row: p̃ stays on the line through p along u.
+    fn with_line_row(&self) -> Squeeze {
+        let mut s = self.clone();
+        let perp = Vec2::new(-self.direction.y, self.direction.x);
+        s.rows.push(Row {
+            entries: crate::constraints::unit_load(&self.mesh, self.u_p, perp),
+        });
+        let m = s.mesh.dim();
+        let far = (s.mesh.basis_at(s.u_q).first + 1 + m / 2) % m;
+        s.layout = Layout::new(&s.mesh, &s.rows, s.dense.is_some(), far);
+        s
+    }
+
+    /// The equilibrium at `force` (N) with p̃ held on the line pq (a frictionless guide at p
+    /// across u), by plain Newton from `guess` (projected onto the constraints first), to
+    /// `params.tolerance` in at most `min(params.max_iterations, 25)` steps; with the guide's
+    /// force and the stability of the squeeze itself (p̃ free) there.
+    ///
+    /// Meant for following the root of the (G2) offset in s_p: a root is a placement whose
+    /// guide force is zero, and that force is a smooth function of the placement even where
+    /// the free equilibrium turns sharply into a sway (next to a critical point of the root
+    /// curve), since the guide holds the sway. The guess is the state of a nearby placement and
+    /// force (same unknowns). Newton does not descend in energy, so the root curve is followed
+    /// through a critical point, where the eigenvalue changes sign. The eigenvalue nearest zero
+    /// is found by inverse iteration from a fixed generic vector and, if given, from
+    /// `mode_start` (the mode of the nearby state): the smaller in magnitude is kept, so that
+    /// the eigenvalue followed along a branch is the one that vanishes there even where the
+    /// generic start converges slowly (nearly equal eigenvalues of a symmetric loop).
+    ///
+    /// # Errors
+    /// [`NonlinearError::InvalidForce`], [`NonlinearError::ForceBeyondModel`],
+    /// [`NonlinearError::InvalidParameter`] (also for a guess of the wrong length),
+    /// [`NonlinearError::NonFinite`] for a non-finite guess; [`NonlinearError::NoConvergence`]
+    /// when Newton does not converge; [`NonlinearError::SingularTangent`] at a singular KKT
+    /// matrix.
+    pub fn settle_on_line(
+        &self,
+        guess: &[f64],
+        force: f64,
+        mode_start: Option<&[f64]>,
+        params: &NewtonParams,
+    ) -> Result<BranchState, NonlinearError> {
+        params.validate()?;
+        self.check_force(force)?;
+        if guess.len() != self.dof_count() {
+            return Err(NonlinearError::InvalidParameter {
+                name: "guess.len",
+                value: guess.len() as f64,
+            });
+        }
+        if let Some(bad) = guess.iter().find(|v| !v.is_finite()) {
+            return Err(NonlinearError::NonFinite {
+                name: "guess",
+                value: *bad,
+            });
+        }
+        let aug = self.with_line_row();
+        let f_hat = force / self.force_unit;
+        let (_, mut x) = aug.project(guess);
+        let unit_load = self.unit_load();
+        let zeros = vec![0.0; aug.constraint_count()];
+        let last = aug.constraint_count() - 1;
+        let mut iterations = 0usize;
+        let mut res = f64::INFINITY;
+        let state = |x: Vec<f64>, iterations: usize, res: f64, converged: bool| {
+            let energy = self.energy(&x, f_hat) * self.energy_unit;
+            let info = SolveInfo {
+                method: Method::Newton,
+                iterations,
+                load_steps: usize::from(converged),
+                residual_history: vec![res],
+                force_residual_history: vec![res],
+                energy_history: vec![energy],
+                energy_step_starts: vec![0],
+                relative_residual: res,
+                energy,
+                converged,
+                events: Vec::new(),
+            };
+            self.make_solution(x, force, None, info)
+        };
+        let fail = |x: Vec<f64>, iterations: usize, res: f64| NonlinearError::NoConvergence {
+            iterations,
+            residual: res,
+            last: Box::new(state(x, iterations, res, false)),
+        };
+        for _ in 0..=params.max_iterations.min(25) {
+            let (g, kkt) = aug.gradient_and_kkt(&x, f_hat);
+            let Some(kkt) = kkt else {
+                return Err(NonlinearError::SingularTangent {
+                    force,
+                    last: Box::new(state(x, iterations, res, false)),
+                });
+            };
+            let neg_g: Vec<f64> = g.iter().map(|v| -v).collect();
+            let (dx, lambda) = kkt.solve(&neg_g, &zeros);
+            let (t, _) = kkt.solve(&unit_load, &zeros);
+            let num = dot(&g, &dx).abs().sqrt();
+            let den = f_hat.abs() * dot(&unit_load, &t).abs().sqrt();
+            res = if den > 0.0 { num / den } else { num };
+            if !(res.is_finite() && lambda[last].is_finite()) {
+                return Err(fail(x, iterations, res));
+            }
+            if res <= params.tolerance {
+                // K dx + Cᵀλ = −g: λ of the line row is the guide's reaction on the loop
+                // (per unit of the generalised load u⊥ at p), so the guide pushes with −λ.
+                let side_force = -lambda[last] * self.force_unit;
+                let free =
+                    self.factor_kkt(&x, 0.0)
+                        .ok_or_else(|| NonlinearError::SingularTangent {
+                            force,
+                            last: Box::new(state(x.clone(), iterations, res, false)),
+                        })?;
+                let (mut phi, mut mu) = self.critical_mode(&free, None);
+                if let Some(start) = mode_start.filter(|m| m.len() == x.len()) {
+                    let (phi_w, mu_w) = self.critical_mode(&free, Some(start));
+                    if mu_w.abs() < mu.abs() {
+                        (phi, mu) = (phi_w, mu_w);
+                    }
+                }
+                let (dp, _) = self.mesh.displacement(&phi, self.u_p);
+                let u = self.direction;
+                let side = u.x * dp.y - u.y * dp.x;
+                let flip = side < 0.0 || (side == 0.0 && u.dot(&dp) < 0.0);
+                return Ok(BranchState {
+                    side_force,
+                    lowest_eigenvalue: mu,
+                    unstable_modes: free.negative_eigenvalues(),
+                    mode_at_p: if flip { -dp } else { dp },
+                    tangent: t.iter().map(|v| v / self.force_unit).collect(),
+                    mode: phi,
+                    solution: state(x, iterations, res, true),
+                });
+            }
+            iterations += 1;
+            for (xi, di) in x.iter_mut().zip(&dx) {
+                *xi += di;
+            }
+        }
+        Err(fail(x, iterations, res))
+    }
+}

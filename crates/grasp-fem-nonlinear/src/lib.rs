@@ -31,7 +31,7 @@ pub mod strain;
 
 pub use arclength::{PathLimit, PathPoint, TracedPath};
 pub use cg::CgParams;
-pub use control::{ContactReaction, ControlledSolution};
+pub use control::{BranchState, ContactReaction, ControlledSolution};
 pub use error::NonlinearError;
 pub use grasp::{ForceLimit, GraspCheck, GraspLimit, GraspParams, NearestGrasp, g2_offset};
 pub use model::{NonlinearModel, Support};
