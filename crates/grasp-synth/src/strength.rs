@@ -23,6 +23,23 @@ const LINEAR_PROBE: f64 = 1e-6;
 /// Smallest load step (fraction of the target) of a solve along the followed path.
 const PATH_MIN_LOAD_STEP: f64 = 2e-2;
 
+/// A root equilibrium found by continuation is confirmed when the placement's load path from
+/// rest reaches p̃ within this fraction of |pq| of it (both are solved to the Newton
+/// tolerance; another equilibrium lies much farther).
+const CONFIRM_DISTANCE: f64 = 1e-6;
+
+/// First secant step of a continued root search (fraction of L): short, because next to a
+/// critical point of the root curve the offset changes fast with s_p (the sway's sensitivity
+/// to the placement grows as the eigenvalue vanishes), and the state of a nearby placement
+/// must stay a good start for Newton.
+const WARM_SECANT_STEP: f64 = 1e-5;
+
+/// Continuation substeps tried within one force step before the root curve counts as lost.
+const MAX_CUTS: usize = 6;
+
+/// A continuation substep goes this fraction of the way to the step's force.
+const SUBSTEP: f64 = 0.5;
+
 /// Parameters of [`strength`]. Forces are relative to EI / L², lengths to the perimeter L.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StrengthParams {
@@ -288,6 +305,33 @@ pub struct Strength {
 enum Verdict {
     Ok(StrengthPoint),
     Lost(StrengthLimit),
+    /// The root curve, continued from the last accepted root, reached an equilibrium with zero
+    /// offset that is not stable: a critical point of the root curve lies in between.
+    Unstable(Warm),
+}
+
+/// A root equilibrium of the followed grasp (or a state of the continuation's root search),
+/// the start of the continuation to the next force: the placement, its state, the direction
+/// to predict along, and the signed eigenvalue of its reduced stiffness nearest zero with its
+/// mode.
+#[derive(Clone)]
+struct Warm {
+    force: f64,
+    s: f64,
+    /// The force across u (N) that holds p̃ on the line pq: zero at a root.
+    side: f64,
+    dofs: Vec<f64>,
+    /// dx/dF to predict the next state along: the held load tangent, or once the root has
+    /// been continued, the secant of the root curve ([`along_root`]).
+    tangent: Vec<f64>,
+    /// The eigenvalue of the free reduced Hessian nearest zero (signed).
+    mu: f64,
+    /// Its negative eigenvalues.
+    unstable: usize,
+    /// u · φ(p) / |φ(p)| of the mode of `mu`, signed (φ swaying p to the left of u).
+    mode_along: f64,
+    /// That unit mode.
+    mode: Vec<f64>,
 }
 
 struct Follower<'a> {
@@ -299,6 +343,13 @@ struct Follower<'a> {
     solves: usize,
     /// The last stable force of the last placement found unstable.
     last_critical: Option<f64>,
+    /// The last accepted root equilibrium, when the root curve is being continued.
+    warm: Option<Warm>,
+    /// The critical point of the root curve located by continuation, if any.
+    located: Option<CriticalPoint>,
+    /// The force, root and state of the last root accepted by a search from rest, from which
+    /// the continuation restarts.
+    rest_seed: Option<(f64, f64, Vec<f64>)>,
 }
 
 impl Follower<'_> {
@@ -394,6 +445,303 @@ impl Follower<'_> {
         Ok(t.abs() <= 2.0 && extremum.signum() == o[1].signum() && extremum != 0.0)
     }
 
+    /// The equilibrium of placement (s_q, s) at force f on the branch through `guess` (plain
+    /// Newton, stable or not), its grasp check and its continuation data; `None` when Newton
+    /// does not converge there.
+    fn settle(
+        &mut self,
+        s: f64,
+        guess: &[f64],
+        mode: Option<&[f64]>,
+        f: f64,
+    ) -> Result<Option<(GraspCheck, Warm)>, StrengthError> {
+        self.solves += 1;
+        let sq = self.model.squeeze(self.s_q, s)?;
+        match sq.settle_on_line(guess, f, mode, &self.grasp.newton) {
+            Ok(b) => {
+                let m = b.mode_at_p;
+                let mode_along = if m.norm() > 0.0 {
+                    m.dot(&b.solution.direction) / m.norm()
+                } else {
+                    1.0
+                };
+                let warm = Warm {
+                    force: f,
+                    s,
+                    side: b.side_force,
+                    dofs: b.solution.dofs.clone(),
+                    tangent: b.tangent,
+                    mu: b.lowest_eigenvalue,
+                    unstable: b.unstable_modes,
+                    mode_along,
+                    mode: b.mode,
+                };
+                Ok(Some((sq.grasp_of(b.solution, &self.grasp), warm)))
+            }
+            Err(
+                NonlinearError::NoConvergence { .. }
+                | NonlinearError::SingularTangent { .. }
+                | NonlinearError::ForceBeyondModel { .. },
+            ) => Ok(None),
+            Err(e) => Err(e.into()),
+        }
+    }
+
+    /// The root of the offset in s_p at force f continued from the root equilibrium `from`.
+    /// Each placement is solved with p̃ held on the line pq ([`Squeeze::settle_on_line`]) and
+    /// the root is where the holding force across u vanishes (then the held equilibrium is the
+    /// free one, with zero offset): the secant method on that force from `guess`, stopping as
+    /// [`Self::root`] does (the force below `root_offset` of f, or a step below
+    /// `root_tolerance`), each iterate's equilibrium found by plain Newton from the previous
+    /// one (the first from `from` moved along the root curve's tangent). Unlike the offset of
+    /// the free equilibrium, which next to a critical point of the root curve changes faster
+    /// and faster with s_p (the sway's response to a misplacement grows as the eigenvalue
+    /// vanishes), the holding force stays a regular function of s_p there, so the root curve is
+    /// followed through the critical point onto the unstable side. `None` when an iterate does
+    /// not converge or the root leaves the step window.
+    ///
+    /// [`Squeeze::settle_on_line`]: grasp_fem_nonlinear::Squeeze::settle_on_line
+    fn root_warm(
+        &mut self,
+        from: &Warm,
+        guess: f64,
+        f: f64,
+    ) -> Result<Option<(f64, GraspCheck, Warm)>, StrengthError> {
+        let p = self.params;
+        let window = p.max_shift_per_step * self.l;
+        let pred: Vec<f64> = from
+            .dofs
+            .iter()
+            .zip(&from.tangent)
+            .map(|(x, t)| x + (f - from.force) * t)
+            .collect();
+        let mut a = guess;
+        let Some((ca, mut wa)) = self.settle(a, &pred, Some(&from.mode), f)? else {
+            return Ok(None);
+        };
+        let small = p.root_offset * f;
+        if wa.side.abs() <= small {
+            return Ok(Some((a, ca, along_root(from, wa))));
+        }
+        let mut b = a + WARM_SECANT_STEP * self.l;
+        for _ in 0..p.max_root_iterations {
+            let Some((cb, wb)) = self.settle(b, &wa.dofs, Some(&wa.mode), f)? else {
+                return Ok(None);
+            };
+            if wb.side.abs() <= small || (b - a).abs() <= p.root_tolerance * self.l {
+                return Ok(Some((b, cb, along_root(from, wb))));
+            }
+            let (fa, fb) = (wa.side, wb.side);
+            if fa == fb {
+                return Ok(None);
+            }
+            let next = b - fb * (b - a) / (fb - fa);
+            if !next.is_finite() || (next - from.s).abs() > window {
+                return Ok(None);
+            }
+            (a, wa, b) = (b, wb, next);
+        }
+        Ok(None)
+    }
+
+    /// The verdict where the continued root curve reached the equilibrium `hi` that is not
+    /// stable: the critical point located in between (also kept in `located`, its force as
+    /// `last_critical` so that the end's bisection tries it first), or, if it cannot be
+    /// located, an instability for the classification from rest to name.
+    fn critical_verdict(&mut self, hi: Warm) -> Result<StrengthLimit, StrengthError> {
+        Ok(match self.locate_critical(hi)? {
+            Some(c) => {
+                self.located = Some(c);
+                self.last_critical = Some(c.force);
+                limit_of(c.kind)
+            }
+            None => StrengthLimit::Instability,
+        })
+    }
+
+    /// Follows the root to force f by continuation from the last accepted root equilibrium
+    /// (see [`Self::root_warm`]); the root found is accepted only once the placement's own load
+    /// path from rest reaches the same equilibrium (one solve from rest per force). Where the
+    /// continuation fails or is not confirmed, the root is searched from rest ([`Self::at`]).
+    fn at_warm(&mut self, f: f64, path: &[StrengthPoint]) -> Result<Verdict, StrengthError> {
+        let last = path[path.len() - 1];
+        if self.warm.is_none() {
+            // Restart the continuation from the last root the search from rest accepted.
+            if let Some((force, s, dofs)) = self.rest_seed.take() {
+                if force == last.force && s == last.s_p {
+                    self.warm = self.settle(s, &dofs, None, force)?.map(|(_, w)| w);
+                }
+            }
+        }
+        let Some(w) = self.warm.clone() else {
+            return self.at(f, path);
+        };
+        let guess = match path.len() {
+            1 => last.s_p,
+            n => {
+                let prev = path[n - 2];
+                let slope = (last.s_p - prev.s_p) / (last.force - prev.force);
+                last.s_p + slope * (f - last.force)
+            }
+        };
+        // Continuation substeps (not part of the path) where the step is too long for Newton
+        // from the tangent predictor.
+        let mut from = w;
+        let mut target = f;
+        let mut cuts = 0;
+        let (s, c, next) = loop {
+            let slope = if from.force > last.force {
+                (from.s - last.s_p) / (from.force - last.force)
+            } else {
+                (guess - last.s_p) / (f - last.force)
+            };
+            let g = from.s + slope * (target - from.force);
+            match self.root_warm(&from, g, target)? {
+                Some(r) if target == f => break r,
+                Some((_, _, wm)) if wm.unstable > 0 => return Ok(Verdict::Unstable(wm)),
+                Some((_, _, wm)) => {
+                    from = wm;
+                    target = f;
+                }
+                None if cuts < MAX_CUTS => {
+                    cuts += 1;
+                    target = from.force + SUBSTEP * (target - from.force);
+                }
+                // The continuation lost the root: the search from rest decides.
+                None => {
+                    self.warm = None;
+                    return self.at(f, path);
+                }
+            }
+        };
+        if next.unstable > 0 {
+            return Ok(Verdict::Unstable(next));
+        }
+        let sq = self.model.squeeze(self.s_q, s)?;
+        if c.g2_along >= 1.0 || sq.loop_crosses_fingers(&c.solution) {
+            return Ok(Verdict::Lost(StrengthLimit::FingerReached));
+        }
+        if c.deformed_margin_p < 0.0 || c.deformed_margin_q < 0.0 {
+            return Ok(Verdict::Lost(StrengthLimit::FrictionCone));
+        }
+        let strain = sq.max_strain(&c.solution)?;
+        if strain > self.params.strain_limit {
+            return Ok(Verdict::Lost(StrengthLimit::StrainLimit));
+        }
+        // The load path from rest must reach this equilibrium.
+        let pq = (c.solution.q - c.solution.p).norm();
+        let confirmed = match self.check(s, f)? {
+            Ok(c0) => {
+                c0.solution.info.events.is_empty()
+                    && (c0.solution.p_tilde - c.solution.p_tilde).norm() <= CONFIRM_DISTANCE * pq
+            }
+            // Load steps can give up where the path turns sharply (next to a critical point):
+            // the path itself, traced from rest by pseudo-arclength steps, decides.
+            Err(_) => {
+                self.solves += 1;
+                match sq.trace_path(
+                    grasp_fem_nonlinear::PathLimit::Force(f),
+                    &self.params.newton,
+                ) {
+                    Ok(t) => {
+                        t.folds.is_empty()
+                            && t.points.iter().all(|p| p.unstable_modes == 0)
+                            && t.points.windows(2).all(|w| w[1].force >= w[0].force)
+                            && (t.end.force - f).abs() <= 1e-9 * f
+                            && (t.end.p_tilde - c.solution.p_tilde).norm() <= CONFIRM_DISTANCE * pq
+                    }
+                    Err(
+                        NonlinearError::NoConvergence { .. }
+                        | NonlinearError::SingularTangent { .. }
+                        | NonlinearError::ForceBeyondModel { .. },
+                    ) => false,
+                    Err(e) => return Err(e.into()),
+                }
+            }
+        };
+        if !confirmed {
+            self.warm = None;
+            return self.at(f, path);
+        }
+        self.warm = Some(next);
+        Ok(Verdict::Ok(StrengthPoint {
+            force: f,
+            s_p: s,
+            offset: c.g2_offset,
+            along: c.g2_along,
+            deformed_margin: c.deformed_margin_p.min(c.deformed_margin_q),
+            max_strain: strain,
+        }))
+    }
+
+    /// Locates the critical point of the root curve between the last accepted root
+    /// equilibrium (stable) and `hi` (a root equilibrium that is not): regula falsi (Illinois)
+    /// on the signed eigenvalue nearest zero of the root equilibria, each found by continuation
+    /// from the stable end, to a relative width `critical_tolerance`. The critical mode's load
+    /// alignment there names it: below `bifurcation_alignment` the zero-offset equilibrium
+    /// loses stability to a sway (the load does no work on the mode: a bifurcation of the
+    /// placement's path, the sway growing on either side of it); otherwise a fold. `None` when
+    /// a continuation step fails.
+    fn locate_critical(&mut self, hi: Warm) -> Result<Option<CriticalPoint>, StrengthError> {
+        let Some(mut lo) = self.warm.clone() else {
+            return Ok(None);
+        };
+        let mut hi = hi;
+        if !(lo.mu > 0.0 && hi.mu < 0.0) {
+            return Ok(None);
+        }
+        let tol = self.params.newton.critical_tolerance;
+        let (mut w_lo, mut w_hi, mut kept) = (1.0f64, 1.0f64, 0i8);
+        let mut last_trial = f64::NAN;
+        for _ in 0..60 {
+            let width = hi.force - lo.force;
+            if width <= tol * hi.force {
+                break;
+            }
+            let (a, b) = (w_lo * lo.mu, w_hi * hi.mu);
+            let guard = 0.25 * tol * hi.force;
+            let trial = (lo.force + width * a / (a - b)).clamp(lo.force + guard, hi.force - guard);
+            if (trial - last_trial).abs() <= tol * hi.force {
+                break;
+            }
+            last_trial = trial;
+            let t = (trial - lo.force) / width;
+            let guess = lo.s + t * (hi.s - lo.s);
+            let Some((_, _, w)) = self.root_warm(&lo, guess, trial)? else {
+                return Ok(None);
+            };
+            if w.unstable == 0 && w.mu > 0.0 {
+                lo = w;
+                if kept == -1 {
+                    w_hi *= 0.5;
+                }
+                (w_lo, kept) = (1.0, -1);
+            } else if w.mu < 0.0 {
+                hi = w;
+                if kept == 1 {
+                    w_lo *= 0.5;
+                }
+                (w_hi, kept) = (1.0, 1);
+            } else {
+                return Ok(None);
+            }
+        }
+        let t = lo.mu / (lo.mu - hi.mu);
+        let force = lo.force + t * (hi.force - lo.force);
+        let along = lo.mode_along + t * (hi.mode_along - lo.mode_along);
+        let alignment = along.abs();
+        let kind = if alignment < self.params.newton.bifurcation_alignment {
+            PathEventKind::Bifurcation
+        } else {
+            PathEventKind::Fold
+        };
+        Ok(Some(CriticalPoint {
+            force,
+            kind,
+            load_alignment: Some(alignment),
+        }))
+    }
+
     /// Follows the root to force f from the last accepted (force, s_p) pair(s).
     fn at(&mut self, f: f64, path: &[StrengthPoint]) -> Result<Verdict, StrengthError> {
         let last = path[path.len() - 1];
@@ -435,6 +783,7 @@ impl Follower<'_> {
             deformed_margin: c.deformed_margin_p.min(c.deformed_margin_q),
             max_strain: strain,
         };
+        self.rest_seed = Some((f, s, c.solution.dofs));
         Ok(Verdict::Ok(point))
     }
 }
@@ -488,6 +837,9 @@ pub fn strength(
         l,
         solves: 0,
         last_critical: None,
+        warm: None,
+        located: None,
+        rest_seed: None,
     };
     // (G1) on the undeformed shape, from the rest state.
     let rest = match fol.check(s_p, 0.0)? {
@@ -530,14 +882,21 @@ pub fn strength(
         deformed_margin: rest.deformed_margin_p.min(rest.deformed_margin_q),
         max_strain: 0.0,
     }];
+    // The root curve is continued from the rest state.
+    let rest_dofs = vec![0.0; model.squeeze(s_q, s_p)?.dof_count()];
+    fol.warm = fol.settle(s_p, &rest_dofs, None, 0.0)?.map(|(_, w)| w);
     let mut end = None;
     for k in 1..=params.steps {
         let f = f_max * k as f64 / params.steps as f64;
         fol.last_critical = None;
-        match fol.at(f, &path)? {
+        match fol.at_warm(f, &path)? {
             Verdict::Ok(point) => path.push(point),
             Verdict::Lost(why) => {
                 end = Some((f, why));
+                break;
+            }
+            Verdict::Unstable(w) => {
+                end = Some((f, fol.critical_verdict(w)?));
                 break;
             }
         }
@@ -569,7 +928,7 @@ pub fn strength(
                     }
                 };
                 fol.last_critical = None;
-                match fol.at(mid, &path)? {
+                match fol.at_warm(mid, &path)? {
                     Verdict::Ok(point) => path.push(point),
                     Verdict::Lost(w) => {
                         hi = mid;
@@ -577,6 +936,14 @@ pub fn strength(
                         if w == StrengthLimit::Instability {
                             seed(&mut probes, fol.last_critical);
                         }
+                    }
+                    Verdict::Unstable(w) => {
+                        hi = mid;
+                        why = match fol.located {
+                            Some(c) => limit_of(c.kind),
+                            None => fol.critical_verdict(w)?,
+                        };
+                        seed(&mut probes, fol.last_critical);
                     }
                 }
             }
@@ -596,10 +963,40 @@ pub fn strength(
     // the load path needs more iterations than its budget).
     // That solve and the fixed placement's tolerance are independent: they run side by side
     // (a strength's last solves are then not one thread's tail in a parallel map).
-    let classify = matches!(
-        limited_by,
-        StrengthLimit::Instability | StrengthLimit::SolverFailure
-    );
+    // A critical point of the root curve located by continuation, where the range ended.
+    // Only where the range was verified up to it and lost at it (within the bisection's
+    // accuracy): elsewhere the range ended for another reason.
+    let located = fol.located.filter(|c| {
+        limit_of(c.kind) == limited_by
+            && c.force >= force * (1.0 - params.force_accuracy)
+            && c.force <= fails_at * (1.0 + params.force_accuracy)
+    });
+    // A mode not across the load (on an asymmetric shape a sway is not exactly across it) is
+    // a fold only if the placement's own load path has a limit point there: traced from rest
+    // through the critical force, a path that stays stable with the force rising turned into
+    // a sway (an imperfect bifurcation), one that turns back in force folds.
+    let located = match located {
+        Some(c) if c.kind == PathEventKind::Fold => {
+            fol.solves += 1;
+            let target = (1.0 + CLASSIFY_MARGIN) * fails_at;
+            let verdict = traced_through(model, s_q, last.s_p, target, force, params)?;
+            match verdict {
+                Some(true) => Some(CriticalPoint {
+                    kind: PathEventKind::Bifurcation,
+                    ..c
+                }),
+                Some(false) => Some(c),
+                None => None,
+            }
+        }
+        other => other,
+    };
+    let limited_by = located.map_or(limited_by, |c| limit_of(c.kind));
+    let classify = located.is_none()
+        && matches!(
+            limited_by,
+            StrengthLimit::Instability | StrengthLimit::SolverFailure
+        );
     let (mut classify_solves, mut fixed_solves) = (0, 0);
     let (classified, fixed) = rayon::join(
         || {
@@ -618,7 +1015,10 @@ pub fn strength(
         },
         || fixed_tolerance(model, s_q, s_p, fails_at, params, &mut fixed_solves),
     );
-    let (limited_by, critical) = classified?;
+    let (limited_by, critical) = match located {
+        Some(c) => (limited_by, Some(c)),
+        None => classified?,
+    };
     let fixed = fixed?;
     fol.solves += classify_solves + fixed_solves;
     Ok(Strength {
@@ -666,6 +1066,9 @@ pub fn follow_grasp(
         l: model.contour().perimeter(),
         solves: 0,
         last_critical: None,
+        warm: None,
+        located: None,
+        rest_seed: None,
     };
     let mut path = vec![StrengthPoint {
         force: 0.0,
@@ -680,6 +1083,8 @@ pub fn follow_grasp(
         match fol.at(f, &path)? {
             Verdict::Ok(point) => path.push(point),
             Verdict::Lost(why) => return Ok(Err(why)),
+            // The search from rest never continues the root curve past stability.
+            Verdict::Unstable(_) => return Ok(Err(StrengthLimit::Instability)),
         }
     }
     Ok(Ok(path[path.len() - 1]))
@@ -750,6 +1155,69 @@ fn classify_critical(
         }
         _ => (StrengthLimit::SolverFailure, None),
     })
+}
+
+/// `to`, a root equilibrium continued from `from`, with the secant of the root curve between
+/// the two as its predictor direction. The root curve is smooth through a critical point where
+/// the load tangent K⁻¹F of a placement held fixed grows without bound (as 1/μ along the
+/// critical mode when the load does work on it), so near one it is the better predictor.
+fn along_root(from: &Warm, mut to: Warm) -> Warm {
+    let df = to.force - from.force;
+    if df > 0.0 && from.force > 0.0 {
+        to.tangent = to
+            .dofs
+            .iter()
+            .zip(&from.dofs)
+            .map(|(a, b)| (a - b) / df)
+            .collect();
+    }
+    to
+}
+
+/// The dead-load path of the placement (s_q, s_p) traced from rest by pseudo-arclength
+/// continuation to `target` (N): `Some(true)` when it gets there with no fold, every point
+/// stable and the force never falling; `Some(false)` when it passes a fold at or above
+/// `f_lo` (1 − `force_accuracy`); `None` when the trace fails or shows neither.
+fn traced_through(
+    model: &NonlinearModel,
+    s_q: f64,
+    s_p: f64,
+    target: f64,
+    f_lo: f64,
+    params: &StrengthParams,
+) -> Result<Option<bool>, StrengthError> {
+    let sq = model.squeeze(s_q, s_p)?;
+    let traced = match sq.trace_path(
+        grasp_fem_nonlinear::PathLimit::Force(target),
+        &params.newton,
+    ) {
+        Ok(t) => t,
+        Err(
+            NonlinearError::NoConvergence { .. }
+            | NonlinearError::SingularTangent { .. }
+            | NonlinearError::ForceBeyondModel { .. },
+        ) => return Ok(None),
+        Err(e) => return Err(e.into()),
+    };
+    let low = f_lo * (1.0 - params.force_accuracy);
+    if traced.folds.iter().any(|e| e.force >= low) {
+        return Ok(Some(false));
+    }
+    let rising = traced.points.windows(2).all(|w| w[1].force >= w[0].force);
+    let stable = traced.points.iter().all(|p| p.unstable_modes == 0);
+    let reached = traced
+        .points
+        .last()
+        .is_some_and(|p| p.force >= target * (1.0 - 1e-9));
+    Ok((traced.folds.is_empty() && rising && stable && reached).then_some(true))
+}
+
+/// The verdict a located critical point gives: a bifurcation, or a fold (instability).
+fn limit_of(kind: PathEventKind) -> StrengthLimit {
+    match kind {
+        PathEventKind::Bifurcation => StrengthLimit::Bifurcation,
+        PathEventKind::Fold => StrengthLimit::Instability,
+    }
 }
 
 /// A friction coefficient μ must be finite and non-negative.
