@@ -185,12 +185,15 @@ pub enum StrengthLimit {
     /// a parabola through the three whose minimum of |offset| stays above zero.
     RootFold,
     /// The equilibrium path of the placement meets a bifurcation (a sway): past it the loop
-    /// leaves the branch on which p̃ stays on the line pq. Only from a critical point the
-    /// solver located ([`Strength::critical`]) with its mode across the load.
+    /// leaves the branch on which p̃ stays on the line pq. Only from a located critical point
+    /// ([`Strength::critical`]): one the solver located with its mode across the load, or one
+    /// of the root curve (where its equilibria turn unstable) whose mode is across the load or
+    /// past which the placement's traced path stays stable with the force rising.
     Bifurcation,
     /// The equilibrium path meets a limit point in force (a snap), or no stable equilibrium past
-    /// a located critical point. Only from a critical point the solver located
-    /// ([`Strength::critical`]) with its mode not across the load.
+    /// a located critical point. Only from a located critical point ([`Strength::critical`]):
+    /// one the solver located with its mode not across the load, or one of the root curve
+    /// past which the placement's traced path folds.
     Instability,
     /// Segment p̃q leaves a friction cone of the deformed shape.
     FrictionCone,
@@ -252,9 +255,10 @@ pub struct FixedTolerance {
     pub searched_to: f64,
 }
 
-/// A critical point of a placement's equilibrium path, located by the solver: the eigenvalue of
-/// the reduced stiffness nearest zero driven to zero between two converged states, its force
-/// located to [`NewtonParams::critical_tolerance`].
+/// A critical point where a grasp's range ends: the eigenvalue of the reduced stiffness nearest
+/// zero driven to zero between two converged states, its force located to
+/// [`NewtonParams::critical_tolerance`], on a placement's equilibrium path (by the solver) or
+/// along the root curve (by the continuation of [`strength`], between root equilibria).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct CriticalPoint {
