@@ -164,7 +164,7 @@ fn lowest_by_slicing(sq: &grasp_fem_nonlinear::Squeeze, dofs: &[f64]) -> f64 {
 /// p off the line pq: an imperfect bifurcation.
 #[test]
 fn a_fig4_range_that_ended_in_a_give_up_ends_where_its_root_curve_turns_unstable() {
-    const S_Q: f64 = 16.499_994_932_369_763e-3;
+    const S_Q: f64 = 16.499_994_932_369_76e-3;
     const S_P0: f64 = 12.052_304_272_652_894e-3;
     let material = Material::new(1e6, 1e-4, 1e-4).unwrap();
     let model = NonlinearModel::new(fig4(), material, 48, Support::Clamped).unwrap();
