@@ -530,3 +530,77 @@ impl Squeeze {
         Err(fail(x, iterations, res))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{NonlinearModel, Support};
+    use grasp_fem_linear::Material;
+    use grasp_geom::{Circle, Contour};
+
+    /// The diametral ring grasp (`Point`) with p̃ held on the line pq: below the sway
+    /// bifurcation (P R² / EI = 1.946, two independent discrete rods) the held state is the free
+    /// equilibrium (no holding force, stable); past it the held branch goes on, unstable with
+    /// one negative eigenvalue, while the free solve sways off it. Off the antipode the holding
+    /// force is not zero and changes sign with the side of the misplacement.
+    #[test]
+    fn held_ring_grasp_is_the_free_one_below_the_sway_and_unstable_past_it() {
+        let r = 4e-3;
+        let ring = Contour::new(Circle::new(Vec2::zeros(), r).unwrap()).unwrap();
+        let material = Material::new(1e6, 1e-4, 1e-4).unwrap();
+        let model = NonlinearModel::new(ring, material, 48, Support::Point).unwrap();
+        let l = model.contour().perimeter();
+        let pc = 1.946 * material.bending_stiffness() / (r * r);
+        let params = NewtonParams::default();
+        let sq = model.squeeze(0.0, 0.5 * l).unwrap();
+        let mut x = vec![0.0; sq.dof_count()];
+        let mut t = sq.settle_on_line(&x, 0.0, None, &params).unwrap().tangent;
+        let mut f0 = 0.0;
+        let mut states = Vec::new();
+        for k in [0.25, 0.5, 0.75, 0.9, 0.98, 1.02] {
+            let f = k * pc;
+            let guess: Vec<f64> = x.iter().zip(&t).map(|(a, b)| a + (f - f0) * b).collect();
+            let b = sq.settle_on_line(&guess, f, None, &params).unwrap();
+            (x, t, f0) = (b.solution.dofs.clone(), b.tangent.clone(), f);
+            states.push((k, b));
+        }
+        for (k, b) in &states {
+            let sol = &b.solution;
+            let off = crate::g2_offset(sol.p, sol.q, sol.p_tilde);
+            assert!(off.abs() < 1e-12, "{k}: offset {off}");
+            assert!(b.side_force.abs() < 1e-9 * k * pc, "{k}: {}", b.side_force);
+            if *k < 1.0 {
+                assert_eq!(b.unstable_modes, 0, "{k}");
+                assert!(b.lowest_eigenvalue > 0.0, "{k}");
+                let free = sq.solve(k * pc, &params).unwrap();
+                assert!((free.p_tilde - sol.p_tilde).norm() < 1e-9 * r, "{k}");
+            } else {
+                assert_eq!(b.unstable_modes, 1, "{k}");
+                assert!(b.lowest_eigenvalue < 0.0, "{k}");
+                // The mode is the sway: across the load.
+                let m = b.mode_at_p;
+                assert!(m.dot(&sol.direction).abs() < 1e-6 * m.norm(), "{m:?}");
+                let free = sq.solve(k * pc, &params).unwrap();
+                assert!(!free.info.events.is_empty());
+                assert!((free.p_tilde - sol.p_tilde).norm() > 1e-3 * r);
+            }
+        }
+        // The eigenvalue falls toward zero on the way.
+        let mus: Vec<f64> = states.iter().map(|(_, b)| b.lowest_eigenvalue).collect();
+        assert!(mus.windows(2).all(|w| w[1] < w[0]), "{mus:?}");
+        // Misplaced by ±1 % of L at half the critical force: opposite holding forces.
+        let side = |ds: f64| {
+            let sq = model.squeeze(0.0, (0.5 + ds) * l).unwrap();
+            let guess = sq.solve(0.5 * pc, &params).unwrap().dofs;
+            sq.settle_on_line(&guess, 0.5 * pc, None, &params)
+                .unwrap()
+                .side_force
+        };
+        let (plus, minus) = (side(0.01), side(-0.01));
+        assert!(
+            plus.abs() > 1e-6 * pc && minus.abs() > 1e-6 * pc,
+            "{plus} {minus}"
+        );
+        assert!(plus.signum() == -minus.signum(), "{plus} {minus}");
+    }
+}
