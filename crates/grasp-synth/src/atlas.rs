@@ -275,9 +275,9 @@ impl GraspAtlas {
             let s_q = i as f64 * l / n as f64;
             let runs = frames.g1_runs(i * params.samples_per_cell);
             if runs.is_empty() {
-                return Ok((false, FingerSweep::default(), Vec::new()));
+                return Ok((false, FingerSweep::default(), KeptPart::default()));
             }
-            let mut kept = Vec::new();
+            let mut kept = KeptPart::default();
             // The row buffer is the thread's, reused without zeroing: only entries on the runs
             // are ever read, and each row writes all of those (zeroing n entries per finger
             // was 4 % of an atlas's work).
@@ -339,7 +339,7 @@ impl GraspAtlas {
                 .collect();
             for (i, sweep) in (start..end).zip(sweeps) {
                 let (had_arcs, sweep, kept) = sweep?;
-                store.keep(i, kept);
+                store.keep(i, &kept);
                 acc.push((had_arcs, sweep));
             }
             // Strips (i, i + 1) for i from start − 1 (the previous band's last finger) on.
@@ -348,7 +348,13 @@ impl GraspAtlas {
                 .into_par_iter()
                 .map(|i| strip_links((i, &acc.samples[i]), (i + 1, &acc.samples[i + 1]), m))
                 .collect();
-            strips.extend(band_strips);
+            // Kept to the end: copied into this thread's allocations, so that the workers'
+            // memory is reused by the next band instead of growing their malloc arenas.
+            strips.extend(
+                band_strips
+                    .into_iter()
+                    .map(|(up, down)| (up.as_slice().to_vec(), down.as_slice().to_vec())),
+            );
             for i in first..end - 1 {
                 if i > 0 {
                     acc.samples[i].runs = Vec::new();
@@ -609,7 +615,7 @@ impl RowBuffer {
 
 /// One finger's sweep: whether it has (G1) runs, its sweep, and the samples it keeps for the
 /// swapped pairs of later rows.
-type Swept = (bool, FingerSweep, Vec<(usize, Vec<f64>)>);
+type Swept = (bool, FingerSweep, KeptPart);
 
 /// Still fingers per block of the swap store: a row takes a sample from the store only from a
 /// row of an earlier block, which is complete when the row's block (its band) starts.
@@ -643,30 +649,37 @@ const SWAP_BUDGET: usize = 8 << 20;
 /// earlier block and sampled index i, and computes every other sample itself; the roots are
 /// refined in continuous arc length as before, so they move only by rounding.
 struct SwapStore {
-    /// Per finger: the samples kept (unwrapped start index, values).
-    rows: Vec<Vec<(usize, Vec<f64>)>>,
-    /// Samples kept so far.
-    kept: usize,
+    /// Per finger: its kept pieces, `pieces[rows[j].0 .. rows[j].1]`.
+    rows: Vec<(usize, usize)>,
+    /// Kept pieces: (unwrapped start index, offset in `values`, length).
+    pieces: Vec<(usize, usize, usize)>,
+    /// Every kept sample, row after row. The store is filled on the calling thread and kept
+    /// in one growing vector: rows kept in the workers' own allocations made glibc grow the
+    /// workers' malloc arenas one page (one `mprotect` call) at a time, most of a run's
+    /// system time.
+    values: Vec<f64>,
 }
 
 impl SwapStore {
     /// A store for `n` fingers (0: no swap reuse).
     fn new(n: usize) -> Self {
         Self {
-            rows: vec![Vec::new(); n],
-            kept: 0,
+            rows: vec![(0, 0); n],
+            pieces: Vec::new(),
+            values: Vec::new(),
         }
     }
 
     /// r(j, i) as row j sampled it, if kept. Only fingers j < i are kept for i, at the
     /// unwrapped index i (row j's runs start after j).
     fn get(&self, j: usize, i: usize) -> Option<f64> {
-        for (a, v) in self.rows.get(j)? {
-            if i < *a {
+        let &(begin, end) = self.rows.get(j)?;
+        for &(a, offset, len) in &self.pieces[begin..end] {
+            if i < a {
                 return None;
             }
-            if i < a + v.len() {
-                return Some(v[i - a]);
+            if i < a + len {
+                return Some(self.values[offset + i - a]);
             }
         }
         None
@@ -736,27 +749,46 @@ impl SwapStore {
     }
 
     /// The part of finger `i`'s row that later blocks can ask for: the samples on `runs` of p
-    /// in a later block, before the row wraps past n.
-    fn kept_part(i: usize, runs: &[(usize, usize)], row: &[f64]) -> Vec<(usize, Vec<f64>)> {
+    /// in a later block, before the row wraps past n (pieces as (start index, length), and
+    /// their values one after the other).
+    fn kept_part(i: usize, runs: &[(usize, usize)], row: &[f64]) -> KeptPart {
         let n = row.len();
         let from = (i / SWAP_BLOCK + 1) * SWAP_BLOCK;
-        runs.iter()
-            .filter_map(|&(a, b)| {
-                let (a, b) = (a.max(from), b.min(n - 1));
-                (a <= b).then(|| (a, row[a..=b].to_vec()))
-            })
-            .collect()
+        let mut part = KeptPart::default();
+        for &(a, b) in runs {
+            let (a, b) = (a.max(from), b.min(n - 1));
+            if a <= b {
+                part.pieces.push((a, b - a + 1));
+                part.values.extend_from_slice(&row[a..=b]);
+            }
+        }
+        part
     }
 
     /// Keeps finger `i`'s samples, within the budget (decided in finger order, so the same
     /// whatever the number of threads).
-    fn keep(&mut self, i: usize, part: Vec<(usize, Vec<f64>)>) {
-        let size: usize = part.iter().map(|(_, v)| v.len()).sum();
-        if size > 0 && self.kept + size <= SWAP_BUDGET {
-            self.kept += size;
-            self.rows[i] = part;
+    fn keep(&mut self, i: usize, part: &KeptPart) {
+        let size = part.values.len();
+        if size > 0 && self.values.len() + size <= SWAP_BUDGET {
+            let begin = self.pieces.len();
+            let mut offset = self.values.len();
+            for &(a, len) in &part.pieces {
+                self.pieces.push((a, offset, len));
+                offset += len;
+            }
+            self.values.extend_from_slice(&part.values);
+            self.rows[i] = (begin, self.pieces.len());
         }
     }
+}
+
+/// The samples one row keeps for the swap store ([`SwapStore::kept_part`]).
+#[derive(Default)]
+struct KeptPart {
+    /// (unwrapped start index, length) per piece.
+    pieces: Vec<(usize, usize)>,
+    /// The pieces' samples, one piece after the other.
+    values: Vec<f64>,
 }
 
 /// The per-finger sweeps gathered in finger order.
@@ -791,7 +823,15 @@ impl Accumulator {
         }
         self.grasps.extend(sweep.grasps);
         self.rows.extend(sweep.rows);
-        self.samples.push(sweep.samples);
+        // The crossings are kept until the segments are traced: copied into this thread's
+        // allocation (the worker's is freed and reused by its next fingers), since memory a
+        // worker allocates and keeps grows its malloc arena one page, one `mprotect` call, at
+        // a time.
+        let crossings = sweep.samples.crossings.as_slice().to_vec();
+        self.samples.push(FingerSamples {
+            runs: sweep.samples.runs,
+            crossings,
+        });
     }
 }
 
