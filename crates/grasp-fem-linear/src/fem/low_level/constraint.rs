@@ -31,6 +31,10 @@ pub struct BandLdlt {
     /// `l[i + 7][d] = L(i, i − d)` for `d = 1..=7` (`[0]` unused), with seven zero rows
     /// before the first and after the last.
     l: Vec<[f64; SCALAR_BANDWIDTH + 1]>,
+    /// `lt[i][d] = L(i + d, i)` for `d = 1..=7` (`[0]` unused, zero past the last row): the
+    /// columns of L, contiguous for the backward substitution of the padded solve (gathered
+    /// from seven rows of `l`, those loads were a third of a still finger's solve).
+    lt: Vec<[f64; SCALAR_BANDWIDTH + 1]>,
     d: Vec<f64>,
     /// 1 / d, for the solves.
     inv_d: Vec<f64>,
@@ -99,7 +103,10 @@ impl BandLdlt {
         // inverse reads L below the last row as zero.
         l.extend(std::iter::repeat_n([0.0; BW + 1], BW));
         inv_d.drain(..BW);
-        Ok(Self { l, d, inv_d })
+        let lt = (0..n)
+            .map(|i| std::array::from_fn(|dd| if dd == 0 { 0.0 } else { l[i + BW + dd][dd] }))
+            .collect();
+        Ok(Self { l, lt, d, inv_d })
     }
 
     /// Dimension.
@@ -156,53 +163,88 @@ impl BandLdlt {
         }
     }
 
-    /// As [`BandLdlt::solve_columns_in_place`] on a vector padded with `SCALAR_BANDWIDTH` zero
-    /// rows before and after (row i at `xp[i + 7]`): every row's loop then has the same
-    /// constant length (unrolled, one bounds check per row), with the virtual rows of L, zero,
-    /// standing in for the entries before the first row and past the last. Rows before `start`
-    /// must be zero.
+    /// As [`BandLdlt::solve_columns_in_place`] for a right-hand side that is zero but on the
+    /// rows of `loads` (sorted by row, each row once), into a vector padded with
+    /// `SCALAR_BANDWIDTH` rows before and after (row i at `xp[i + 7]`): every row's loop then
+    /// has the same constant length (unrolled, one bounds check per row), with the virtual
+    /// rows of L, zero, standing in for the entries before the first row and past the last.
+    ///
+    /// `xp` may hold anything on entry: the padding and the seven rows before the first load
+    /// are zeroed, and every other row is written before it is read (the rows before the first
+    /// load, zero after the forward pass, are subtracted from zero). The operations are those
+    /// of the same solve on a zeroed vector with the loads added, so the result is too.
+    ///
+    /// Each row's sum takes the oldest rows first and the row just solved last, so a row
+    /// waits for the one before it through one multiply-add, not a chain of seven: the solve
+    /// is bound by that latency (summed newest first, a FEM atlas took 1.2x the CPU time).
     ///
     /// # Panics
-    /// If `xp` is not `dim() + 14` rows long.
-    fn solve_padded_in_place<const C: usize>(&self, xp: &mut [[f64; C]], start: usize) {
+    /// If `xp` is not `dim() + 14` rows long or a load's row is out of range.
+    fn solve_padded_loads<const C: usize>(&self, xp: &mut [[f64; C]], loads: &[(usize, [f64; C])]) {
         const BW: usize = SCALAR_BANDWIDTH;
         let n = self.d.len();
         assert_eq!(xp.len(), n + 2 * BW, "padded solve: wrong length");
+        debug_assert!(
+            loads.windows(2).all(|w| w[0].0 < w[1].0),
+            "loads not sorted"
+        );
+        let start = loads.first().map_or(n, |l| l.0);
+        xp[..BW].fill([0.0; C]);
+        xp[start..start + BW].fill([0.0; C]);
+        xp[n + BW..].fill([0.0; C]);
+        let mut pending = loads.iter().peekable();
         for i in start..n {
+            let b = match pending.peek() {
+                Some(&&(row, load)) if row == i => {
+                    pending.next();
+                    // As added to a zero entry.
+                    load.map(|l| 0.0 + l)
+                }
+                _ => [0.0; C],
+            };
             let row = &self.l[i + BW];
             let win: &mut [[f64; C]; BW + 1] =
                 (&mut xp[i..=i + BW]).try_into().expect("eight rows");
             let mut v = [0.0; C];
-            for d in 1..=BW {
-                for (a, x) in v.iter_mut().zip(&win[BW - d]) {
-                    *a += row[d] * x;
+            for k in 0..BW {
+                // d = 7 − k: the row k places before, win[k].
+                let w = row[BW - k];
+                for (a, x) in v.iter_mut().zip(&win[k]) {
+                    *a += w * x;
                 }
             }
-            for (x, a) in win[BW].iter_mut().zip(&v) {
-                *x -= a;
+            for ((x, a), bi) in win[BW].iter_mut().zip(&v).zip(b) {
+                *x = bi - a;
             }
         }
-        for (xi, r) in xp[BW..BW + n].iter_mut().zip(&self.inv_d) {
+        for (xi, r) in xp[BW + start..BW + n].iter_mut().zip(&self.inv_d[start..]) {
             xi.iter_mut().for_each(|a| *a *= r);
         }
-        for i in (0..n).rev() {
+        // Rows from `start` on subtract from the forward pass's values, those before it from
+        // zero (what 0 · 1/d would have left there).
+        let back = |xp: &mut [[f64; C]], i: usize, solved: bool| {
             let win: &mut [[f64; C]; BW + 1] = (&mut xp[i + BW..=i + 2 * BW])
                 .try_into()
                 .expect("eight rows");
-            // L(i + d, i) for d = 1..=7, from the rows below i (one bounds check).
-            let below: &[[f64; BW + 1]; BW] = self.l[i + BW + 1..=i + 2 * BW]
-                .try_into()
-                .expect("seven rows");
+            // L(i + d, i) for d = 1..=7: column i of L.
+            let col = &self.lt[i];
             let mut v = [0.0; C];
-            for d in 1..=BW {
-                let ld = below[d - 1][d];
+            for k in 0..BW {
+                let d = BW - k;
+                let ld = col[d];
                 for (a, x) in v.iter_mut().zip(&win[d]) {
                     *a += ld * x;
                 }
             }
             for (x, a) in win[0].iter_mut().zip(&v) {
-                *x -= a;
+                *x = if solved { *x } else { 0.0 } - a;
             }
+        };
+        for i in (start..n).rev() {
+            back(xp, i, true);
+        }
+        for i in (0..start).rev() {
+            back(xp, i, false);
         }
     }
 
@@ -482,24 +524,36 @@ impl ConstrainedSystem {
         &self,
         first: usize,
         loads: &[[f64; C]; 8],
+        mut y: Vec<[f64; C]>,
     ) -> (Vec<[f64; C]>, [[f64; C]; 8]) {
         const BW: usize = SCALAR_BANDWIDTH;
         let ni = self.factor.dim();
-        // Padded: interior row a at y[a + BW] (see `BandLdlt::solve_padded_in_place`).
-        let mut y = vec![[0.0; C]; ni + 2 * BW];
+        // Padded: interior row a at y[a + BW] (see `BandLdlt::solve_padded_loads`). The
+        // caller's buffer is used as it is: the solve writes every row before reading it.
+        if y.len() != ni + 2 * BW {
+            y.clear();
+            y.resize(ni + 2 * BW, [0.0; C]);
+        }
         let mut bb = [[0.0; C]; 8];
-        let mut start = ni;
+        let mut interior = [(0, [0.0; C]); 8];
+        let mut count = 0;
         for (i, load) in loads.iter().enumerate() {
             let target = match self.slot(self.local_dof(first, i)) {
                 Slot::Border(b) => &mut bb[b],
-                Slot::Interior(a) => {
-                    start = start.min(a);
-                    &mut y[a + BW]
-                }
+                Slot::Interior(a) => match interior[..count].iter().position(|l| l.0 == a) {
+                    Some(k) => &mut interior[k].1,
+                    None => {
+                        interior[count] = (a, [0.0; C]);
+                        count += 1;
+                        &mut interior[count - 1].1
+                    }
+                },
             };
             target.iter_mut().zip(load).for_each(|(t, l)| *t += l);
         }
-        self.factor.solve_padded_in_place(&mut y, start);
+        let interior = &mut interior[..count];
+        interior.sort_unstable_by_key(|l| l.0);
+        self.factor.solve_padded_loads(&mut y, interior);
         for (a, row) in &self.kib {
             for (rb, kb) in bb.iter_mut().zip(row) {
                 rb.iter_mut()
@@ -744,7 +798,8 @@ impl SharedSystem {
         let loads: [[f64; 3]; 8] = std::array::from_fn(|b| std::array::from_fn(|r| rows[r][b]));
         // Z = G₀ Cᵀ, kept as the interior solve and the border displacement (Z at a dof is
         // formed only where it is read).
-        let (y_int, xb) = sys.solve_local_load_parts(first, &loads);
+        let buffer = SUPPORT_BUFFER.with(|b| std::mem::take(&mut *b.borrow_mut()));
+        let (y_int, xb) = sys.solve_local_load_parts(first, &loads, buffer);
         let z_border: [[f64; 3]; 8] =
             std::array::from_fn(|b| sys.displacement_at(&y_int, &xb, sys.local_dof(first, b)));
         let on_border = |v: &dyn Fn(usize) -> [f64; 3]| {
@@ -885,6 +940,28 @@ pub(crate) struct MovedSupport<'a> {
     xb: [[f64; 3]; 8],
     /// S of `G = G₀ + W S Wᵀ` (`docs/mechanics.md` §2.2), symmetrised.
     s: [[f64; 6]; 6],
+}
+
+thread_local! {
+    /// The thread's solve vector for [`SharedSystem::support`], handed back by the
+    /// [`MovedSupport`] that held it: one still finger after another, no allocation and no
+    /// zeroing of the whole vector.
+    static SUPPORT_BUFFER: std::cell::RefCell<Vec<[f64; 3]>> =
+        const { std::cell::RefCell::new(Vec::new()) };
+}
+
+impl Drop for MovedSupport<'_> {
+    fn drop(&mut self) {
+        let y = std::mem::take(&mut self.y);
+        // `try_with`: nothing to keep once the thread's locals are being destroyed.
+        let _ = SUPPORT_BUFFER.try_with(|b| {
+            if let Ok(mut b) = b.try_borrow_mut()
+                && b.capacity() < y.capacity()
+            {
+                *b = y;
+            }
+        });
+    }
 }
 
 impl MovedSupport<'_> {
@@ -1124,6 +1201,34 @@ mod tests {
         for i in 0..n {
             for d in 0..=SCALAR_BANDWIDTH.min(n - 1 - i) {
                 assert!((z[i][d] - inv[(i, i + d)]).abs() < 1e-15, "{i} {d}");
+            }
+        }
+        // The padded solve of a few loaded rows, on a reused buffer full of garbage: every
+        // row is written before it is read (no NaN survives), the result does not depend on
+        // what the buffer held, and it is A⁻¹ b.
+        const BW: usize = SCALAR_BANDWIDTH;
+        for loads in [
+            vec![(0, [1.0, -2.0])],
+            vec![(3, [1.0, 0.5]), (4, [-1.0, 2.0]), (9, [0.25, 0.0])],
+            vec![(17, [2.0, 1.0]), (36, [-3.0, 1.0])],
+            vec![(n - 1, [1.0, 1.0])],
+            vec![],
+        ] {
+            let mut nan = vec![[f64::NAN; 2]; n + 2 * BW];
+            f.solve_padded_loads(&mut nan, &loads);
+            let mut zero = vec![[0.0; 2]; n + 2 * BW];
+            f.solve_padded_loads(&mut zero, &loads);
+            for c in 0..2 {
+                let mut b = nalgebra::DVector::zeros(n);
+                for (row, v) in &loads {
+                    b[*row] = v[c];
+                }
+                let want = &inv * b;
+                for i in 0..n {
+                    let got = nan[i + BW][c];
+                    assert_eq!(got.to_bits(), zero[i + BW][c].to_bits(), "{loads:?} {i}");
+                    assert!((got - want[i]).abs() < 1e-14, "{loads:?} {i} {c}");
+                }
             }
         }
     }
