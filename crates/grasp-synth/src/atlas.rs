@@ -327,6 +327,7 @@ impl GraspAtlas {
         } else {
             (BAND_PER_THREAD * rayon::current_num_threads()).max(1)
         };
+        warm_worker_heaps(n);
         let mut store = SwapStore::new(if swap { n } else { 0 });
         let mut acc = Accumulator::default();
         let mut strips = Vec::with_capacity(n);
@@ -611,6 +612,28 @@ impl RowBuffer {
     fn give_back(row: Vec<f64>) {
         ROW_BUFFER.with(|b| *b.borrow_mut() = row);
     }
+}
+
+/// Grows each rayon worker's heap once to what a band of an N-finger atlas holds at its peak,
+/// and frees it: glibc extends a thread's malloc arena by the page, one `mprotect` call each,
+/// as a band's sweeps allocate (samples, kept parts, grasps), and the calls, each taking the
+/// process's memory-map lock that the other thread's page faults wait for, were most of a
+/// run's system time. A few large blocks grow it in a few calls instead; once freed, the
+/// memory is released to the system (`madvise`) but the arena stays writable, so the band's
+/// allocations later grow it without further calls. Only block headers are written. With
+/// another allocator this is a few allocations and nothing else.
+fn warm_worker_heaps(n: usize) {
+    /// Below glibc's threshold for serving a block by `mmap` of its own (128 KB).
+    const BLOCK: usize = 96 << 10;
+    // A worker's arena grew by about 150 pages at N = 1000 on an 8-point bean (the band's
+    // samples grow like N).
+    let bytes = (n * 640).clamp(BLOCK, 8 << 20);
+    rayon::broadcast(|_| {
+        let blocks: Vec<Vec<u8>> = (0..bytes.div_ceil(BLOCK))
+            .map(|_| std::hint::black_box(Vec::with_capacity(BLOCK)))
+            .collect();
+        drop(std::hint::black_box(blocks));
+    });
 }
 
 /// One finger's sweep: whether it has (G1) runs, its sweep, and the samples it keeps for the
