@@ -126,27 +126,43 @@ pub(crate) fn element_hessian(
     dens: &crate::strain::Density,
     ders: &[[f64; 4]; 4],
 ) -> [[f64; 8]; 8] {
-    // out = Jᵀ H J with J the 4 × 8 map from the unknowns to y = (δ_u, δ_uu): each column of J
-    // has two non-zeros (B'_r and B''_r), so form G = H J first (64 products, then 128).
+    let g = hessian_jet_product(dens, ders);
+    let mut out = [[0.0; 8]; 8];
+    for a in 0..8 {
+        for b in 0..8 {
+            out[a][b] = element_hessian_entry(&g, ders, a / 2, 8 * (a % 2) + b);
+        }
+    }
+    out
+}
+
+/// G = H J, flattened as `g[8 k + col]` (k = 0..4 the jet component, col = 2 r + c the
+/// unknown), with J the 4 × 8 map from the unknowns to y = (δ_u, δ_uu): each column of J has
+/// two non-zeros (B'_r and B''_r), so this is 64 products.
+#[inline]
+pub(crate) fn hessian_jet_product(
+    dens: &crate::strain::Density,
+    ders: &[[f64; 4]; 4],
+) -> [f64; 32] {
     let h = &dens.hessian;
-    let mut g = [[0.0; 8]; 4];
+    let mut g = [0.0; 32];
     for k in 0..4 {
         for r in 0..4 {
             let (b1, b2) = (ders[1][r], ders[2][r]);
             for c in 0..2 {
-                g[k][2 * r + c] = h[k][c] * b1 + h[k][2 + c] * b2;
+                g[8 * k + 2 * r + c] = h[k][c] * b1 + h[k][2 + c] * b2;
             }
         }
     }
-    let mut out = [[0.0; 8]; 8];
-    for ra in 0..4 {
-        let (a1, a2) = (ders[1][ra], ders[2][ra]);
-        for ca in 0..2 {
-            let row = &mut out[2 * ra + ca];
-            for col in 0..8 {
-                row[col] = a1 * g[ca][col] + a2 * g[2 + ca][col];
-            }
-        }
-    }
-    out
+    g
+}
+
+/// Entry (2 ra + ca, col) of the element block Jᵀ G, with `k` = 8 ca + col < 16: the row's
+/// two non-zeros of Jᵀ (B'_ra and B''_ra) against rows ca and 2 + ca of G. Every entry is
+/// formed by this one expression, so a caller that forms only the entries it stores gets the
+/// same bits as the whole block.
+#[inline]
+pub(crate) fn element_hessian_entry(g: &[f64; 32], ders: &[[f64; 4]; 4], ra: usize, k: usize) -> f64 {
+    let (ra, k) = (ra & 3, k & 15);
+    ders[1][ra] * g[k] + ders[2][ra] * g[k + 16]
 }

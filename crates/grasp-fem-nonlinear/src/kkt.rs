@@ -13,6 +13,8 @@
 use std::sync::Arc;
 
 use crate::banded::{BandLdlt, BorderedBand};
+use crate::energy::{element_hessian_entry, hessian_jet_product};
+#[cfg(test)]
 use crate::energy::element_hessian;
 use crate::error::NonlinearError;
 use crate::mesh::Mesh;
@@ -210,15 +212,19 @@ impl Squeeze {
         let slot = &lay.slot;
         let mut point = 0usize;
         self.for_each_point(x, |ds, _, dens, idx, ders| {
-            let block = element_hessian(dens, ders);
-            let block: &[f64; 64] = block.as_flattened().try_into().expect("8 × 8");
+            // Only the stored entries of the block are formed (entry 8 a + b is row a = 2 ra +
+            // ca, so ra = f / 16 and 8 ca + b = f mod 16), each by the expression that forms
+            // the whole block in `element_hessian`: the same bits.
+            let g = hessian_jet_product(dens, ders);
             let pattern = &lay.scatter[lay.point_pattern[point]];
             let band = a.band_mut();
             for &(f, pos) in &pattern.band {
-                band[pos as usize] += ds * block[usize::from(f) & 63];
+                let f = usize::from(f);
+                band[pos as usize] += ds * element_hessian_entry(&g, ders, f >> 4, f & 15);
             }
             for &(f, pos) in &pattern.other {
-                a.add_at(pos, ds * block[usize::from(f) & 63]);
+                let f = usize::from(f);
+                a.add_at(pos, ds * element_hessian_entry(&g, ders, f >> 4, f & 15));
             }
             if let Some(g) = gradient.as_deref_mut() {
                 for (k, &i) in idx.iter().enumerate() {
