@@ -7,7 +7,7 @@
 use grasp_geom::Vec2;
 
 use crate::squeeze::Squeeze;
-use crate::strain::{density, density_increment_along, strains};
+use crate::strain::{LinePoint, density, density_increment_along, strains};
 
 impl Squeeze {
     /// Calls `f(strains, jet index, density, dof indices, basis derivatives, ds)` at every
@@ -113,6 +113,38 @@ impl Squeeze {
     }
 }
 
+impl Squeeze {
+    /// [`Squeeze::energy_increment_along`] at the unknowns whose strains `line` holds (one
+    /// entry per quadrature point, as the Newton assembly stores them): the same values, without
+    /// computing the strains again.
+    pub(crate) fn energy_increment_along_from(
+        &self,
+        line: &[LinePoint],
+        d: &[f64],
+        force_hat: f64,
+    ) -> [f64; 4] {
+        debug_assert_eq!(line.len(), self.mesh.points().len());
+        let m = self.mesh.dim();
+        let mut c = [0.0; 4];
+        for (qp, p) in self.mesh.points().iter().zip(line) {
+            let b = &qp.basis;
+            let (mut ddu, mut dduu) = (Vec2::zeros(), Vec2::zeros());
+            for r in 0..4 {
+                let j = wrap_index(b.first + r, m);
+                let dv = Vec2::new(d[2 * j], d[2 * j + 1]);
+                ddu += b.ders[1][r] * dv;
+                dduu += b.ders[2][r] * dv;
+            }
+            let inc = p.density_increment_along(self.ea, &[ddu.x, ddu.y, dduu.x, dduu.y]);
+            for k in 0..4 {
+                c[k] += p.ds * inc[k];
+            }
+        }
+        c[0] -= force_hat * self.load.iter().map(|&(i, w)| w * d[i]).sum::<f64>();
+        c
+    }
+}
+
 /// `j mod m` for `j < 2 m` (a basis index past the seam wraps once).
 #[inline]
 fn wrap_index(j: usize, m: usize) -> usize {
@@ -162,7 +194,12 @@ pub(crate) fn hessian_jet_product(
 /// formed by this one expression, so a caller that forms only the entries it stores gets the
 /// same bits as the whole block.
 #[inline]
-pub(crate) fn element_hessian_entry(g: &[f64; 32], ders: &[[f64; 4]; 4], ra: usize, k: usize) -> f64 {
+pub(crate) fn element_hessian_entry(
+    g: &[f64; 32],
+    ders: &[[f64; 4]; 4],
+    ra: usize,
+    k: usize,
+) -> f64 {
     let (ra, k) = (ra & 3, k & 15);
     ders[1][ra] * g[k] + ders[2][ra] * g[k + 16]
 }

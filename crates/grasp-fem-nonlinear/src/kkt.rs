@@ -13,12 +13,13 @@
 use std::sync::Arc;
 
 use crate::banded::{BandLdlt, BorderedBand};
-use crate::energy::{element_hessian_entry, hessian_jet_product};
 #[cfg(test)]
 use crate::energy::element_hessian;
+use crate::energy::{element_hessian_entry, hessian_jet_product};
 use crate::error::NonlinearError;
 use crate::mesh::Mesh;
 use crate::squeeze::{Row, Squeeze, dot};
+use crate::strain::LinePoint;
 
 /// Where every unknown sits in the bordered band matrix.
 #[derive(Debug, Clone)]
@@ -183,7 +184,7 @@ pub(crate) struct Kkt {
 impl Squeeze {
     /// Assembles and factorises the KKT matrix at `x`; `None` when it is singular.
     pub(crate) fn factor_kkt(&self, x: &[f64], shift: f64) -> Option<Kkt> {
-        self.assemble_kkt(x, shift, None)
+        self.assemble_kkt(x, shift, None, None).0
     }
 
     /// The gradient of the energy at `x` and dimensionless force `force_hat`, and the
@@ -191,27 +192,53 @@ impl Squeeze {
     /// quadrature points (the strains are computed once for both).
     pub(crate) fn gradient_and_kkt(&self, x: &[f64], force_hat: f64) -> (Vec<f64>, Option<Kkt>) {
         let mut g = vec![0.0; x.len()];
-        let kkt = self.assemble_kkt(x, 0.0, Some(&mut g));
+        let (kkt, _) = self.assemble_kkt(x, 0.0, Some(&mut g), None);
         for &(i, c) in &self.load {
             g[i] -= force_hat * c;
         }
         (g, kkt)
     }
 
+    /// [`Squeeze::gradient_and_kkt`], and on the same pass the energy at `x` (the bits of
+    /// [`Squeeze::energy`]) and the strains of every quadrature point for the line search
+    /// ([`Squeeze::energy_increment_along_from`]), into `line`.
+    pub(crate) fn newton_system(
+        &self,
+        x: &[f64],
+        force_hat: f64,
+        line: &mut Vec<LinePoint>,
+    ) -> (f64, Vec<f64>, Option<Kkt>) {
+        let mut g = vec![0.0; x.len()];
+        line.clear();
+        let (kkt, u) = self.assemble_kkt(x, 0.0, Some(&mut g), Some(line));
+        for &(i, c) in &self.load {
+            g[i] -= force_hat * c;
+        }
+        let energy = u - force_hat * self.load.iter().map(|&(i, c)| c * x[i]).sum::<f64>();
+        (energy, g, kkt)
+    }
+
     /// Assembles and factorises the KKT matrix at `x`, adding the internal-force gradient
-    /// into `gradient` on the same pass when asked.
+    /// into `gradient` and pushing every point's strains onto `line` on the same pass when
+    /// asked; also returns the strain energy Û at `x` (summed as [`Squeeze::energy`] sums it).
     fn assemble_kkt(
         &self,
         x: &[f64],
         shift: f64,
         mut gradient: Option<&mut Vec<f64>>,
-    ) -> Option<Kkt> {
+        mut line: Option<&mut Vec<LinePoint>>,
+    ) -> (Option<Kkt>, f64) {
         let dofs = self.dof_count();
         let lay = &self.layout;
         let mut a = BorderedBand::zeros(lay.band, lay.bandwidth, lay.border);
         let slot = &lay.slot;
         let mut point = 0usize;
-        self.for_each_point(x, |ds, _, dens, idx, ders| {
+        let mut u = 0.0;
+        self.for_each_point(x, |ds, st, dens, idx, ders| {
+            u += ds * dens.value;
+            if let Some(line) = line.as_deref_mut() {
+                line.push(LinePoint::new(ds, st));
+            }
             // Only the stored entries of the block are formed (entry 8 a + b is row a = 2 ra +
             // ca, so ra = f / 16 and 8 ca + b = f mod 16), each by the expression that forms
             // the whole block in `element_hessian`: the same bits.
@@ -247,8 +274,10 @@ impl Squeeze {
                 a.add(slot[i], slot[dofs + k], s * c);
             }
         }
-        let factors = a.factor()?;
-        Some(Kkt {
+        let Some(factors) = a.factor() else {
+            return (None, u);
+        };
+        let kkt = Kkt {
             matrix: a,
             factors,
             slot: Arc::clone(slot),
@@ -260,7 +289,8 @@ impl Squeeze {
                 .into_iter()
                 .map(|r| r.entries.clone())
                 .collect(),
-        })
+        };
+        (Some(kkt), u)
     }
 }
 
@@ -417,6 +447,38 @@ mod tests {
     use crate::{NonlinearModel, Support};
     use grasp_fem_linear::Material;
     use grasp_geom::{Contour, Ellipse, Vec2};
+
+    /// One pass of the Newton assembly gives what the separate passes give, to the bit: the
+    /// gradient and factorised matrix of `gradient_and_kkt`, the energy of `Squeeze::energy`,
+    /// and (from the strains it stores) the line search's quartic of
+    /// `Squeeze::energy_increment_along`, for each support and both bendings.
+    #[test]
+    fn newton_system_matches_the_separate_passes_to_the_bit() {
+        let shape = Contour::new(Ellipse::new(Vec2::zeros(), 4e-3, 2.5e-3).unwrap()).unwrap();
+        let material = Material::new(1e6, 1e-4, 1e-4).unwrap();
+        for support in [Support::Point, Support::Clamped, Support::MeanRotation] {
+            for bending in [crate::Bending::Paper, crate::Bending::Objective] {
+                let model = NonlinearModel::new(shape.clone(), material, 24, support)
+                    .unwrap()
+                    .with_bending(bending);
+                let l = model.contour().perimeter();
+                let sq = model.squeeze(0.1 * l, 0.55 * l).unwrap();
+                let n = sq.dof_count();
+                let x: Vec<f64> = (0..n).map(|i| 1e-2 * (1.3 * i as f64).sin()).collect();
+                let d: Vec<f64> = (0..n).map(|i| 1e-2 * (0.7 * i as f64).cos()).collect();
+                let f = 3.5;
+                let mut line = Vec::new();
+                let (e, g, kkt) = sq.newton_system(&x, f, &mut line);
+                let (g_want, kkt_want) = sq.gradient_and_kkt(&x, f);
+                assert_eq!(e.to_bits(), sq.energy(&x, f).to_bits(), "{support:?}");
+                assert_eq!(g, g_want);
+                assert!(kkt.unwrap().matrix == kkt_want.unwrap().matrix);
+                let got = sq.energy_increment_along_from(&line, &d, f);
+                let want = sq.energy_increment_along(&x, &d, f);
+                assert_eq!(got, want, "{support:?} {bending:?}");
+            }
+        }
+    }
 
     /// The split scatter (band entries by one indexed add, the rest by position) fills the same
     /// matrix, bit for bit, as adding every entry of every 8 × 8 block through

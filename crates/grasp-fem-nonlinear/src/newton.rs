@@ -194,6 +194,9 @@ struct Record {
     residuals: Vec<f64>,
     energies: Vec<f64>,
     events: Vec<PathEvent>,
+    /// The dimensionless energy at the unknowns the last successful `newton_at` returned (its
+    /// last assembly's sum, the bits of `Squeeze::energy` there).
+    converged_energy: Option<f64>,
 }
 
 impl Squeeze {
@@ -457,16 +460,22 @@ impl Squeeze {
     ) -> Result<(Vec<f64>, Vec<f64>, Kkt), StepFailure> {
         let load_norm = self.load_norm() * force_hat.abs().max(f64::MIN_POSITIVE);
         rec.iterations_here = 0;
-        let mut energy = self.energy(&x, force_hat);
+        // The energy at the start comes from the first assembly (the same sum).
+        let mut energy = f64::NAN;
         rec.step_starts.push(rec.energies.len());
-        rec.energies.push(energy * self.energy_unit);
         let unit_load = self.unit_load();
         let zeros = vec![0.0; self.constraint_count()];
         let basin = params.tolerance.sqrt();
         // Iterations since the residual first fell below √tolerance, and the smallest since.
         let mut in_basin: Option<(usize, f64)> = None;
-        for _ in 0..=params.max_iterations {
-            let (g, mut unshifted) = self.gradient_and_kkt(&x, force_hat);
+        // The strains at x, for the line search (every shifted factorisation is at the same x).
+        let mut line = Vec::with_capacity(self.mesh.points().len());
+        for iteration in 0..=params.max_iterations {
+            let (e_here, g, mut unshifted) = self.newton_system(&x, force_hat, &mut line);
+            if iteration == 0 {
+                energy = e_here;
+                rec.energies.push(energy * self.energy_unit);
+            }
             let (lambda, r) = self.project(&g);
             rec.force_residuals.push(dot(&r, &r).sqrt() / load_norm);
             // The constraints are linear and every step solves C dx = 0, so iterates stay
@@ -495,6 +504,7 @@ impl Squeeze {
                         res = if den > 0.0 { num / den } else { num };
                         rec.residuals.push(res);
                         if res <= params.tolerance {
+                            rec.converged_energy = Some(e_here);
                             return Ok((x, lambda, kkt));
                         }
                         if !(stall && params.fail_stalled_steps) {
@@ -515,7 +525,7 @@ impl Squeeze {
                     }
                     let slope = dot(&g, &dx);
                     if dx.iter().all(|v| v.is_finite()) && slope < 0.0 {
-                        let c = self.energy_increment_along(&x, &dx, force_hat);
+                        let c = self.energy_increment_along_from(&line, &dx, force_hat);
                         // Prefer a direction of positive curvature (a Newton-like step); after
                         // enough shifting any descent direction will do: the quartic is bounded
                         // below along every line, so the line search still finds a decrease.
@@ -1111,6 +1121,20 @@ impl Squeeze {
         rec: &Record,
         converged: bool,
     ) -> Solution {
+        let energy = self.energy(&x, force_hat);
+        self.record_solution_with_energy(x, force_hat, multipliers, rec, converged, energy)
+    }
+
+    /// [`Self::record_solution`] with the dimensionless energy at `x` already known.
+    fn record_solution_with_energy(
+        &self,
+        x: Vec<f64>,
+        force_hat: f64,
+        multipliers: Option<Vec<f64>>,
+        rec: &Record,
+        converged: bool,
+        energy: f64,
+    ) -> Solution {
         let info = SolveInfo {
             method: Method::Newton,
             iterations: rec.iterations,
@@ -1120,7 +1144,7 @@ impl Squeeze {
             energy_history: rec.energies.clone(),
             energy_step_starts: rec.step_starts.clone(),
             relative_residual: rec.residuals.last().copied().unwrap_or(0.0),
-            energy: self.energy(&x, force_hat) * self.energy_unit,
+            energy: energy * self.energy_unit,
             converged,
             events: rec.events.clone(),
         };
@@ -1246,7 +1270,13 @@ impl Squeeze {
             Ok((x, lambda, kkt)) => {
                 rec.load_steps = 1;
                 let stable = !params.check_stability || kkt.negative_eigenvalues() == 0;
-                let sol = self.record_solution(x, f_hat, Some(lambda), &rec, stable);
+                // newton_at's last assembly summed the energy at x.
+                let sol = match rec.converged_energy {
+                    Some(e) => {
+                        self.record_solution_with_energy(x, f_hat, Some(lambda), &rec, stable, e)
+                    }
+                    None => self.record_solution(x, f_hat, Some(lambda), &rec, stable),
+                };
                 if stable {
                     Ok(sol)
                 } else {

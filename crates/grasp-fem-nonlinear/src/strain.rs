@@ -181,10 +181,14 @@ pub fn density(strains: &Strains, ea: f64) -> Density {
     let mut hessian = [[0.0; 4]; 4];
     for a in 0..4 {
         gradient[a] = ea * e.value * e.gradient[a] + z.value * z.gradient[a];
-        for b in 0..4 {
-            hessian[a][b] = ea * (e.gradient[a] * e.gradient[b] + e.value * e.hessian[a][b])
+        // The strains' Hessians are symmetric to the bit and products commute, so entry (b, a)
+        // has the bits of entry (a, b): one triangle is formed and mirrored.
+        for b in a..4 {
+            let v = ea * (e.gradient[a] * e.gradient[b] + e.value * e.hessian[a][b])
                 + z.gradient[a] * z.gradient[b]
                 + z.value * z.hessian[a][b];
+            hessian[a][b] = v;
+            hessian[b][a] = v;
         }
     }
     Density {
@@ -196,8 +200,66 @@ pub fn density(strains: &Strains, ea: f64) -> Density {
 
 /// Increment of the energy density along y + α d as the coefficients of α¹ … α⁴.
 pub fn density_increment_along(strains: &Strains, ea: f64, d: &[f64; 4]) -> [f64; 4] {
-    let e = strains.membrane.along(d);
-    let z = strains.bending.along(d);
+    increment_of_squares(strains.membrane.along(d), strains.bending.along(d), ea)
+}
+
+/// What the exact line search needs of the strains at one quadrature point: their values and
+/// gradients at the current unknowns, and the few distinct entries of their Hessians (which
+/// depend on the rest geometry only). The Hessians' structure is that of [`strains`]: ε11's is
+/// diag(h, h, 0, 0); ζ11's has h_d on (0, 0) and (1, 1), h_c on (0, 3) and (3, 0), −h_c on
+/// (1, 2) and (2, 1), zeros elsewhere.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub(crate) struct LinePoint {
+    /// Quadrature weight in reference arc length.
+    pub ds: f64,
+    e: f64,
+    e_grad: [f64; 2],
+    e_hess: f64,
+    z: f64,
+    z_grad: [f64; 4],
+    z_diag: f64,
+    z_cross: f64,
+}
+
+impl LinePoint {
+    pub(crate) fn new(ds: f64, st: &Strains) -> Self {
+        let (e, z) = (&st.membrane, &st.bending);
+        Self {
+            ds,
+            e: e.value,
+            e_grad: [e.gradient[0], e.gradient[1]],
+            e_hess: e.hessian[0][0],
+            z: z.value,
+            z_grad: z.gradient,
+            z_diag: z.hessian[0][0],
+            z_cross: z.hessian[0][3],
+        }
+    }
+
+    /// [`density_increment_along`] from the stored strains: the same sums with the Hessians'
+    /// structural zeros left out, so the same values (a zero term added to a sum changes
+    /// nothing but the sign of a zero).
+    pub(crate) fn density_increment_along(&self, ea: f64, d: &[f64; 4]) -> [f64; 4] {
+        let e_c1 = self.e_grad[0] * d[0] + self.e_grad[1] * d[1];
+        let e_c2 = d[0] * (self.e_hess * d[0]) + d[1] * (self.e_hess * d[1]);
+        let (hd, hc) = (self.z_diag, self.z_cross);
+        let row = [
+            hd * d[0] + hc * d[3],
+            hd * d[1] - hc * d[2],
+            -(hc * d[1]),
+            hc * d[0],
+        ];
+        let z_c2 = d[0] * row[0] + d[1] * row[1] + d[2] * row[2] + d[3] * row[3];
+        increment_of_squares(
+            [self.e, e_c1, 0.5 * e_c2],
+            [self.z, dot4(&self.z_grad, d), 0.5 * z_c2],
+            ea,
+        )
+    }
+}
+
+/// ½ ea e(α)² + ½ z(α)² − (the same at α = 0) for the quadratics e, z given as (c0, c1, c2).
+fn increment_of_squares(e: [f64; 3], z: [f64; 3], ea: f64) -> [f64; 4] {
     let sq = |c: [f64; 3]| {
         // c(α)² − c0² = 2c0c1 α + (c1² + 2c0c2) α² + 2c1c2 α³ + c2² α⁴.
         [
@@ -324,6 +386,61 @@ mod tests {
         assert!(obj.bending.value.abs() < 1e-15);
         let paper = strains(&g, Bending::Paper, du, duu);
         assert!((paper.bending.value + kappa * (1.0 - th.cos())).abs() < 1e-15);
+    }
+
+    /// The shortcuts of the assembly and the line search rest on the structure of the strains'
+    /// Hessians: both symmetric to the bit (so the density Hessian may be formed as one
+    /// triangle), with the sparsity [`LinePoint`] assumes. And the line search's increment from
+    /// the stored strains equals the general one to the bit, for both bendings, on points of
+    /// both orientations and on jets with zero components.
+    #[test]
+    fn stored_strains_give_the_general_increment_to_the_bit() {
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed % 20_001) as f64 / 10_000.0 - 1.0
+        };
+        for case in 0..400 {
+            let g = PointGeometry {
+                d1: Vec2::new(1.0 + 0.5 * next(), 0.5 * next()),
+                d2: Vec2::new(3.0 * next(), 3.0 * next()),
+                orientation: if case % 2 == 0 { 1.0 } else { -1.0 },
+            };
+            let zero_some = |v: f64, k: usize| if case % 5 == k { 0.0 } else { v };
+            let du = Vec2::new(zero_some(0.1 * next(), 1), 0.1 * next());
+            let duu = Vec2::new(0.3 * next(), zero_some(0.3 * next(), 2));
+            let d = [next(), zero_some(next(), 3), next(), zero_some(next(), 4)];
+            for b in [Bending::Paper, Bending::Objective] {
+                let st = strains(&g, b, du, duu);
+                for q in [&st.membrane, &st.bending] {
+                    for i in 0..4 {
+                        for j in 0..4 {
+                            assert_eq!(q.hessian[i][j].to_bits(), q.hessian[j][i].to_bits());
+                        }
+                    }
+                }
+                let (e, z) = (&st.membrane.hessian, &st.bending.hessian);
+                for i in 0..4 {
+                    for j in 0..4 {
+                        let want_e = if i == j && i < 2 { e[0][0] } else { 0.0 };
+                        assert_eq!(e[i][j], want_e, "{b:?} e {i}{j}");
+                        let want_z = match (i, j) {
+                            (0, 0) | (1, 1) => z[0][0],
+                            (0, 3) | (3, 0) => z[0][3],
+                            (1, 2) | (2, 1) => -z[0][3],
+                            _ => 0.0,
+                        };
+                        assert_eq!(z[i][j], want_z, "{b:?} z {i}{j}");
+                    }
+                }
+                assert_eq!(st.membrane.gradient[2..], [0.0, 0.0]);
+                let want = density_increment_along(&st, 50.0, &d);
+                let got = LinePoint::new(0.3, &st).density_increment_along(50.0, &d);
+                assert_eq!(got, want, "{b:?} case {case}");
+            }
+        }
     }
 
     #[test]
