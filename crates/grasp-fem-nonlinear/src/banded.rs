@@ -68,34 +68,34 @@ impl BorderedBand {
         }
     }
 
-    /// Where [`BorderedBand::add`] would put entry (i, j) in the flat storage (band, then
-    /// border, then corner), or `None` for an entry of the triangle that is not stored: the
-    /// symbolic half of `add`, so that a fixed pattern can be refilled by
-    /// [`BorderedBand::add_at`] without re-deciding.
-    pub fn position(&self, i: usize, j: usize) -> Option<usize> {
-        let (n, k) = (self.n, self.k);
-        let (nb, nr) = (self.band.len(), self.border.len());
+    /// Where [`BorderedBand::add`] would put entry (i, j) of a matrix of shape (`n`, `bw`,
+    /// `k`) as given to [`BorderedBand::zeros`], in the flat storage (band, then border, then
+    /// corner), or `None` for an entry of the triangle that is not stored: the symbolic half of
+    /// `add`, so that a fixed pattern can be refilled by [`BorderedBand::add_at`] without
+    /// re-deciding.
+    pub fn position_in((n, bw, k): (usize, usize, usize), i: usize, j: usize) -> Option<usize> {
+        let (nb, nr) = Self::storage_lengths((n, bw, k));
         match (i < n, j < n) {
-            (true, true) => (j <= i).then(|| i * (self.bw + 1) + self.bw + j - i),
+            (true, true) => (j <= i).then(|| i * (bw + 1) + bw + j - i),
             (true, false) => Some(nb + i * k + (j - n)),
             (false, false) => Some(nb + nr + (i - n) * k + (j - n)),
             (false, true) => None,
         }
     }
 
-    /// Length of the band storage: positions below it index [`BorderedBand::band_mut`].
-    pub fn band_len(&self) -> usize {
-        self.band.len()
+    /// Lengths of the band and border storage of a matrix of shape (`n`, `bw`, `k`).
+    pub fn storage_lengths((n, bw, k): (usize, usize, usize)) -> (usize, usize) {
+        (n * (bw + 1), n * k)
     }
 
-    /// The band storage (lower band, row-major, as in [`BorderedBand::position`]), to be
-    /// refilled at positions below [`BorderedBand::band_len`].
+    /// The band storage (lower band, row-major, as in [`BorderedBand::position_in`]), to be
+    /// refilled at the positions below the band length of [`BorderedBand::storage_lengths`].
     #[inline]
     pub fn band_mut(&mut self) -> &mut [f64] {
         &mut self.band
     }
 
-    /// Adds `v` at a flat position from [`BorderedBand::position`].
+    /// Adds `v` at a flat position from [`BorderedBand::position_in`].
     #[inline]
     pub fn add_at(&mut self, pos: usize, v: f64) {
         let (nb, nr) = (self.band.len(), self.border.len());

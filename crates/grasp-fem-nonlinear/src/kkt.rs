@@ -41,7 +41,7 @@ pub(crate) struct Layout {
 
 /// The stored entries of one element pattern's 8 × 8 Hessian block, as (8 r + c, position):
 /// those of the band part (positions into the band storage) apart from the few of the border
-/// and corner (flat positions of [`BorderedBand::position`]), so that the common case is one
+/// and corner (flat positions of [`BorderedBand::position_in`]), so that the common case is one
 /// indexed add. Each position occurs once per block, so the split keeps the order in which
 /// every stored entry receives its terms.
 #[derive(Debug, Clone, Default)]
@@ -107,15 +107,22 @@ impl Layout {
                 bandwidth = bandwidth.max(a.abs_diff(b));
             }
         };
+        // The 8 unknowns of the element whose first basis function is f (f < m, so one
+        // subtraction wraps f + r).
+        let unknowns = |f: usize| -> [usize; 8] {
+            std::array::from_fn(|a| {
+                let j = f + a / 2;
+                2 * (if j >= m { j - m } else { j }) + a % 2
+            })
+        };
         let mut firsts: Vec<usize> = mesh.points().iter().map(|q| q.basis.first).collect();
         firsts.dedup();
-        for f in firsts {
-            for a in 0..8 {
-                for b in 0..8 {
-                    let i = 2 * ((f + a / 2) % m) + a % 2;
-                    let j = 2 * ((f + b / 2) % m) + b % 2;
-                    widen(slot[i], slot[j]);
-                }
+        for &f in &firsts {
+            // The widest pair of an element's band unknowns is its lowest and highest slot.
+            let slots = unknowns(f).map(|i| slot[i]);
+            let inside = slots.iter().filter(|&&v| v < band);
+            if let (Some(lo), Some(hi)) = (inside.clone().min(), inside.max()) {
+                widen(*lo, *hi);
             }
         }
         for (k, row) in rows.iter().enumerate() {
@@ -125,25 +132,25 @@ impl Layout {
         }
         // The assembly pattern of every element block: which of its 64 entries are stored
         // (one triangle) and where.
-        let probe = BorderedBand::zeros(band, bandwidth, border);
+        let shape = (band, bandwidth, border);
+        let band_len = BorderedBand::storage_lengths(shape).0;
         let mut point_pattern = Vec::with_capacity(mesh.points().len());
         let mut scatter: Vec<Scatter> = Vec::new();
-        let mut pattern_of: std::collections::HashMap<usize, usize> = Default::default();
+        let mut pattern_of = vec![usize::MAX; m];
         for qp in mesh.points() {
             let f = qp.basis.first;
-            let id = *pattern_of.entry(f).or_insert_with(|| {
+            if pattern_of[f] == usize::MAX {
                 // 36 of the 64 entries are stored (one triangle of the block).
                 let mut entries = Scatter {
                     band: Vec::with_capacity(36),
                     other: Vec::new(),
                 };
+                let slots = unknowns(f).map(|i| slot[i]);
                 for a in 0..8 {
                     for b in 0..8 {
-                        let i = 2 * ((f + a / 2) % m) + a % 2;
-                        let j = 2 * ((f + b / 2) % m) + b % 2;
                         let flat = (8 * a + b) as u8;
-                        match probe.position(slot[i], slot[j]) {
-                            Some(pos) if pos < probe.band_len() => {
+                        match BorderedBand::position_in(shape, slots[a], slots[b]) {
+                            Some(pos) if pos < band_len => {
                                 let pos = u32::try_from(pos).expect("band storage below 2³²");
                                 entries.band.push((flat, pos));
                             }
@@ -153,9 +160,9 @@ impl Layout {
                     }
                 }
                 scatter.push(entries);
-                scatter.len() - 1
-            });
-            point_pattern.push(id);
+                pattern_of[f] = scatter.len() - 1;
+            }
+            point_pattern.push(pattern_of[f]);
         }
         Self {
             slot: slot.into(),
@@ -447,6 +454,47 @@ mod tests {
     use crate::{NonlinearModel, Support};
     use grasp_fem_linear::Material;
     use grasp_geom::{Contour, Ellipse, Vec2};
+
+    /// The layout's half-bandwidth is the widest pair of band unknowns that an element block
+    /// or a constraint row couples (every pair checked, as first written), for each support
+    /// and placements on both sides of the seam.
+    #[test]
+    fn layout_bandwidth_is_the_widest_coupled_pair() {
+        let shape = Contour::new(Ellipse::new(Vec2::zeros(), 4e-3, 2.5e-3).unwrap()).unwrap();
+        let material = Material::new(1e6, 1e-4, 1e-4).unwrap();
+        for support in [Support::Point, Support::Clamped, Support::MeanRotation] {
+            let model = NonlinearModel::new(shape.clone(), material, 24, support).unwrap();
+            let l = model.contour().perimeter();
+            for (q, p) in [(0.1, 0.55), (0.0, 0.5), (0.93, 0.3)] {
+                let sq = model.squeeze(q * l, p * l).unwrap();
+                let lay = &sq.layout;
+                let m = sq.mesh.dim();
+                let n = sq.dof_count();
+                let mut want = 0usize;
+                let mut widen = |a: usize, b: usize| {
+                    if a < lay.band && b < lay.band {
+                        want = want.max(a.abs_diff(b));
+                    }
+                };
+                for qp in sq.mesh.points() {
+                    let f = qp.basis.first;
+                    for a in 0..8 {
+                        for b in 0..8 {
+                            let i = 2 * ((f + a / 2) % m) + a % 2;
+                            let j = 2 * ((f + b / 2) % m) + b % 2;
+                            widen(lay.slot[i], lay.slot[j]);
+                        }
+                    }
+                }
+                for (k, row) in sq.active_rows().into_iter().enumerate() {
+                    for &(i, _) in &row.entries {
+                        widen(lay.slot[i], lay.slot[n + k]);
+                    }
+                }
+                assert_eq!(lay.bandwidth, want, "{support:?} q {q} p {p}");
+            }
+        }
+    }
 
     /// One pass of the Newton assembly gives what the separate passes give, to the bit: the
     /// gradient and factorised matrix of `gradient_and_kkt`, the energy of `Squeeze::energy`,
