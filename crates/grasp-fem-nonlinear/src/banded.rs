@@ -155,6 +155,36 @@ impl BorderedBand {
         y
     }
 
+    /// [`BorderedBand::mul`] of two vectors in one pass over the matrix: each product has the
+    /// bits that `mul` gives it.
+    pub fn mul_pair(&self, x: &[f64], z: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        let (n, k, bw) = (self.n, self.k, self.bw);
+        if k > 0 {
+            return (self.mul(x), self.mul(z));
+        }
+        let w = bw + 1;
+        let (mut y, mut v) = (vec![0.0; n], vec![0.0; n]);
+        let (xb, zb) = (&x[..n], &z[..n]);
+        for i in 0..n {
+            let lo = i.saturating_sub(bw);
+            let row = &self.band[i * w + bw - (i - lo)..i * w + w];
+            let (off, diag) = row.split_at(i - lo);
+            let (xi, zi) = (xb[i], zb[i]);
+            let (mut acc_y, mut acc_v) = (y[i], v[i]);
+            for ((a, xj), zj) in off.iter().zip(&xb[lo..i]).zip(&zb[lo..i]) {
+                acc_y += a * xj;
+                acc_v += a * zj;
+            }
+            for ((yj, vj), a) in y[lo..i].iter_mut().zip(&mut v[lo..i]).zip(off) {
+                *yj += a * xi;
+                *vj += a * zi;
+            }
+            y[i] = acc_y + diag[0] * xi;
+            v[i] = acc_v + diag[0] * zi;
+        }
+        (y, v)
+    }
+
     /// Factorises. Returns `None` when a pivot of the band part is zero or not finite, or when
     /// the border's Schur complement is singular to working precision.
     pub fn factor(&self) -> Option<BandLdlt> {
@@ -347,6 +377,53 @@ impl BandLdlt {
             for (bj, l) in head[lo..].iter_mut().zip(row) {
                 *bj -= l * bi;
             }
+        }
+    }
+
+    /// [`BandLdlt::band_solve`] of two right-hand sides in one pass over the factors: each
+    /// solution has the bits that `band_solve` gives it.
+    fn band_solve_pair(&self, b: &mut [f64], c: &mut [f64]) {
+        let (n, bw) = (self.n, self.bw);
+        let w = bw + 1;
+        let (b, c) = (&mut b[..n], &mut c[..n]);
+        for i in 0..n {
+            let lo = i.saturating_sub(bw);
+            let row = &self.l[i * w + bw - (i - lo)..i * w + bw];
+            let (bh, bt) = b.split_at_mut(i);
+            let (ch, ct) = c.split_at_mut(i);
+            let (mut s, mut t) = (bt[0], ct[0]);
+            for ((l, bj), cj) in row.iter().zip(&bh[lo..]).zip(&ch[lo..]) {
+                s -= l * bj;
+                t -= l * cj;
+            }
+            bt[0] = s;
+            ct[0] = t;
+        }
+        for ((bi, ci), di) in b.iter_mut().zip(c.iter_mut()).zip(&self.d) {
+            *bi /= di;
+            *ci /= di;
+        }
+        for i in (0..n).rev() {
+            let lo = i.saturating_sub(bw);
+            let row = &self.l[i * w + bw - (i - lo)..i * w + bw];
+            let (bh, bt) = b.split_at_mut(i);
+            let (ch, ct) = c.split_at_mut(i);
+            let (bi, ci) = (bt[0], ct[0]);
+            for ((bj, cj), l) in bh[lo..].iter_mut().zip(&mut ch[lo..]).zip(row) {
+                *bj -= l * bi;
+                *cj -= l * ci;
+            }
+        }
+    }
+
+    /// [`BandLdlt::solve_in_place`] of two right-hand sides (one pass over the band factors
+    /// when there is no border): each solution has the bits that `solve_in_place` gives it.
+    pub fn solve_pair_in_place(&self, b: &mut [f64], c: &mut [f64]) {
+        if self.k > 0 {
+            self.solve_in_place(b);
+            self.solve_in_place(c);
+        } else {
+            self.band_solve_pair(b, c);
         }
     }
 
@@ -578,6 +655,20 @@ mod tests {
             let mut want_solve = x[..n].to_vec();
             textbook_solve(&l, &d, bw, &mut want_solve);
             assert_eq!(got, want_solve);
+            // The two-vector passes give each vector the bits of the one-vector passes.
+            let z: Vec<f64> = (0..n + k).map(|i| (1.3 * i as f64).sin()).collect();
+            let (py, pz) = a.mul_pair(&x, &z);
+            assert_eq!(
+                (&py[..], &pz[..]),
+                (&y[..], &a.mul(&z)[..]),
+                "n {n} bw {bw} k {k}"
+            );
+            let (mut s1, mut s2) = (y.clone(), z.clone());
+            fac.solve_pair_in_place(&mut s1, &mut s2);
+            let (mut w1, mut w2) = (y.clone(), z.clone());
+            fac.solve_in_place(&mut w1);
+            fac.solve_in_place(&mut w2);
+            assert_eq!((s1, s2), (w1, w2), "n {n} bw {bw} k {k}");
             let mut sol = y.clone();
             fac.solve_in_place(&mut sol);
             let cond = eig.eigenvalues.amax()

@@ -408,6 +408,53 @@ impl Kkt {
         (dx, lambda)
     }
 
+    /// [`Kkt::solve`] of two right-hand sides with no constraint part (r_c = 0), sharing the
+    /// passes over the factors and the matrix: each result has the bits that `solve` gives it.
+    pub(crate) fn solve_pair(&self, r1: &[f64], r2: &[f64]) -> [(Vec<f64>, Vec<f64>); 2] {
+        let n = self.slot.len();
+        let zeros = vec![0.0; self.constraints];
+        let place = |r_x: &[f64]| {
+            let mut b = vec![0.0; n];
+            for (i, &v) in r_x.iter().enumerate() {
+                b[self.slot[i]] = v;
+            }
+            // The constraint part: 0 · scale, as `solve` writes it.
+            for (k, &v) in zeros.iter().enumerate() {
+                b[self.slot[self.dofs + k]] = v * self.scale;
+            }
+            b
+        };
+        let (b1, b2) = (place(r1), place(r2));
+        let (mut y1, mut y2) = (b1.clone(), b2.clone());
+        self.factors.solve_pair_in_place(&mut y1, &mut y2);
+        let (a1, a2) = self.matrix.mul_pair(&y1, &y2);
+        let residual = |b: &[f64], a: &[f64]| -> Vec<f64> {
+            b.iter().zip(a).map(|(bi, ai)| bi - ai).collect()
+        };
+        let (mut q1, mut q2) = (residual(&b1, &a1), residual(&b2, &a2));
+        let (ok1, ok2) = (dot(&q1, &q1).is_finite(), dot(&q2, &q2).is_finite());
+        match (ok1, ok2) {
+            (true, true) => self.factors.solve_pair_in_place(&mut q1, &mut q2),
+            (true, false) => self.factors.solve_in_place(&mut q1),
+            (false, true) => self.factors.solve_in_place(&mut q2),
+            (false, false) => {}
+        }
+        let finish = |mut y: Vec<f64>, q: &[f64], ok: bool| {
+            if ok {
+                for (yi, qi) in y.iter_mut().zip(q) {
+                    *yi += qi;
+                }
+            }
+            let mut dx: Vec<f64> = (0..self.dofs).map(|i| y[self.slot[i]]).collect();
+            self.meet_constraints(&mut dx, &zeros);
+            let lambda = (0..self.constraints)
+                .map(|k| y[self.slot[self.dofs + k]] * self.scale)
+                .collect();
+            (dx, lambda)
+        };
+        [finish(y1, &q1, ok1), finish(y2, &q2, ok2)]
+    }
+
     /// Moves `dx` by the least change, Cᵀ μ, that makes C dx = `r_c` hold to rounding: the
     /// unpivoted factorisation can leave C dx off by far more than rounding where a rigid
     /// mode of H is nearly free, and Newton's projected residual would not see it.
@@ -520,7 +567,12 @@ mod tests {
                 let (g_want, kkt_want) = sq.gradient_and_kkt(&x, f);
                 assert_eq!(e.to_bits(), sq.energy(&x, f).to_bits(), "{support:?}");
                 assert_eq!(g, g_want);
-                assert!(kkt.unwrap().matrix == kkt_want.unwrap().matrix);
+                let kkt = kkt.unwrap();
+                assert!(kkt.matrix == kkt_want.unwrap().matrix);
+                let zeros = vec![0.0; sq.constraint_count()];
+                let [one, two] = kkt.solve_pair(&x, &d);
+                assert_eq!(one, kkt.solve(&x, &zeros), "{support:?}");
+                assert_eq!(two, kkt.solve(&d, &zeros), "{support:?}");
                 let got = sq.energy_increment_along_from(&line, &d, f);
                 let want = sq.energy_increment_along(&x, &d, f);
                 assert_eq!(got, want, "{support:?} {bending:?}");

@@ -495,10 +495,16 @@ impl Squeeze {
                     self.factor_kkt(&x, shift)
                 };
                 if let Some(kkt) = factored {
-                    let (dx, _) = kkt.solve(&neg_g, drift);
+                    // At the first attempt the unit load's solve shares the passes (`drift`
+                    // is zero, as `solve_pair` assumes).
+                    let (dx, t) = if attempt == 0 {
+                        let [(dx, _), (t, _)] = kkt.solve_pair(&neg_g, &unit_load);
+                        (dx, t)
+                    } else {
+                        (kkt.solve(&neg_g, drift).0, Vec::new())
+                    };
                     if attempt == 0 {
                         // Relative residual in the energy norm: ‖r‖_{H⁻¹} / ‖f̂ F‖_{H⁻¹}.
-                        let (t, _) = kkt.solve(&unit_load, &zeros);
                         let num = dot(&g, &dx).abs().sqrt();
                         let den = force_hat.abs() * dot(&unit_load, &t).abs().sqrt();
                         res = if den > 0.0 { num / den } else { num };
@@ -1030,13 +1036,11 @@ impl Squeeze {
         rec: &mut Record,
     ) -> Option<(Vec<f64>, Kkt)> {
         let unit_load = self.unit_load();
-        let zeros = vec![0.0; self.constraint_count()];
         for _ in 0..=params.max_iterations.min(25) {
             let (g, kkt) = self.gradient_and_kkt(&x, force_hat);
             let kkt = kkt?;
             let neg_g: Vec<f64> = g.iter().map(|v| -v).collect();
-            let (dx, _) = kkt.solve(&neg_g, &zeros);
-            let (t, _) = kkt.solve(&unit_load, &zeros);
+            let [(dx, _), (t, _)] = kkt.solve_pair(&neg_g, &unit_load);
             let num = dot(&g, &dx).abs().sqrt();
             let den = force_hat.abs() * dot(&unit_load, &t).abs().sqrt();
             let res = if den > 0.0 { num / den } else { num };
