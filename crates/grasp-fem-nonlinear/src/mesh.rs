@@ -85,20 +85,37 @@ impl Mesh {
             Some(old) if Arc::ptr_eq(&old.fem, &fem) => old.disc.with_basis(&fem, basis),
             _ => fem.discretise_with(basis, QuadratureCuts::Spans),
         };
+        // A point at the same parameter as one of `previous` (on the same curve) has its
+        // geometry: both lists run in increasing u, so one forward pass finds them.
+        let reusable = previous
+            .filter(|old| Arc::ptr_eq(&old.geometry, &geometry))
+            .map_or(&[][..], |old| &old.points[..]);
+        let mut next_old = 0usize;
         let points = disc
             .points()
             .iter()
             .map(|q| {
-                let jet = geometry.jet(q.u);
+                while next_old < reusable.len() && reusable[next_old].u < q.u {
+                    next_old += 1;
+                }
+                let (position, d1, d2) = match reusable.get(next_old) {
+                    Some(old) if old.u.to_bits() == q.u.to_bits() => {
+                        (old.position, old.geometry.d1, old.geometry.d2)
+                    }
+                    _ => {
+                        let jet = geometry.jet(q.u);
+                        (jet.position, jet.d1, jet.d2)
+                    }
+                };
                 QuadPoint {
                     u: q.u,
                     weight: q.param_weight,
                     geometry: PointGeometry {
-                        d1: jet.d1,
-                        d2: jet.d2,
+                        d1,
+                        d2,
                         orientation,
                     },
-                    position: jet.position,
+                    position,
                     basis: BasisEval {
                         first: q.first,
                         ders: q.param_basis,

@@ -131,6 +131,11 @@ fn moving_p_gives_the_fresh_squeeze_bit_for_bit() {
             assert_eq!(moved.arc_lengths(), fresh.arc_lengths());
             assert_eq!(moved.contacts(), fresh.contacts());
             assert_eq!(moved.dof_count(), fresh.dof_count());
+            assert_eq!(
+                moved.mesh().points(),
+                fresh.mesh().points(),
+                "{support:?} at {frac}"
+            );
             let a = moved.solve(force, &NewtonParams::default()).unwrap();
             let b = fresh.solve(force, &NewtonParams::default()).unwrap();
             assert_eq!(a.dofs, b.dofs, "{support:?} at {frac}");
