@@ -39,14 +39,17 @@ pub(crate) struct Layout {
     pub scatter: Vec<Scatter>,
 }
 
-/// The stored entries of one element pattern's 8 × 8 Hessian block, as (8 r + c, position):
-/// those of the band part (positions into the band storage) apart from the few of the border
-/// and corner (flat positions of [`BorderedBand::position_in`]), so that the common case is one
-/// indexed add. Each position occurs once per block, so the split keeps the order in which
-/// every stored entry receives its terms.
+/// The stored entries of one element pattern's 8 × 8 Hessian block: those of the band part,
+/// row by row of the block, as (column, position into the band storage), apart from the few
+/// of the border and corner, as (8 row + column, flat position of
+/// [`BorderedBand::position_in`]), so that the common case is one indexed add. Each position
+/// occurs once per block, so the split keeps the order in which every stored entry receives
+/// its terms.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct Scatter {
     pub band: Vec<(u8, u32)>,
+    /// Row a of the block has the band entries `band[row_ends[a − 1]..row_ends[a]]`.
+    pub row_ends: [u16; 8],
     pub other: Vec<(u8, usize)>,
 }
 
@@ -143,6 +146,7 @@ impl Layout {
                 // 36 of the 64 entries are stored (one triangle of the block).
                 let mut entries = Scatter {
                     band: Vec::with_capacity(36),
+                    row_ends: [0; 8],
                     other: Vec::new(),
                 };
                 let slots = unknowns(f).map(|i| slot[i]);
@@ -152,12 +156,13 @@ impl Layout {
                         match BorderedBand::position_in(shape, slots[a], slots[b]) {
                             Some(pos) if pos < band_len => {
                                 let pos = u32::try_from(pos).expect("band storage below 2³²");
-                                entries.band.push((flat, pos));
+                                entries.band.push((b as u8, pos));
                             }
                             Some(pos) => entries.other.push((flat, pos)),
                             None => {}
                         }
                     }
+                    entries.row_ends[a] = entries.band.len() as u16;
                 }
                 scatter.push(entries);
                 pattern_of[f] = scatter.len() - 1;
@@ -252,9 +257,18 @@ impl Squeeze {
             let g = hessian_jet_product(dens, ders);
             let pattern = &lay.scatter[lay.point_pattern[point]];
             let band = a.band_mut();
-            for &(f, pos) in &pattern.band {
-                let f = usize::from(f);
-                band[pos as usize] += ds * element_hessian_entry(&g, ders, f >> 4, f & 15);
+            let mut start = 0usize;
+            for (row, &end) in pattern.row_ends.iter().enumerate() {
+                let end = usize::from(end);
+                // Row 2 ra + ca: entry (row, b) is element_hessian_entry(g, ders, ra, 8 ca + b).
+                let (ra, ca) = (row / 2, row % 2);
+                let (a1, a2) = (ders[1][ra], ders[2][ra]);
+                let (g1, g2) = (&g[8 * ca..8 * ca + 8], &g[16 + 8 * ca..24 + 8 * ca]);
+                for &(b, pos) in &pattern.band[start..end] {
+                    let b = usize::from(b) & 7;
+                    band[pos as usize] += ds * (a1 * g1[b] + a2 * g2[b]);
+                }
+                start = end;
             }
             for &(f, pos) in &pattern.other {
                 let f = usize::from(f);
