@@ -7,24 +7,26 @@
 use grasp_geom::Vec2;
 
 use crate::squeeze::Squeeze;
-use crate::strain::{LinePoint, density, density_increment_along, strains};
+use crate::strain::{LinePoint, density_increment_along, point_strains, strains};
 
 impl Squeeze {
-    /// Calls `f(strains, jet index, density, dof indices, basis derivatives, ds)` at every
-    /// quadrature point; `ds` scaling is applied inside the closure's caller.
+    /// Calls `f(ds, strains, density, dof indices, basis derivatives)` at every quadrature
+    /// point; `ds` scaling is applied inside the closure's caller. The strains and density are
+    /// those of [`strains`] and [`density`] (the same values), from the rest geometry computed
+    /// once per mesh and with the structural zeros of their Hessians left out.
     pub(crate) fn for_each_point(
         &self,
         x: &[f64],
         mut f: impl FnMut(
             f64,
-            &crate::strain::Strains,
+            &crate::strain::PointStrains,
             &crate::strain::Density,
             &[usize; 8],
             &[[f64; 4]; 4],
         ),
     ) {
         let m = self.mesh.dim();
-        for qp in self.mesh.points() {
+        for (qp, rest) in self.mesh.points().iter().zip(self.mesh.rest()) {
             let b = &qp.basis;
             let mut idx = [0usize; 8];
             let mut du = Vec2::zeros();
@@ -38,10 +40,9 @@ impl Squeeze {
                 du += b.ders[1][r] * d;
                 duu += b.ders[2][r] * d;
             }
-            let st = strains(&qp.geometry, self.bending, du, duu);
-            let dens = density(&st, self.ea);
-            let ds = qp.weight * qp.geometry.speed();
-            f(ds, &st, &dens, &idx, &b.ders);
+            let st = point_strains(&qp.geometry, rest, self.bending, du, duu);
+            let dens = st.density(self.ea);
+            f(rest.ds, &st, &dens, &idx, &b.ders);
         }
     }
 

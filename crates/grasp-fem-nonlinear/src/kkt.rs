@@ -249,7 +249,7 @@ impl Squeeze {
         self.for_each_point(x, |ds, st, dens, idx, ders| {
             u += ds * dens.value;
             if let Some(line) = line.as_deref_mut() {
-                line.push(LinePoint::new(ds, st));
+                line.push(LinePoint { ds, strains: *st });
             }
             // Only the stored entries of the block are formed (entry 8 a + b is row a = 2 ra +
             // ca, so ra = f / 16 and 8 ca + b = f mod 16), each by the expression that forms

@@ -19,7 +19,7 @@ use grasp_fem_linear::fem::low_level::mesh::{
 use grasp_geom::{CubicBSpline, CurveJet, ParametricCurve, Vec2};
 
 use crate::error::NonlinearError;
-use crate::strain::PointGeometry;
+use crate::strain::{PointGeometry, RestPoint};
 
 /// Fewest elements a mesh may have (the linear layer's).
 pub const MIN_ELEMENTS: usize = grasp_fem_linear::fem::low_level::mesh::MIN_ELEMENTS;
@@ -53,6 +53,8 @@ pub struct Mesh {
     origin: Vec2,
     disc: Discretisation,
     points: Vec<QuadPoint>,
+    /// What the strains need of each point's rest geometry, computed once.
+    rest: Vec<RestPoint>,
     orientation: f64,
 }
 
@@ -122,6 +124,10 @@ impl Mesh {
                     },
                 }
             })
+            .collect::<Vec<QuadPoint>>();
+        let rest = points
+            .iter()
+            .map(|q| RestPoint::of(&q.geometry, q.weight))
             .collect();
         Ok(Self {
             disc,
@@ -130,6 +136,7 @@ impl Mesh {
             perimeter,
             origin,
             points,
+            rest,
             orientation,
         })
     }
@@ -180,6 +187,11 @@ impl Mesh {
     /// The quadrature points.
     pub fn points(&self) -> &[QuadPoint] {
         &self.points
+    }
+
+    /// The rest geometry of every quadrature point as the strains use it.
+    pub(crate) fn rest(&self) -> &[RestPoint] {
+        &self.rest
     }
 
     /// Mesh parameter u of arc length `s` of the user's curve (nodes map to nodes; between

@@ -203,15 +203,45 @@ pub fn density_increment_along(strains: &Strains, ea: f64, d: &[f64; 4]) -> [f64
     increment_of_squares(strains.membrane.along(d), strains.bending.along(d), ea)
 }
 
-/// What the exact line search needs of the strains at one quadrature point: their values and
-/// gradients at the current unknowns, and the few distinct entries of their Hessians (which
-/// depend on the rest geometry only). The Hessians' structure is that of [`strains`]: ε11's is
-/// diag(h, h, 0, 0); ζ11's has h_d on (0, 0) and (1, 1), h_c on (0, 3) and (3, 0), −h_c on
-/// (1, 2) and (2, 1), zeros elsewhere.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub(crate) struct LinePoint {
-    /// Quadrature weight in reference arc length.
+/// What the strains at one quadrature point need of the rest geometry there, computed once
+/// per mesh (each as [`strains`] computes it).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct RestPoint {
+    /// v² with v = |σ_u|.
+    v2: f64,
+    /// 1 / v².
+    inv_v2: f64,
+    /// Reference curvature κ.
+    kappa: f64,
+    /// −o / v³.
+    s: f64,
+    /// The point's quadrature weight in reference arc length, `weight` · v.
     pub ds: f64,
+}
+
+impl RestPoint {
+    /// The rest geometry at a point of Gauss weight `weight` in the curve parameter.
+    pub(crate) fn of(geom: &PointGeometry, weight: f64) -> Self {
+        let v = geom.speed();
+        let v2 = v * v;
+        let v3 = v2 * v;
+        Self {
+            ds: weight * geom.speed(),
+            v2,
+            inv_v2: 1.0 / v2,
+            kappa: geom.curvature(),
+            s: -geom.orientation / v3,
+        }
+    }
+}
+
+/// The strains at one quadrature point in compact form: their values and gradients, and the
+/// few distinct entries of their Hessians (which depend on the rest geometry only). The
+/// Hessians' structure is that of [`strains`]: ε11's is diag(h, h, 0, 0) (so its gradient's
+/// last two entries are 0 too); ζ11's has h_d on (0, 0) and (1, 1), h_c on (0, 3) and (3, 0),
+/// −h_c on (1, 2) and (2, 1), zeros elsewhere.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub(crate) struct PointStrains {
     e: f64,
     e_grad: [f64; 2],
     e_hess: f64,
@@ -221,11 +251,60 @@ pub(crate) struct LinePoint {
     z_cross: f64,
 }
 
-impl LinePoint {
-    pub(crate) fn new(ds: f64, st: &Strains) -> Self {
+/// [`strains`] in compact form, from the rest geometry computed once: every stored number
+/// by the operations `strains` does on it, so the same bits.
+#[inline]
+pub(crate) fn point_strains(
+    geom: &PointGeometry,
+    rest: &RestPoint,
+    bending: Bending,
+    du: Vec2,
+    duu: Vec2,
+) -> PointStrains {
+    let RestPoint {
+        v2,
+        inv_v2,
+        kappa,
+        s,
+        ..
+    } = *rest;
+    let ru = geom.d1 + du;
+    let ruu = geom.d2 + duu;
+    let eps = (geom.d1.dot(&du) + 0.5 * du.norm_squared()) / v2;
+    let e_grad = [ru.x / v2, ru.y / v2];
+    let dc = cross(&geom.d1, &duu) + cross(&du, &geom.d2) + cross(&du, &duu);
+    let c_grad = [ruu.y, -ruu.x, -ru.y, ru.x];
+    let (g1, g_grad, g_diag) = match bending {
+        Bending::Paper => (
+            geom.d1.dot(&du) / v2,
+            [geom.d1.x / v2, geom.d1.y / v2, 0.0, 0.0],
+            0.0,
+        ),
+        Bending::Objective => (
+            2.0 * eps,
+            [2.0 * e_grad[0], 2.0 * e_grad[1], 2.0 * 0.0, 2.0 * 0.0],
+            inv_v2 * 2.0,
+        ),
+    };
+    let z = s * dc + kappa * g1;
+    let z_grad: [f64; 4] = std::array::from_fn(|a| s * c_grad[a] + kappa * g_grad[a]);
+    PointStrains {
+        e: eps,
+        e_grad,
+        e_hess: inv_v2,
+        z,
+        z_grad,
+        z_diag: s * 0.0 + kappa * g_diag,
+        z_cross: s * 1.0 + kappa * 0.0,
+    }
+}
+
+impl PointStrains {
+    /// The compact form of the general strains (for tests).
+    #[cfg(test)]
+    pub(crate) fn from_strains(st: &Strains) -> Self {
         let (e, z) = (&st.membrane, &st.bending);
         Self {
-            ds,
             e: e.value,
             e_grad: [e.gradient[0], e.gradient[1]],
             e_hess: e.hessian[0][0],
@@ -236,13 +315,63 @@ impl LinePoint {
         }
     }
 
+    /// [`density`] of these strains: the same sums with the Hessians' structural zeros left
+    /// out, so the same values (a term that is a product with a zero changes nothing but the
+    /// sign of a zero sum).
+    #[inline]
+    pub(crate) fn density(&self, ea: f64) -> Density {
+        let (e, z) = (self.e, self.z);
+        let eg = [self.e_grad[0], self.e_grad[1], 0.0, 0.0];
+        let zg = &self.z_grad;
+        let (eh, hd, hc) = (self.e_hess, self.z_diag, self.z_cross);
+        let value = 0.5 * ea * e * e + 0.5 * z * z;
+        let gradient = [
+            ea * e * eg[0] + z * zg[0],
+            ea * e * eg[1] + z * zg[1],
+            z * zg[2],
+            z * zg[3],
+        ];
+        let h00 = ea * (eg[0] * eg[0] + e * eh) + zg[0] * zg[0] + z * hd;
+        let h01 = ea * (eg[0] * eg[1]) + zg[0] * zg[1];
+        let h02 = zg[0] * zg[2];
+        let h03 = zg[0] * zg[3] + z * hc;
+        let h11 = ea * (eg[1] * eg[1] + e * eh) + zg[1] * zg[1] + z * hd;
+        let h12 = zg[1] * zg[2] + z * (-hc);
+        let h13 = zg[1] * zg[3];
+        let h22 = zg[2] * zg[2];
+        let h23 = zg[2] * zg[3];
+        let h33 = zg[3] * zg[3];
+        Density {
+            value,
+            gradient,
+            hessian: [
+                [h00, h01, h02, h03],
+                [h01, h11, h12, h13],
+                [h02, h12, h22, h23],
+                [h03, h13, h23, h33],
+            ],
+        }
+    }
+}
+
+/// What the exact line search needs of one quadrature point: its weight and its strains at
+/// the current unknowns.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub(crate) struct LinePoint {
+    /// Quadrature weight in reference arc length.
+    pub ds: f64,
+    pub strains: PointStrains,
+}
+
+impl LinePoint {
     /// [`density_increment_along`] from the stored strains: the same sums with the Hessians'
     /// structural zeros left out, so the same values (a zero term added to a sum changes
     /// nothing but the sign of a zero).
     pub(crate) fn density_increment_along(&self, ea: f64, d: &[f64; 4]) -> [f64; 4] {
-        let e_c1 = self.e_grad[0] * d[0] + self.e_grad[1] * d[1];
-        let e_c2 = d[0] * (self.e_hess * d[0]) + d[1] * (self.e_hess * d[1]);
-        let (hd, hc) = (self.z_diag, self.z_cross);
+        let p = &self.strains;
+        let e_c1 = p.e_grad[0] * d[0] + p.e_grad[1] * d[1];
+        let e_c2 = d[0] * (p.e_hess * d[0]) + d[1] * (p.e_hess * d[1]);
+        let (hd, hc) = (p.z_diag, p.z_cross);
         let row = [
             hd * d[0] + hc * d[3],
             hd * d[1] - hc * d[2],
@@ -251,8 +380,8 @@ impl LinePoint {
         ];
         let z_c2 = d[0] * row[0] + d[1] * row[1] + d[2] * row[2] + d[3] * row[3];
         increment_of_squares(
-            [self.e, e_c1, 0.5 * e_c2],
-            [self.z, dot4(&self.z_grad, d), 0.5 * z_c2],
+            [p.e, e_c1, 0.5 * e_c2],
+            [p.z, dot4(&p.z_grad, d), 0.5 * z_c2],
             ea,
         )
     }
@@ -437,8 +566,19 @@ mod tests {
                 }
                 assert_eq!(st.membrane.gradient[2..], [0.0, 0.0]);
                 let want = density_increment_along(&st, 50.0, &d);
-                let got = LinePoint::new(0.3, &st).density_increment_along(50.0, &d);
-                assert_eq!(got, want, "{b:?} case {case}");
+                let compact = PointStrains::from_strains(&st);
+                let line = LinePoint {
+                    ds: 0.3,
+                    strains: compact,
+                };
+                assert_eq!(line.density_increment_along(50.0, &d), want, "{b:?} {case}");
+                // The compact strains from the rest geometry computed once are the general
+                // ones, and so is their density.
+                assert_eq!(
+                    point_strains(&g, &RestPoint::of(&g, 1.0), b, du, duu),
+                    compact
+                );
+                assert_eq!(compact.density(50.0), density(&st, 50.0), "{b:?} {case}");
             }
         }
     }
