@@ -205,19 +205,13 @@ impl BorderedBand {
             for t in 0..len {
                 let j = lo + t;
                 let row_j = &done[j * w + bw - t..j * w + bw];
-                let mut s = row_i[t];
-                for (a, b) in scratch[..t].iter().zip(row_j) {
-                    s -= a * b;
-                }
+                let s = subtract_products(row_i[t], &scratch[..t], row_j);
                 // scratch holds l_im d_m for the finished entries of row i.
                 scratch[t] = s;
                 row_i[t] = s / d[j];
             }
             let (off, diag) = row_i.split_at_mut(len);
-            let mut di = diag[0];
-            for (a, b) in scratch[..len].iter().zip(off.iter()) {
-                di -= a * b;
-            }
+            let di = subtract_products(diag[0], &scratch[..len], off);
             if !di.is_finite() || di == 0.0 {
                 return None;
             }
@@ -267,6 +261,26 @@ impl BorderedBand {
         }
         Some(fac)
     }
+}
+
+/// s − a₀b₀ − a₁b₁ − … over the shorter of `a` and `b`, subtracted one product at a time in
+/// that order (so the bits of the plain loop), four products per pass.
+#[inline]
+fn subtract_products(mut s: f64, a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let (qa, qb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let (ra, rb) = (qa.remainder(), qb.remainder());
+    for (x, y) in qa.zip(qb) {
+        s -= x[0] * y[0];
+        s -= x[1] * y[1];
+        s -= x[2] * y[2];
+        s -= x[3] * y[3];
+    }
+    for (x, y) in ra.iter().zip(rb) {
+        s -= x * y;
+    }
+    s
 }
 
 /// Number of negative eigenvalues of a small symmetric matrix by Bunch–Parlett elimination:
