@@ -1309,6 +1309,31 @@ mod tests {
     use grasp_fem_linear::{ContactModel, Material};
     use grasp_geom::{Circle, Contour, Vec2};
 
+    /// `solve_near` takes the energy from Newton's last assembly instead of a pass of its own:
+    /// it must be `Squeeze::energy` at the returned unknowns, to the bit, and the start of the
+    /// energy history the energy at the projected guess.
+    #[test]
+    fn a_warm_start_records_the_energy_of_its_equilibrium() {
+        let ring = Contour::new(Circle::new(Vec2::zeros(), 4e-3).unwrap()).unwrap();
+        let material = Material::new(1e6, 1e-4, 1e-4).unwrap();
+        let model = NonlinearModel::new(ring, material, 64, ContactModel::Clamped.into()).unwrap();
+        let l = model.contour().perimeter();
+        let force = 0.5 * material.bending_stiffness() / (4e-3f64).powi(2);
+        let near = model.squeeze(0.0, 0.5 * l).unwrap();
+        let guess = near.solve(force, &NewtonParams::default()).unwrap();
+        let sq = model.squeeze(0.0, 0.52 * l).unwrap();
+        let sol = sq
+            .solve_near(&guess.dofs, force, &NewtonParams::default())
+            .unwrap();
+        assert!(sol.info.iterations > 0);
+        let f_hat = force / sq.force_unit();
+        let want = sq.energy(&sol.dofs, f_hat) * sq.energy_unit();
+        assert_eq!(sol.info.energy.to_bits(), want.to_bits());
+        let (_, x0) = sq.project(&guess.dofs);
+        let start = sq.energy(&x0, f_hat) * sq.energy_unit();
+        assert_eq!(sol.info.energy_history[0].to_bits(), start.to_bits());
+    }
+
     /// A tolerance below the rounding floor of the residual cannot be met at any load step:
     /// each step must fail as soon as Newton stalls on the floor (a handful of iterations), not
     /// after the step's whole budget of 40, so the solve gives up within about ten cuts of a
