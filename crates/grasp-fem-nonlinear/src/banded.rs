@@ -68,34 +68,34 @@ impl BorderedBand {
         }
     }
 
-    /// Where [`BorderedBand::add`] would put entry (i, j) in the flat storage (band, then
-    /// border, then corner), or `None` for an entry of the triangle that is not stored: the
-    /// symbolic half of `add`, so that a fixed pattern can be refilled by
-    /// [`BorderedBand::add_at`] without re-deciding.
-    pub fn position(&self, i: usize, j: usize) -> Option<usize> {
-        let (n, k) = (self.n, self.k);
-        let (nb, nr) = (self.band.len(), self.border.len());
+    /// Where [`BorderedBand::add`] would put entry (i, j) of a matrix of shape (`n`, `bw`,
+    /// `k`) as given to [`BorderedBand::zeros`], in the flat storage (band, then border, then
+    /// corner), or `None` for an entry of the triangle that is not stored: the symbolic half of
+    /// `add`, so that a fixed pattern can be refilled by [`BorderedBand::add_at`] without
+    /// re-deciding.
+    pub fn position_in((n, bw, k): (usize, usize, usize), i: usize, j: usize) -> Option<usize> {
+        let (nb, nr) = Self::storage_lengths((n, bw, k));
         match (i < n, j < n) {
-            (true, true) => (j <= i).then(|| i * (self.bw + 1) + self.bw + j - i),
+            (true, true) => (j <= i).then(|| i * (bw + 1) + bw + j - i),
             (true, false) => Some(nb + i * k + (j - n)),
             (false, false) => Some(nb + nr + (i - n) * k + (j - n)),
             (false, true) => None,
         }
     }
 
-    /// Length of the band storage: positions below it index [`BorderedBand::band_mut`].
-    pub fn band_len(&self) -> usize {
-        self.band.len()
+    /// Lengths of the band and border storage of a matrix of shape (`n`, `bw`, `k`).
+    pub fn storage_lengths((n, bw, k): (usize, usize, usize)) -> (usize, usize) {
+        (n * (bw + 1), n * k)
     }
 
-    /// The band storage (lower band, row-major, as in [`BorderedBand::position`]), to be
-    /// refilled at positions below [`BorderedBand::band_len`].
+    /// The band storage (lower band, row-major, as in [`BorderedBand::position_in`]), to be
+    /// refilled at the positions below the band length of [`BorderedBand::storage_lengths`].
     #[inline]
     pub fn band_mut(&mut self) -> &mut [f64] {
         &mut self.band
     }
 
-    /// Adds `v` at a flat position from [`BorderedBand::position`].
+    /// Adds `v` at a flat position from [`BorderedBand::position_in`].
     #[inline]
     pub fn add_at(&mut self, pos: usize, v: f64) {
         let (nb, nr) = (self.band.len(), self.border.len());
@@ -155,6 +155,36 @@ impl BorderedBand {
         y
     }
 
+    /// [`BorderedBand::mul`] of two vectors in one pass over the matrix: each product has the
+    /// bits that `mul` gives it.
+    pub fn mul_pair(&self, x: &[f64], z: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        let (n, k, bw) = (self.n, self.k, self.bw);
+        if k > 0 {
+            return (self.mul(x), self.mul(z));
+        }
+        let w = bw + 1;
+        let (mut y, mut v) = (vec![0.0; n], vec![0.0; n]);
+        let (xb, zb) = (&x[..n], &z[..n]);
+        for i in 0..n {
+            let lo = i.saturating_sub(bw);
+            let row = &self.band[i * w + bw - (i - lo)..i * w + w];
+            let (off, diag) = row.split_at(i - lo);
+            let (xi, zi) = (xb[i], zb[i]);
+            let (mut acc_y, mut acc_v) = (y[i], v[i]);
+            for ((a, xj), zj) in off.iter().zip(&xb[lo..i]).zip(&zb[lo..i]) {
+                acc_y += a * xj;
+                acc_v += a * zj;
+            }
+            for ((yj, vj), a) in y[lo..i].iter_mut().zip(&mut v[lo..i]).zip(off) {
+                *yj += a * xi;
+                *vj += a * zi;
+            }
+            y[i] = acc_y + diag[0] * xi;
+            v[i] = acc_v + diag[0] * zi;
+        }
+        (y, v)
+    }
+
     /// Factorises. Returns `None` when a pivot of the band part is zero or not finite, or when
     /// the border's Schur complement is singular to working precision.
     pub fn factor(&self) -> Option<BandLdlt> {
@@ -175,19 +205,13 @@ impl BorderedBand {
             for t in 0..len {
                 let j = lo + t;
                 let row_j = &done[j * w + bw - t..j * w + bw];
-                let mut s = row_i[t];
-                for (a, b) in scratch[..t].iter().zip(row_j) {
-                    s -= a * b;
-                }
+                let s = subtract_products(row_i[t], &scratch[..t], row_j);
                 // scratch holds l_im d_m for the finished entries of row i.
                 scratch[t] = s;
                 row_i[t] = s / d[j];
             }
             let (off, diag) = row_i.split_at_mut(len);
-            let mut di = diag[0];
-            for (a, b) in scratch[..len].iter().zip(off.iter()) {
-                di -= a * b;
-            }
+            let di = subtract_products(diag[0], &scratch[..len], off);
             if !di.is_finite() || di == 0.0 {
                 return None;
             }
@@ -237,6 +261,26 @@ impl BorderedBand {
         }
         Some(fac)
     }
+}
+
+/// s − a₀b₀ − a₁b₁ − … over the shorter of `a` and `b`, subtracted one product at a time in
+/// that order (so the bits of the plain loop), four products per pass.
+#[inline]
+fn subtract_products(mut s: f64, a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let (qa, qb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let (ra, rb) = (qa.remainder(), qb.remainder());
+    for (x, y) in qa.zip(qb) {
+        s -= x[0] * y[0];
+        s -= x[1] * y[1];
+        s -= x[2] * y[2];
+        s -= x[3] * y[3];
+    }
+    for (x, y) in ra.iter().zip(rb) {
+        s -= x * y;
+    }
+    s
 }
 
 /// Number of negative eigenvalues of a small symmetric matrix by Bunch–Parlett elimination:
@@ -347,6 +391,53 @@ impl BandLdlt {
             for (bj, l) in head[lo..].iter_mut().zip(row) {
                 *bj -= l * bi;
             }
+        }
+    }
+
+    /// [`BandLdlt::band_solve`] of two right-hand sides in one pass over the factors: each
+    /// solution has the bits that `band_solve` gives it.
+    fn band_solve_pair(&self, b: &mut [f64], c: &mut [f64]) {
+        let (n, bw) = (self.n, self.bw);
+        let w = bw + 1;
+        let (b, c) = (&mut b[..n], &mut c[..n]);
+        for i in 0..n {
+            let lo = i.saturating_sub(bw);
+            let row = &self.l[i * w + bw - (i - lo)..i * w + bw];
+            let (bh, bt) = b.split_at_mut(i);
+            let (ch, ct) = c.split_at_mut(i);
+            let (mut s, mut t) = (bt[0], ct[0]);
+            for ((l, bj), cj) in row.iter().zip(&bh[lo..]).zip(&ch[lo..]) {
+                s -= l * bj;
+                t -= l * cj;
+            }
+            bt[0] = s;
+            ct[0] = t;
+        }
+        for ((bi, ci), di) in b.iter_mut().zip(c.iter_mut()).zip(&self.d) {
+            *bi /= di;
+            *ci /= di;
+        }
+        for i in (0..n).rev() {
+            let lo = i.saturating_sub(bw);
+            let row = &self.l[i * w + bw - (i - lo)..i * w + bw];
+            let (bh, bt) = b.split_at_mut(i);
+            let (ch, ct) = c.split_at_mut(i);
+            let (bi, ci) = (bt[0], ct[0]);
+            for ((bj, cj), l) in bh[lo..].iter_mut().zip(&mut ch[lo..]).zip(row) {
+                *bj -= l * bi;
+                *cj -= l * ci;
+            }
+        }
+    }
+
+    /// [`BandLdlt::solve_in_place`] of two right-hand sides (one pass over the band factors
+    /// when there is no border): each solution has the bits that `solve_in_place` gives it.
+    pub fn solve_pair_in_place(&self, b: &mut [f64], c: &mut [f64]) {
+        if self.k > 0 {
+            self.solve_in_place(b);
+            self.solve_in_place(c);
+        } else {
+            self.band_solve_pair(b, c);
         }
     }
 
@@ -578,6 +669,20 @@ mod tests {
             let mut want_solve = x[..n].to_vec();
             textbook_solve(&l, &d, bw, &mut want_solve);
             assert_eq!(got, want_solve);
+            // The two-vector passes give each vector the bits of the one-vector passes.
+            let z: Vec<f64> = (0..n + k).map(|i| (1.3 * i as f64).sin()).collect();
+            let (py, pz) = a.mul_pair(&x, &z);
+            assert_eq!(
+                (&py[..], &pz[..]),
+                (&y[..], &a.mul(&z)[..]),
+                "n {n} bw {bw} k {k}"
+            );
+            let (mut s1, mut s2) = (y.clone(), z.clone());
+            fac.solve_pair_in_place(&mut s1, &mut s2);
+            let (mut w1, mut w2) = (y.clone(), z.clone());
+            fac.solve_in_place(&mut w1);
+            fac.solve_in_place(&mut w2);
+            assert_eq!((s1, s2), (w1, w2), "n {n} bw {bw} k {k}");
             let mut sol = y.clone();
             fac.solve_in_place(&mut sol);
             let cond = eig.eigenvalues.amax()

@@ -13,10 +13,13 @@
 use std::sync::Arc;
 
 use crate::banded::{BandLdlt, BorderedBand};
+#[cfg(test)]
 use crate::energy::element_hessian;
+use crate::energy::{element_hessian_entry, hessian_jet_product};
 use crate::error::NonlinearError;
 use crate::mesh::Mesh;
 use crate::squeeze::{Row, Squeeze, dot};
+use crate::strain::LinePoint;
 
 /// Where every unknown sits in the bordered band matrix.
 #[derive(Debug, Clone)]
@@ -36,14 +39,17 @@ pub(crate) struct Layout {
     pub scatter: Vec<Scatter>,
 }
 
-/// The stored entries of one element pattern's 8 × 8 Hessian block, as (8 r + c, position):
-/// those of the band part (positions into the band storage) apart from the few of the border
-/// and corner (flat positions of [`BorderedBand::position`]), so that the common case is one
-/// indexed add. Each position occurs once per block, so the split keeps the order in which
-/// every stored entry receives its terms.
+/// The stored entries of one element pattern's 8 × 8 Hessian block: those of the band part,
+/// row by row of the block, as (column, position into the band storage), apart from the few
+/// of the border and corner, as (8 row + column, flat position of
+/// [`BorderedBand::position_in`]), so that the common case is one indexed add. Each position
+/// occurs once per block, so the split keeps the order in which every stored entry receives
+/// its terms.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct Scatter {
     pub band: Vec<(u8, u32)>,
+    /// Row a of the block has the band entries `band[row_ends[a − 1]..row_ends[a]]`.
+    pub row_ends: [u16; 8],
     pub other: Vec<(u8, usize)>,
 }
 
@@ -104,15 +110,22 @@ impl Layout {
                 bandwidth = bandwidth.max(a.abs_diff(b));
             }
         };
+        // The 8 unknowns of the element whose first basis function is f (f < m, so one
+        // subtraction wraps f + r).
+        let unknowns = |f: usize| -> [usize; 8] {
+            std::array::from_fn(|a| {
+                let j = f + a / 2;
+                2 * (if j >= m { j - m } else { j }) + a % 2
+            })
+        };
         let mut firsts: Vec<usize> = mesh.points().iter().map(|q| q.basis.first).collect();
         firsts.dedup();
-        for f in firsts {
-            for a in 0..8 {
-                for b in 0..8 {
-                    let i = 2 * ((f + a / 2) % m) + a % 2;
-                    let j = 2 * ((f + b / 2) % m) + b % 2;
-                    widen(slot[i], slot[j]);
-                }
+        for &f in &firsts {
+            // The widest pair of an element's band unknowns is its lowest and highest slot.
+            let slots = unknowns(f).map(|i| slot[i]);
+            let inside = slots.iter().filter(|&&v| v < band);
+            if let (Some(lo), Some(hi)) = (inside.clone().min(), inside.max()) {
+                widen(*lo, *hi);
             }
         }
         for (k, row) in rows.iter().enumerate() {
@@ -122,37 +135,39 @@ impl Layout {
         }
         // The assembly pattern of every element block: which of its 64 entries are stored
         // (one triangle) and where.
-        let probe = BorderedBand::zeros(band, bandwidth, border);
+        let shape = (band, bandwidth, border);
+        let band_len = BorderedBand::storage_lengths(shape).0;
         let mut point_pattern = Vec::with_capacity(mesh.points().len());
         let mut scatter: Vec<Scatter> = Vec::new();
-        let mut pattern_of: std::collections::HashMap<usize, usize> = Default::default();
+        let mut pattern_of = vec![usize::MAX; m];
         for qp in mesh.points() {
             let f = qp.basis.first;
-            let id = *pattern_of.entry(f).or_insert_with(|| {
+            if pattern_of[f] == usize::MAX {
                 // 36 of the 64 entries are stored (one triangle of the block).
                 let mut entries = Scatter {
                     band: Vec::with_capacity(36),
+                    row_ends: [0; 8],
                     other: Vec::new(),
                 };
+                let slots = unknowns(f).map(|i| slot[i]);
                 for a in 0..8 {
                     for b in 0..8 {
-                        let i = 2 * ((f + a / 2) % m) + a % 2;
-                        let j = 2 * ((f + b / 2) % m) + b % 2;
                         let flat = (8 * a + b) as u8;
-                        match probe.position(slot[i], slot[j]) {
-                            Some(pos) if pos < probe.band_len() => {
+                        match BorderedBand::position_in(shape, slots[a], slots[b]) {
+                            Some(pos) if pos < band_len => {
                                 let pos = u32::try_from(pos).expect("band storage below 2³²");
-                                entries.band.push((flat, pos));
+                                entries.band.push((b as u8, pos));
                             }
                             Some(pos) => entries.other.push((flat, pos)),
                             None => {}
                         }
                     }
+                    entries.row_ends[a] = entries.band.len() as u16;
                 }
                 scatter.push(entries);
-                scatter.len() - 1
-            });
-            point_pattern.push(id);
+                pattern_of[f] = scatter.len() - 1;
+            }
+            point_pattern.push(pattern_of[f]);
         }
         Self {
             slot: slot.into(),
@@ -181,7 +196,7 @@ pub(crate) struct Kkt {
 impl Squeeze {
     /// Assembles and factorises the KKT matrix at `x`; `None` when it is singular.
     pub(crate) fn factor_kkt(&self, x: &[f64], shift: f64) -> Option<Kkt> {
-        self.assemble_kkt(x, shift, None)
+        self.assemble_kkt(x, shift, None, None).0
     }
 
     /// The gradient of the energy at `x` and dimensionless force `force_hat`, and the
@@ -189,36 +204,75 @@ impl Squeeze {
     /// quadrature points (the strains are computed once for both).
     pub(crate) fn gradient_and_kkt(&self, x: &[f64], force_hat: f64) -> (Vec<f64>, Option<Kkt>) {
         let mut g = vec![0.0; x.len()];
-        let kkt = self.assemble_kkt(x, 0.0, Some(&mut g));
+        let (kkt, _) = self.assemble_kkt(x, 0.0, Some(&mut g), None);
         for &(i, c) in &self.load {
             g[i] -= force_hat * c;
         }
         (g, kkt)
     }
 
+    /// [`Squeeze::gradient_and_kkt`], and on the same pass the energy at `x` (the bits of
+    /// [`Squeeze::energy`]) and the strains of every quadrature point for the line search
+    /// ([`Squeeze::energy_increment_along_from`]), into `line`.
+    pub(crate) fn newton_system(
+        &self,
+        x: &[f64],
+        force_hat: f64,
+        line: &mut Vec<LinePoint>,
+    ) -> (f64, Vec<f64>, Option<Kkt>) {
+        let mut g = vec![0.0; x.len()];
+        line.clear();
+        let (kkt, u) = self.assemble_kkt(x, 0.0, Some(&mut g), Some(line));
+        for &(i, c) in &self.load {
+            g[i] -= force_hat * c;
+        }
+        let energy = u - force_hat * self.load.iter().map(|&(i, c)| c * x[i]).sum::<f64>();
+        (energy, g, kkt)
+    }
+
     /// Assembles and factorises the KKT matrix at `x`, adding the internal-force gradient
-    /// into `gradient` on the same pass when asked.
+    /// into `gradient` and pushing every point's strains onto `line` on the same pass when
+    /// asked; also returns the strain energy Û at `x` (summed as [`Squeeze::energy`] sums it).
     fn assemble_kkt(
         &self,
         x: &[f64],
         shift: f64,
         mut gradient: Option<&mut Vec<f64>>,
-    ) -> Option<Kkt> {
+        mut line: Option<&mut Vec<LinePoint>>,
+    ) -> (Option<Kkt>, f64) {
         let dofs = self.dof_count();
         let lay = &self.layout;
         let mut a = BorderedBand::zeros(lay.band, lay.bandwidth, lay.border);
         let slot = &lay.slot;
         let mut point = 0usize;
-        self.for_each_point(x, |ds, _, dens, idx, ders| {
-            let block = element_hessian(dens, ders);
-            let block: &[f64; 64] = block.as_flattened().try_into().expect("8 × 8");
+        let mut u = 0.0;
+        self.for_each_point(x, |ds, st, dens, idx, ders| {
+            u += ds * dens.value;
+            if let Some(line) = line.as_deref_mut() {
+                line.push(LinePoint { ds, strains: *st });
+            }
+            // Only the stored entries of the block are formed (entry 8 a + b is row a = 2 ra +
+            // ca, so ra = f / 16 and 8 ca + b = f mod 16), each by the expression that forms
+            // the whole block in `element_hessian`: the same bits.
+            let g = hessian_jet_product(dens, ders);
             let pattern = &lay.scatter[lay.point_pattern[point]];
             let band = a.band_mut();
-            for &(f, pos) in &pattern.band {
-                band[pos as usize] += ds * block[usize::from(f) & 63];
+            let mut start = 0usize;
+            for (row, &end) in pattern.row_ends.iter().enumerate() {
+                let end = usize::from(end);
+                // Row 2 ra + ca: entry (row, b) is element_hessian_entry(g, ders, ra, 8 ca + b).
+                let (ra, ca) = (row / 2, row % 2);
+                let (a1, a2) = (ders[1][ra], ders[2][ra]);
+                let (g1, g2) = (&g[8 * ca..8 * ca + 8], &g[16 + 8 * ca..24 + 8 * ca]);
+                for &(b, pos) in &pattern.band[start..end] {
+                    let b = usize::from(b) & 7;
+                    band[pos as usize] += ds * (a1 * g1[b] + a2 * g2[b]);
+                }
+                start = end;
             }
             for &(f, pos) in &pattern.other {
-                a.add_at(pos, ds * block[usize::from(f) & 63]);
+                let f = usize::from(f);
+                a.add_at(pos, ds * element_hessian_entry(&g, ders, f >> 4, f & 15));
             }
             if let Some(g) = gradient.as_deref_mut() {
                 for (k, &i) in idx.iter().enumerate() {
@@ -241,8 +295,10 @@ impl Squeeze {
                 a.add(slot[i], slot[dofs + k], s * c);
             }
         }
-        let factors = a.factor()?;
-        Some(Kkt {
+        let Some(factors) = a.factor() else {
+            return (None, u);
+        };
+        let kkt = Kkt {
             matrix: a,
             factors,
             slot: Arc::clone(slot),
@@ -254,7 +310,8 @@ impl Squeeze {
                 .into_iter()
                 .map(|r| r.entries.clone())
                 .collect(),
-        })
+        };
+        (Some(kkt), u)
     }
 }
 
@@ -365,6 +422,53 @@ impl Kkt {
         (dx, lambda)
     }
 
+    /// [`Kkt::solve`] of two right-hand sides with no constraint part (r_c = 0), sharing the
+    /// passes over the factors and the matrix: each result has the bits that `solve` gives it.
+    pub(crate) fn solve_pair(&self, r1: &[f64], r2: &[f64]) -> [(Vec<f64>, Vec<f64>); 2] {
+        let n = self.slot.len();
+        let zeros = vec![0.0; self.constraints];
+        let place = |r_x: &[f64]| {
+            let mut b = vec![0.0; n];
+            for (i, &v) in r_x.iter().enumerate() {
+                b[self.slot[i]] = v;
+            }
+            // The constraint part: 0 · scale, as `solve` writes it.
+            for (k, &v) in zeros.iter().enumerate() {
+                b[self.slot[self.dofs + k]] = v * self.scale;
+            }
+            b
+        };
+        let (b1, b2) = (place(r1), place(r2));
+        let (mut y1, mut y2) = (b1.clone(), b2.clone());
+        self.factors.solve_pair_in_place(&mut y1, &mut y2);
+        let (a1, a2) = self.matrix.mul_pair(&y1, &y2);
+        let residual = |b: &[f64], a: &[f64]| -> Vec<f64> {
+            b.iter().zip(a).map(|(bi, ai)| bi - ai).collect()
+        };
+        let (mut q1, mut q2) = (residual(&b1, &a1), residual(&b2, &a2));
+        let (ok1, ok2) = (dot(&q1, &q1).is_finite(), dot(&q2, &q2).is_finite());
+        match (ok1, ok2) {
+            (true, true) => self.factors.solve_pair_in_place(&mut q1, &mut q2),
+            (true, false) => self.factors.solve_in_place(&mut q1),
+            (false, true) => self.factors.solve_in_place(&mut q2),
+            (false, false) => {}
+        }
+        let finish = |mut y: Vec<f64>, q: &[f64], ok: bool| {
+            if ok {
+                for (yi, qi) in y.iter_mut().zip(q) {
+                    *yi += qi;
+                }
+            }
+            let mut dx: Vec<f64> = (0..self.dofs).map(|i| y[self.slot[i]]).collect();
+            self.meet_constraints(&mut dx, &zeros);
+            let lambda = (0..self.constraints)
+                .map(|k| y[self.slot[self.dofs + k]] * self.scale)
+                .collect();
+            (dx, lambda)
+        };
+        [finish(y1, &q1, ok1), finish(y2, &q2, ok2)]
+    }
+
     /// Moves `dx` by the least change, Cᵀ μ, that makes C dx = `r_c` hold to rounding: the
     /// unpivoted factorisation can leave C dx off by far more than rounding where a rigid
     /// mode of H is nearly free, and Newton's projected residual would not see it.
@@ -411,6 +515,84 @@ mod tests {
     use crate::{NonlinearModel, Support};
     use grasp_fem_linear::Material;
     use grasp_geom::{Contour, Ellipse, Vec2};
+
+    /// The layout's half-bandwidth is the widest pair of band unknowns that an element block
+    /// or a constraint row couples (every pair checked, as first written), for each support
+    /// and placements on both sides of the seam.
+    #[test]
+    fn layout_bandwidth_is_the_widest_coupled_pair() {
+        let shape = Contour::new(Ellipse::new(Vec2::zeros(), 4e-3, 2.5e-3).unwrap()).unwrap();
+        let material = Material::new(1e6, 1e-4, 1e-4).unwrap();
+        for support in [Support::Point, Support::Clamped, Support::MeanRotation] {
+            let model = NonlinearModel::new(shape.clone(), material, 24, support).unwrap();
+            let l = model.contour().perimeter();
+            for (q, p) in [(0.1, 0.55), (0.0, 0.5), (0.93, 0.3)] {
+                let sq = model.squeeze(q * l, p * l).unwrap();
+                let lay = &sq.layout;
+                let m = sq.mesh.dim();
+                let n = sq.dof_count();
+                let mut want = 0usize;
+                let mut widen = |a: usize, b: usize| {
+                    if a < lay.band && b < lay.band {
+                        want = want.max(a.abs_diff(b));
+                    }
+                };
+                for qp in sq.mesh.points() {
+                    let f = qp.basis.first;
+                    for a in 0..8 {
+                        for b in 0..8 {
+                            let i = 2 * ((f + a / 2) % m) + a % 2;
+                            let j = 2 * ((f + b / 2) % m) + b % 2;
+                            widen(lay.slot[i], lay.slot[j]);
+                        }
+                    }
+                }
+                for (k, row) in sq.active_rows().into_iter().enumerate() {
+                    for &(i, _) in &row.entries {
+                        widen(lay.slot[i], lay.slot[n + k]);
+                    }
+                }
+                assert_eq!(lay.bandwidth, want, "{support:?} q {q} p {p}");
+            }
+        }
+    }
+
+    /// One pass of the Newton assembly gives what the separate passes give, to the bit: the
+    /// gradient and factorised matrix of `gradient_and_kkt`, the energy of `Squeeze::energy`,
+    /// and (from the strains it stores) the line search's quartic of
+    /// `Squeeze::energy_increment_along`, for each support and both bendings.
+    #[test]
+    fn newton_system_matches_the_separate_passes_to_the_bit() {
+        let shape = Contour::new(Ellipse::new(Vec2::zeros(), 4e-3, 2.5e-3).unwrap()).unwrap();
+        let material = Material::new(1e6, 1e-4, 1e-4).unwrap();
+        for support in [Support::Point, Support::Clamped, Support::MeanRotation] {
+            for bending in [crate::Bending::Paper, crate::Bending::Objective] {
+                let model = NonlinearModel::new(shape.clone(), material, 24, support)
+                    .unwrap()
+                    .with_bending(bending);
+                let l = model.contour().perimeter();
+                let sq = model.squeeze(0.1 * l, 0.55 * l).unwrap();
+                let n = sq.dof_count();
+                let x: Vec<f64> = (0..n).map(|i| 1e-2 * (1.3 * i as f64).sin()).collect();
+                let d: Vec<f64> = (0..n).map(|i| 1e-2 * (0.7 * i as f64).cos()).collect();
+                let f = 3.5;
+                let mut line = Vec::new();
+                let (e, g, kkt) = sq.newton_system(&x, f, &mut line);
+                let (g_want, kkt_want) = sq.gradient_and_kkt(&x, f);
+                assert_eq!(e.to_bits(), sq.energy(&x, f).to_bits(), "{support:?}");
+                assert_eq!(g, g_want);
+                let kkt = kkt.unwrap();
+                assert!(kkt.matrix == kkt_want.unwrap().matrix);
+                let zeros = vec![0.0; sq.constraint_count()];
+                let [one, two] = kkt.solve_pair(&x, &d);
+                assert_eq!(one, kkt.solve(&x, &zeros), "{support:?}");
+                assert_eq!(two, kkt.solve(&d, &zeros), "{support:?}");
+                let got = sq.energy_increment_along_from(&line, &d, f);
+                let want = sq.energy_increment_along(&x, &d, f);
+                assert_eq!(got, want, "{support:?} {bending:?}");
+            }
+        }
+    }
 
     /// The split scatter (band entries by one indexed add, the rest by position) fills the same
     /// matrix, bit for bit, as adding every entry of every 8 × 8 block through

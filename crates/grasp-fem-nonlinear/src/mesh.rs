@@ -19,7 +19,7 @@ use grasp_fem_linear::fem::low_level::mesh::{
 use grasp_geom::{CubicBSpline, CurveJet, ParametricCurve, Vec2};
 
 use crate::error::NonlinearError;
-use crate::strain::PointGeometry;
+use crate::strain::{PointGeometry, RestPoint};
 
 /// Fewest elements a mesh may have (the linear layer's).
 pub const MIN_ELEMENTS: usize = grasp_fem_linear::fem::low_level::mesh::MIN_ELEMENTS;
@@ -53,6 +53,8 @@ pub struct Mesh {
     origin: Vec2,
     disc: Discretisation,
     points: Vec<QuadPoint>,
+    /// What the strains need of each point's rest geometry, computed once.
+    rest: Vec<RestPoint>,
     orientation: f64,
 }
 
@@ -85,26 +87,47 @@ impl Mesh {
             Some(old) if Arc::ptr_eq(&old.fem, &fem) => old.disc.with_basis(&fem, basis),
             _ => fem.discretise_with(basis, QuadratureCuts::Spans),
         };
+        // A point at the same parameter as one of `previous` (on the same curve) has its
+        // geometry: both lists run in increasing u, so one forward pass finds them.
+        let reusable = previous
+            .filter(|old| Arc::ptr_eq(&old.geometry, &geometry))
+            .map_or(&[][..], |old| &old.points[..]);
+        let mut next_old = 0usize;
         let points = disc
             .points()
             .iter()
             .map(|q| {
-                let jet = geometry.jet(q.u);
+                while next_old < reusable.len() && reusable[next_old].u < q.u {
+                    next_old += 1;
+                }
+                let (position, d1, d2) = match reusable.get(next_old) {
+                    Some(old) if old.u.to_bits() == q.u.to_bits() => {
+                        (old.position, old.geometry.d1, old.geometry.d2)
+                    }
+                    _ => {
+                        let jet = geometry.jet(q.u);
+                        (jet.position, jet.d1, jet.d2)
+                    }
+                };
                 QuadPoint {
                     u: q.u,
                     weight: q.param_weight,
                     geometry: PointGeometry {
-                        d1: jet.d1,
-                        d2: jet.d2,
+                        d1,
+                        d2,
                         orientation,
                     },
-                    position: jet.position,
+                    position,
                     basis: BasisEval {
                         first: q.first,
                         ders: q.param_basis,
                     },
                 }
             })
+            .collect::<Vec<QuadPoint>>();
+        let rest = points
+            .iter()
+            .map(|q| RestPoint::of(&q.geometry, q.weight))
             .collect();
         Ok(Self {
             disc,
@@ -113,6 +136,7 @@ impl Mesh {
             perimeter,
             origin,
             points,
+            rest,
             orientation,
         })
     }
@@ -163,6 +187,11 @@ impl Mesh {
     /// The quadrature points.
     pub fn points(&self) -> &[QuadPoint] {
         &self.points
+    }
+
+    /// The rest geometry of every quadrature point as the strains use it.
+    pub(crate) fn rest(&self) -> &[RestPoint] {
+        &self.rest
     }
 
     /// Mesh parameter u of arc length `s` of the user's curve (nodes map to nodes; between

@@ -194,6 +194,9 @@ struct Record {
     residuals: Vec<f64>,
     energies: Vec<f64>,
     events: Vec<PathEvent>,
+    /// The dimensionless energy at the unknowns the last successful `newton_at` returned (its
+    /// last assembly's sum, the bits of `Squeeze::energy` there).
+    converged_energy: Option<f64>,
 }
 
 impl Squeeze {
@@ -457,16 +460,22 @@ impl Squeeze {
     ) -> Result<(Vec<f64>, Vec<f64>, Kkt), StepFailure> {
         let load_norm = self.load_norm() * force_hat.abs().max(f64::MIN_POSITIVE);
         rec.iterations_here = 0;
-        let mut energy = self.energy(&x, force_hat);
+        // The energy at the start comes from the first assembly (the same sum).
+        let mut energy = f64::NAN;
         rec.step_starts.push(rec.energies.len());
-        rec.energies.push(energy * self.energy_unit);
         let unit_load = self.unit_load();
         let zeros = vec![0.0; self.constraint_count()];
         let basin = params.tolerance.sqrt();
         // Iterations since the residual first fell below √tolerance, and the smallest since.
         let mut in_basin: Option<(usize, f64)> = None;
-        for _ in 0..=params.max_iterations {
-            let (g, mut unshifted) = self.gradient_and_kkt(&x, force_hat);
+        // The strains at x, for the line search (every shifted factorisation is at the same x).
+        let mut line = Vec::with_capacity(self.mesh.points().len());
+        for iteration in 0..=params.max_iterations {
+            let (e_here, g, mut unshifted) = self.newton_system(&x, force_hat, &mut line);
+            if iteration == 0 {
+                energy = e_here;
+                rec.energies.push(energy * self.energy_unit);
+            }
             let (lambda, r) = self.project(&g);
             rec.force_residuals.push(dot(&r, &r).sqrt() / load_norm);
             // The constraints are linear and every step solves C dx = 0, so iterates stay
@@ -486,15 +495,22 @@ impl Squeeze {
                     self.factor_kkt(&x, shift)
                 };
                 if let Some(kkt) = factored {
-                    let (dx, _) = kkt.solve(&neg_g, drift);
+                    // At the first attempt the unit load's solve shares the passes (`drift`
+                    // is zero, as `solve_pair` assumes).
+                    let (dx, t) = if attempt == 0 {
+                        let [(dx, _), (t, _)] = kkt.solve_pair(&neg_g, &unit_load);
+                        (dx, t)
+                    } else {
+                        (kkt.solve(&neg_g, drift).0, Vec::new())
+                    };
                     if attempt == 0 {
                         // Relative residual in the energy norm: ‖r‖_{H⁻¹} / ‖f̂ F‖_{H⁻¹}.
-                        let (t, _) = kkt.solve(&unit_load, &zeros);
                         let num = dot(&g, &dx).abs().sqrt();
                         let den = force_hat.abs() * dot(&unit_load, &t).abs().sqrt();
                         res = if den > 0.0 { num / den } else { num };
                         rec.residuals.push(res);
                         if res <= params.tolerance {
+                            rec.converged_energy = Some(e_here);
                             return Ok((x, lambda, kkt));
                         }
                         if !(stall && params.fail_stalled_steps) {
@@ -515,7 +531,7 @@ impl Squeeze {
                     }
                     let slope = dot(&g, &dx);
                     if dx.iter().all(|v| v.is_finite()) && slope < 0.0 {
-                        let c = self.energy_increment_along(&x, &dx, force_hat);
+                        let c = self.energy_increment_along_from(&line, &dx, force_hat);
                         // Prefer a direction of positive curvature (a Newton-like step); after
                         // enough shifting any descent direction will do: the quartic is bounded
                         // below along every line, so the line search still finds a decrease.
@@ -1020,13 +1036,11 @@ impl Squeeze {
         rec: &mut Record,
     ) -> Option<(Vec<f64>, Kkt)> {
         let unit_load = self.unit_load();
-        let zeros = vec![0.0; self.constraint_count()];
         for _ in 0..=params.max_iterations.min(25) {
             let (g, kkt) = self.gradient_and_kkt(&x, force_hat);
             let kkt = kkt?;
             let neg_g: Vec<f64> = g.iter().map(|v| -v).collect();
-            let (dx, _) = kkt.solve(&neg_g, &zeros);
-            let (t, _) = kkt.solve(&unit_load, &zeros);
+            let [(dx, _), (t, _)] = kkt.solve_pair(&neg_g, &unit_load);
             let num = dot(&g, &dx).abs().sqrt();
             let den = force_hat.abs() * dot(&unit_load, &t).abs().sqrt();
             let res = if den > 0.0 { num / den } else { num };
@@ -1111,6 +1125,20 @@ impl Squeeze {
         rec: &Record,
         converged: bool,
     ) -> Solution {
+        let energy = self.energy(&x, force_hat);
+        self.record_solution_with_energy(x, force_hat, multipliers, rec, converged, energy)
+    }
+
+    /// [`Self::record_solution`] with the dimensionless energy at `x` already known.
+    fn record_solution_with_energy(
+        &self,
+        x: Vec<f64>,
+        force_hat: f64,
+        multipliers: Option<Vec<f64>>,
+        rec: &Record,
+        converged: bool,
+        energy: f64,
+    ) -> Solution {
         let info = SolveInfo {
             method: Method::Newton,
             iterations: rec.iterations,
@@ -1120,7 +1148,7 @@ impl Squeeze {
             energy_history: rec.energies.clone(),
             energy_step_starts: rec.step_starts.clone(),
             relative_residual: rec.residuals.last().copied().unwrap_or(0.0),
-            energy: self.energy(&x, force_hat) * self.energy_unit,
+            energy: energy * self.energy_unit,
             converged,
             events: rec.events.clone(),
         };
@@ -1246,7 +1274,13 @@ impl Squeeze {
             Ok((x, lambda, kkt)) => {
                 rec.load_steps = 1;
                 let stable = !params.check_stability || kkt.negative_eigenvalues() == 0;
-                let sol = self.record_solution(x, f_hat, Some(lambda), &rec, stable);
+                // newton_at's last assembly summed the energy at x.
+                let sol = match rec.converged_energy {
+                    Some(e) => {
+                        self.record_solution_with_energy(x, f_hat, Some(lambda), &rec, stable, e)
+                    }
+                    None => self.record_solution(x, f_hat, Some(lambda), &rec, stable),
+                };
                 if stable {
                     Ok(sol)
                 } else {
@@ -1274,6 +1308,31 @@ mod tests {
     use crate::NonlinearModel;
     use grasp_fem_linear::{ContactModel, Material};
     use grasp_geom::{Circle, Contour, Vec2};
+
+    /// `solve_near` takes the energy from Newton's last assembly instead of a pass of its own:
+    /// it must be `Squeeze::energy` at the returned unknowns, to the bit, and the start of the
+    /// energy history the energy at the projected guess.
+    #[test]
+    fn a_warm_start_records_the_energy_of_its_equilibrium() {
+        let ring = Contour::new(Circle::new(Vec2::zeros(), 4e-3).unwrap()).unwrap();
+        let material = Material::new(1e6, 1e-4, 1e-4).unwrap();
+        let model = NonlinearModel::new(ring, material, 64, ContactModel::Clamped.into()).unwrap();
+        let l = model.contour().perimeter();
+        let force = 0.5 * material.bending_stiffness() / (4e-3f64).powi(2);
+        let near = model.squeeze(0.0, 0.5 * l).unwrap();
+        let guess = near.solve(force, &NewtonParams::default()).unwrap();
+        let sq = model.squeeze(0.0, 0.52 * l).unwrap();
+        let sol = sq
+            .solve_near(&guess.dofs, force, &NewtonParams::default())
+            .unwrap();
+        assert!(sol.info.iterations > 0);
+        let f_hat = force / sq.force_unit();
+        let want = sq.energy(&sol.dofs, f_hat) * sq.energy_unit();
+        assert_eq!(sol.info.energy.to_bits(), want.to_bits());
+        let (_, x0) = sq.project(&guess.dofs);
+        let start = sq.energy(&x0, f_hat) * sq.energy_unit();
+        assert_eq!(sol.info.energy_history[0].to_bits(), start.to_bits());
+    }
 
     /// A tolerance below the rounding floor of the residual cannot be met at any load step:
     /// each step must fail as soon as Newton stalls on the floor (a handful of iterations), not
