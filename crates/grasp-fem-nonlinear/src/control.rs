@@ -432,18 +432,7 @@ impl Squeeze {
     ) -> Result<BranchState, NonlinearError> {
         params.validate()?;
         self.check_force(force)?;
-        if guess.len() != self.dof_count() {
-            return Err(NonlinearError::InvalidParameter {
-                name: "guess.len",
-                value: guess.len() as f64,
-            });
-        }
-        if let Some(bad) = guess.iter().find(|v| !v.is_finite()) {
-            return Err(NonlinearError::NonFinite {
-                name: "guess",
-                value: *bad,
-            });
-        }
+        self.check_guess(guess)?;
         let aug = self.with_line_row();
         let f_hat = force / self.force_unit;
         let (_, mut x) = aug.project(guess);

@@ -275,6 +275,26 @@ impl Squeeze {
         Ok(())
     }
 
+    /// # Errors
+    /// A start state `guess` of this squeeze's unknowns: as many values as
+    /// [`Squeeze::dof_count`] ([`NonlinearError::InvalidParameter`]), all finite
+    /// ([`NonlinearError::NonFinite`]).
+    pub(crate) fn check_guess(&self, guess: &[f64]) -> Result<(), NonlinearError> {
+        if guess.len() != self.dof_count() {
+            return Err(NonlinearError::InvalidParameter {
+                name: "guess.len",
+                value: guess.len() as f64,
+            });
+        }
+        if let Some(bad) = guess.iter().find(|v| !v.is_finite()) {
+            return Err(NonlinearError::NonFinite {
+                name: "guess",
+                value: *bad,
+            });
+        }
+        Ok(())
+    }
+
     /// As [`Squeeze::solve`].
     pub fn solve_from(
         &self,
@@ -1254,18 +1274,7 @@ impl Squeeze {
     ) -> Result<Solution, NonlinearError> {
         params.validate()?;
         self.check_force(force)?;
-        if guess.len() != self.dof_count() {
-            return Err(NonlinearError::InvalidParameter {
-                name: "guess.len",
-                value: guess.len() as f64,
-            });
-        }
-        if let Some(bad) = guess.iter().find(|v| !v.is_finite()) {
-            return Err(NonlinearError::NonFinite {
-                name: "guess",
-                value: *bad,
-            });
-        }
+        self.check_guess(guess)?;
         let f_hat = force / self.force_unit;
         let mut rec = Record::default();
         // The component of the guess in the null space of the (linear) constraints.

@@ -11,7 +11,7 @@
 //! reports the force at which the offset first exceeds a tolerance.
 
 use grasp_fem_nonlinear::{
-    GraspCheck, GraspParams, NewtonParams, NonlinearError, NonlinearModel, PathEventKind,
+    GraspCheck, GraspParams, NewtonParams, NonlinearError, NonlinearModel, PathEventKind, Squeeze,
 };
 use rayon::prelude::*;
 
@@ -383,6 +383,27 @@ impl Follower<'_> {
         }
     }
 
+    /// Whether the root equilibrium `c` of squeeze `sq` is physical and within the model: p̃
+    /// short of q and the loop clear of the fingers, the segment in both deformed friction
+    /// cones, the strain below `strain_limit`. The largest fibre strain, or what fails first.
+    fn physical(
+        &self,
+        sq: &Squeeze,
+        c: &GraspCheck,
+    ) -> Result<Result<f64, StrengthLimit>, StrengthError> {
+        if c.g2_along >= 1.0 || sq.loop_crosses_fingers(&c.solution) {
+            return Ok(Err(StrengthLimit::FingerReached));
+        }
+        if c.deformed_margin_p < 0.0 || c.deformed_margin_q < 0.0 {
+            return Ok(Err(StrengthLimit::FrictionCone));
+        }
+        let strain = sq.max_strain(&c.solution)?;
+        if strain > self.params.strain_limit {
+            return Ok(Err(StrengthLimit::StrainLimit));
+        }
+        Ok(Ok(strain))
+    }
+
     /// The root of the offset in s_p at force f by the secant method from `guess`, within
     /// `max_shift_per_step` of `from`.
     fn root(
@@ -622,16 +643,10 @@ impl Follower<'_> {
             return Ok(Verdict::Unstable(next));
         }
         let sq = self.model.squeeze(self.s_q, s)?;
-        if c.g2_along >= 1.0 || sq.loop_crosses_fingers(&c.solution) {
-            return Ok(Verdict::Lost(StrengthLimit::FingerReached));
-        }
-        if c.deformed_margin_p < 0.0 || c.deformed_margin_q < 0.0 {
-            return Ok(Verdict::Lost(StrengthLimit::FrictionCone));
-        }
-        let strain = sq.max_strain(&c.solution)?;
-        if strain > self.params.strain_limit {
-            return Ok(Verdict::Lost(StrengthLimit::StrainLimit));
-        }
+        let strain = match self.physical(&sq, &c)? {
+            Ok(strain) => strain,
+            Err(why) => return Ok(Verdict::Lost(why)),
+        };
         // The load path from rest must reach this equilibrium.
         let pq = (c.solution.q - c.solution.p).norm();
         let confirmed = match self.check(s, f)? {
@@ -668,14 +683,7 @@ impl Follower<'_> {
             return self.at(f, path);
         }
         self.warm = Some(next);
-        Ok(Verdict::Ok(StrengthPoint {
-            force: f,
-            s_p: s,
-            offset: c.g2_offset,
-            along: c.g2_along,
-            deformed_margin: c.deformed_margin_p.min(c.deformed_margin_q),
-            max_strain: strain,
-        }))
+        Ok(Verdict::Ok(point_of(f, s, &c, strain)))
     }
 
     /// Locates the critical point of the root curve between the last accepted root
@@ -769,26 +777,25 @@ impl Follower<'_> {
             }));
         }
         let sq = self.model.squeeze(self.s_q, s)?;
-        if c.g2_along >= 1.0 || sq.loop_crosses_fingers(&c.solution) {
-            return Ok(Verdict::Lost(StrengthLimit::FingerReached));
-        }
-        if c.deformed_margin_p < 0.0 || c.deformed_margin_q < 0.0 {
-            return Ok(Verdict::Lost(StrengthLimit::FrictionCone));
-        }
-        let strain = sq.max_strain(&c.solution)?;
-        if strain > self.params.strain_limit {
-            return Ok(Verdict::Lost(StrengthLimit::StrainLimit));
-        }
-        let point = StrengthPoint {
-            force: f,
-            s_p: s,
-            offset: c.g2_offset,
-            along: c.g2_along,
-            deformed_margin: c.deformed_margin_p.min(c.deformed_margin_q),
-            max_strain: strain,
+        let strain = match self.physical(&sq, &c)? {
+            Ok(strain) => strain,
+            Err(why) => return Ok(Verdict::Lost(why)),
         };
+        let point = point_of(f, s, &c, strain);
         self.rest_seed = Some((f, s, c.solution.dofs));
         Ok(Verdict::Ok(point))
+    }
+}
+
+/// The accepted root `c` at force `f` (N) and s_p = `s`, with its largest fibre strain.
+fn point_of(f: f64, s: f64, c: &GraspCheck, strain: f64) -> StrengthPoint {
+    StrengthPoint {
+        force: f,
+        s_p: s,
+        offset: c.g2_offset,
+        along: c.g2_along,
+        deformed_margin: c.deformed_margin_p.min(c.deformed_margin_q),
+        max_strain: strain,
     }
 }
 
