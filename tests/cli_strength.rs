@@ -1,5 +1,6 @@
 //! `grasp strength` and `grasp rank` by running the binary: the ring's strength against its
-//! sway bifurcation, the rank terms against symmetry and the ring's closed form, bad input.
+//! sway bifurcation, the rank terms against symmetry (the ring's and the ellipse's) and the
+//! ring's closed form, bad input.
 
 mod cli_common;
 
@@ -92,6 +93,48 @@ fn rank_of_a_ring_scores_every_antipodal_grasp_alike_with_the_closed_form_stiffn
     for (i, g) in grasps.iter().enumerate() {
         assert_eq!(g["rank"].as_u64(), Some(i as u64 + 1));
     }
+}
+
+#[test]
+fn rank_of_an_ellipse_gives_mirror_grasps_the_same_strength_and_verdict() {
+    // The ellipse x²/a² + y²/b² = 1 is symmetric about both axes, arc length from (a, 0): the
+    // maps s -> -s, s -> L/2 - s and s -> s + L/2 take the still-finger grid (40 placements)
+    // and the nonlinear mesh (48 elements) onto themselves, so a grasp and its mirror images
+    // are the same discrete problem mirrored: same strength (to rounding), same end.
+    let run = grasp(&["rank", &data("ellipse_mm.json"), "--json"]);
+    let v = run.ok().json();
+    let l = num(&v["perimeter"]);
+    let grasps = v["grasps"].as_array().unwrap();
+    assert_eq!(grasps.len(), 40, "{v}");
+    let wrap = |s: f64| s.rem_euclid(l);
+    let cyclic = |a: f64, b: f64| {
+        let d = wrap(a - b);
+        d.min(l - d)
+    };
+    let mut compared = 0;
+    for g in grasps {
+        let (q, p) = (num(&g["s_q"]), num(&g["s_p"]));
+        for (mq, mp) in [
+            (-q, -p),
+            (0.5 * l - q, 0.5 * l - p),
+            (q + 0.5 * l, p + 0.5 * l),
+        ] {
+            let Some(m) = grasps.iter().find(|h| {
+                cyclic(num(&h["s_q"]), mq) < 1e-9 * l && cyclic(num(&h["s_p"]), mp) < 1e-6 * l
+            }) else {
+                panic!("no mirror image of the grasp at q = {q}, p = {p} mm");
+            };
+            assert_eq!(m["limited_by"], g["limited_by"], "q = {q}, p = {p}");
+            assert!(
+                close(num(&m["strength"]), num(&g["strength"]), 0.0, 1e-6),
+                "q = {q}, p = {p}: F* {} vs {}",
+                g["strength"],
+                m["strength"]
+            );
+            compared += 1;
+        }
+    }
+    assert_eq!(compared, 120);
 }
 
 #[test]
