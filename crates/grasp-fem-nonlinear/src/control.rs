@@ -13,7 +13,7 @@ use crate::error::NonlinearError;
 use crate::grasp::{GraspCheck, GraspParams};
 use crate::kkt::Layout;
 use crate::newton::NewtonParams;
-use crate::solution::{Method, Solution, SolveInfo};
+use crate::solution::{Solution, SolveInfo};
 use crate::squeeze::{Row, Squeeze, dot};
 
 /// The reaction a finger applies to the loop at one contact of a deformed equilibrium, split
@@ -297,19 +297,7 @@ impl Squeeze {
         let k = self.constraint_count();
         let res = dot(&r, &r).sqrt() / (self.load_norm() * force_hat.abs()).max(f64::MIN_POSITIVE);
         let energy = self.energy(&x, force_hat) * self.energy_unit;
-        let info = SolveInfo {
-            method: Method::Newton,
-            iterations,
-            load_steps: steps,
-            residual_history: vec![res],
-            force_residual_history: vec![res],
-            energy_history: vec![energy],
-            energy_step_starts: vec![0],
-            relative_residual: res,
-            energy,
-            converged: true,
-            events: Vec::new(),
-        };
+        let info = SolveInfo::newton_once(iterations, steps, res, energy, true);
         let mut multipliers = lambda;
         multipliers.truncate(k);
         self.make_solution(x, force_hat * self.force_unit, Some(multipliers), info)
@@ -443,19 +431,8 @@ impl Squeeze {
         let mut res = f64::INFINITY;
         let state = |x: Vec<f64>, iterations: usize, res: f64, converged: bool| {
             let energy = self.energy(&x, f_hat) * self.energy_unit;
-            let info = SolveInfo {
-                method: Method::Newton,
-                iterations,
-                load_steps: usize::from(converged),
-                residual_history: vec![res],
-                force_residual_history: vec![res],
-                energy_history: vec![energy],
-                energy_step_starts: vec![0],
-                relative_residual: res,
-                energy,
-                converged,
-                events: Vec::new(),
-            };
+            let info =
+                SolveInfo::newton_once(iterations, usize::from(converged), res, energy, converged);
             self.make_solution(x, force, None, info)
         };
         let fail = |x: Vec<f64>, iterations: usize, res: f64| NonlinearError::NoConvergence {

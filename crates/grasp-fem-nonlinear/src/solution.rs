@@ -84,6 +84,32 @@ pub struct SolveInfo {
     pub events: Vec<PathEvent>,
 }
 
+impl SolveInfo {
+    /// The record of a plain Newton solve judged by one final residual: `iterations` steps,
+    /// `load_steps` load steps, relative residual `residual` and energy `energy` (J) at the end.
+    pub(crate) fn newton_once(
+        iterations: usize,
+        load_steps: usize,
+        residual: f64,
+        energy: f64,
+        converged: bool,
+    ) -> Self {
+        Self {
+            method: Method::Newton,
+            iterations,
+            load_steps,
+            residual_history: vec![residual],
+            force_residual_history: vec![residual],
+            energy_history: vec![energy],
+            energy_step_starts: vec![0],
+            relative_residual: residual,
+            energy,
+            converged,
+            events: Vec::new(),
+        }
+    }
+}
+
 /// A deformed equilibrium of one squeeze at one force, in the user's units.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Solution {

@@ -601,14 +601,7 @@ impl Follower<'_> {
         let Some(w) = self.warm.clone() else {
             return self.at(f, path);
         };
-        let guess = match path.len() {
-            1 => last.s_p,
-            n => {
-                let prev = path[n - 2];
-                let slope = (last.s_p - prev.s_p) / (last.force - prev.force);
-                last.s_p + slope * (f - last.force)
-            }
-        };
+        let guess = extrapolated_root(path, f);
         // Continuation substeps (not part of the path) where the step is too long for Newton
         // from the tangent predictor.
         let mut from = w;
@@ -757,15 +750,7 @@ impl Follower<'_> {
     /// Follows the root to force f from the last accepted (force, s_p) pair(s).
     fn at(&mut self, f: f64, path: &[StrengthPoint]) -> Result<Verdict, StrengthError> {
         let last = path[path.len() - 1];
-        // Secant extrapolation of the root curve s_p(f) from the last two points.
-        let guess = match path.len() {
-            1 => last.s_p,
-            n => {
-                let prev = path[n - 2];
-                let slope = (last.s_p - prev.s_p) / (last.force - prev.force);
-                last.s_p + slope * (f - last.force)
-            }
-        };
+        let guess = extrapolated_root(path, f);
         let (s, c) = match self.root(last.s_p, guess, f)? {
             Ok(r) => r,
             Err(why) => return Ok(Verdict::Lost(why)),
@@ -784,6 +769,20 @@ impl Follower<'_> {
         let point = point_of(f, s, &c, strain);
         self.rest_seed = Some((f, s, c.solution.dofs));
         Ok(Verdict::Ok(point))
+    }
+}
+
+/// The root s_p at force `f` predicted from the followed path: the secant extrapolation of the
+/// root curve s_p(F) through its last two points (the last root when there is one point).
+fn extrapolated_root(path: &[StrengthPoint], f: f64) -> f64 {
+    let last = path[path.len() - 1];
+    match path.len() {
+        1 => last.s_p,
+        n => {
+            let prev = path[n - 2];
+            let slope = (last.s_p - prev.s_p) / (last.force - prev.force);
+            last.s_p + slope * (f - last.force)
+        }
     }
 }
 
